@@ -1,0 +1,93 @@
+"""Ultimate bounds of a scalar loop ``x' = -a x + b d`` with ``|d| <= D``.
+
+References
+----------
+H. K. Khalil, *Nonlinear Systems*, 3rd ed., 2002, sec. 4.8, Theorem 4.18 (ultimate boundedness
+from a Lyapunov function); ch. 9 (non-vanishing perturbations).
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..errors import DerivationError
+from ..model import ClosedLoop, Step, t
+from .conditions import is_positive_given, positives_of, region_substitution, simplify_given
+from .result import Result
+
+
+def _scalar_coefficients(loop: ClosedLoop, region):
+    if len(loop.states) != 1:
+        raise DerivationError(f"{loop.name}: a scalar bound needs one state, not {len(loop.states)}")
+    (x,) = loop.states
+    f = sp.expand(loop.rhs[0])
+    a, b = -f.diff(x), f.diff(loop.disturbance)
+    if sp.simplify(f - (-a * x + b * loop.disturbance)) != 0 or a.has(x, loop.disturbance) or b.has(x):
+        raise DerivationError(f"{loop.name}: not of the form x' = -a x + b d")
+    a = simplify_given(a, positives_of(region))
+    b = simplify_given(b, positives_of(region))
+    return x, a, b
+
+
+def bound_ultimate(loop: ClosedLoop, D: sp.Symbol, region: sp.Basic = sp.true) -> Result:
+    """The exact worst-case ultimate bound ``limsup |x|`` over all ``|d| <= D``.
+
+    From variation of constants, ``x(t) = exp(-a t) x_0 + int_0^t exp(-a (t - r)) b d(r) dr``;
+    the integral is largest for ``d = D sign(b)``, which gives ``|b| D (1 - exp(-a t))/a``, and
+    its limit is the bound. The constant ``d = D`` reaches it, so it is tight.
+
+    Returns
+    -------
+    Result
+        ``bound`` and ``decay_rate`` (``a``).
+    """
+    x, a, b = _scalar_coefficients(loop, region)
+    positive = positives_of(region)
+    if is_positive_given(a, positive) is not True:
+        raise DerivationError(f"{loop.name}: the decay rate {a} is not positive, so there is no bound")
+    r = sp.Dummy("r", real=True)
+    steps = [Step("The loop is x' = -a x + b d with", sp.Tuple(sp.Eq(sp.Symbol("a"), a), sp.Eq(sp.Symbol("b"), b)))]
+    forward, back = region_substitution(positive)
+    forced = sp.Integral(sp.exp(-a * (t - r)) * sp.Abs(b) * D, (r, 0, t))
+    value = sp.simplify(forced.subs(forward).doit())
+    steps.append(Step("Variation of constants; the forced part is largest for d = D sign(b):",
+                      sp.Eq(forced, simplify_given(value.subs(back), positive))))
+    bound = simplify_given(sp.limit(value, t, sp.oo).subs(back), positive)
+    steps.append(Step("As t -> oo the free part dies out and the bound is", bound))
+    steps.append(Step("The constant d = D sign(b) reaches it, so the bound is tight."))
+    return Result({"bound": bound, "decay_rate": a}, tuple(steps),
+                  references=("Khalil, Nonlinear Systems, ch. 9",))
+
+
+def bound_ultimate_lyapunov(loop: ClosedLoop, D: sp.Symbol, mu: sp.Symbol, region: sp.Basic = sp.true) -> Result:
+    """The Lyapunov estimate of the ultimate bound with ``V = x^2/2`` and fraction ``mu``.
+
+    ``V' <= -a x^2 + |b| D |x| = -(1 - mu) a x^2 - mu a x^2 + |b| D |x|``, and the last two terms
+    are ``<= 0`` for ``|x| >= rho = |b| D/(mu a)``; with ``alpha_1 = alpha_2 = r^2/2`` Theorem 4.18
+    gives the ultimate bound ``alpha_1^-1(alpha_2(rho)) = rho``.
+
+    Returns
+    -------
+    Result
+        ``lyapunov_bound`` and ``V``.
+    """
+    x, a, b = _scalar_coefficients(loop, region)
+    positive = positives_of(region)
+    radius = sp.Symbol("r", positive=True)
+    V = x ** 2 / 2
+    Vdot = sp.expand(V.diff(x) * loop.rhs[0])
+    steps = [Step("Take V = x^2/2; along the loop", sp.Eq(sp.Symbol("V_dot"), Vdot))]
+    worst = sp.expand(-a * radius ** 2 + sp.Abs(b) * D * radius)
+    steps.append(Step("With |d| <= D and r = |x|, V_dot <= ", worst))
+    split = -(1 - mu) * a * radius ** 2 + (-mu * a * radius ** 2 + sp.Abs(b) * D * radius)
+    steps.append(Step("Split off the fraction mu of the decrease:", split))
+    roots = [simplify_given(r, positive) for r in sp.solve(-mu * a * radius ** 2 + sp.Abs(b) * D * radius, radius)]
+    rho = next((r for r in roots if r != 0), None)
+    if rho is None:
+        raise DerivationError(f"{loop.name}: no positive radius beyond which V decreases")
+    steps.append(Step("The bracket is <= 0 for r >= rho, with", sp.Eq(sp.Symbol("rho"), rho)))
+    alpha = sp.Lambda(radius, radius ** 2 / 2)
+    bound = simplify_given(sp.solve(sp.Eq(alpha(radius), alpha(rho)), radius)[0], positive)
+    steps.append(Step("With alpha_1(r) = alpha_2(r) = r^2/2, Theorem 4.18 gives alpha_1^-1(alpha_2(rho)) =", bound))
+    return Result({"lyapunov_bound": bound, "V": V}, tuple(steps),
+                  references=("Khalil, Nonlinear Systems, sec. 4.8, Theorem 4.18",))

@@ -1,0 +1,164 @@
+"""Conditions on parameters: simplification inside an admissible region, and a normal form.
+
+A condition is a SymPy relational or an ``And`` of them. The admissible region of a claim (for
+example ``k_d > -1``) is given as expressions known to be positive there (``k_d + 1``); they are
+used to drop positive factors and to resolve ``Abs``. :func:`normalize_condition` turns a
+condition into a set of atoms ``(g, op)`` meaning ``g op 0`` with ``op`` one of ``>``, ``>=``,
+``!=``, ``==``, which the symbolic checks compare.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable
+
+import sympy as sp
+
+_FLIP = {sp.StrictLessThan: sp.StrictGreaterThan, sp.LessThan: sp.GreaterThan}
+_OPS = {sp.StrictGreaterThan: ">", sp.GreaterThan: ">=", sp.Unequality: "!=", sp.Equality: "=="}
+
+
+def positives_of(region: sp.Basic) -> tuple:
+    """Expressions that ``region`` (an ``And`` of strict inequalities) makes positive.
+
+    >>> k_d = sp.Symbol("k_d", real=True)
+    >>> positives_of(k_d > -1)
+    (k_d + 1,)
+    """
+    atoms = region.args if isinstance(region, sp.And) else (region,)
+    out = []
+    for a in atoms:
+        if isinstance(a, sp.StrictGreaterThan):
+            out.append(a.lhs - a.rhs)
+        elif isinstance(a, sp.StrictLessThan):
+            out.append(a.rhs - a.lhs)
+    return tuple(out)
+
+
+def region_substitution(positive: Iterable[sp.Expr]) -> tuple[dict, dict]:
+    """Maps into and out of the admissible region.
+
+    Each positive expression linear in a symbol ``x`` (``k_d + 1``) gives ``x -> P - 1`` with
+    a positive dummy ``P`` (``forward``) and ``P -> k_d + 1`` (``back``); inside, SymPy's
+    assumptions know the sign.
+    """
+    forward, back = {}, {}
+    for p in positive:
+        for x in sorted(p.free_symbols, key=str):
+            if sp.degree(p, x) == 1 and not x.is_positive and x not in forward:
+                fresh = sp.Dummy(f"pos_{x.name}", positive=True)
+                (value,) = sp.solve(sp.Eq(p, fresh), x)
+                forward[x], back[fresh] = value, p
+                break
+    return forward, back
+
+
+def _in_region(expr: sp.Basic, positive: Iterable[sp.Expr]):
+    forward, back = region_substitution(positive)
+    return expr.subs(forward), back
+
+
+def simplify_given(expr: sp.Basic, positive: Iterable[sp.Expr] = ()) -> sp.Basic:
+    """Simplify ``expr`` knowing that each expression in ``positive`` is positive.
+
+    Each positive expression that is linear in one symbol is replaced by a fresh positive
+    symbol, the expression is simplified (so ``Abs`` and ``sqrt`` resolve) and substituted back.
+
+    >>> k_d = sp.Symbol("k_d", real=True)
+    >>> simplify_given(sp.Abs(1/(1 + k_d)), [k_d + 1])
+    1/(k_d + 1)
+    """
+    expr, back = _in_region(expr, positive)
+    expr = sp.simplify(expr)
+    return sp.factor_terms(sp.simplify(expr.subs(back))) if back else expr
+
+
+def is_positive_given(expr: sp.Basic, positive: Iterable[sp.Expr] = ()) -> bool | None:
+    """Whether ``expr`` is positive where every expression in ``positive`` is (None: unknown).
+
+    >>> k_d, k_p = sp.Symbol("k_d", real=True), sp.Symbol("k_p", positive=True)
+    >>> is_positive_given(k_p/(1 + k_d), [k_d + 1])
+    True
+    """
+    return sp.simplify(_in_region(expr, positive)[0]).is_positive
+
+
+def _sign_of(f: sp.Expr, positive) -> int:
+    """+1 or -1 when the sign of ``f`` is known, 0 otherwise."""
+    if f.is_positive:
+        return 1
+    if f.is_negative:
+        return -1
+    for p in positive:
+        ratio = sp.cancel(f / p)
+        if ratio.is_number and ratio != 0:
+            return 1 if ratio > 0 else -1
+    return 0
+
+
+def _normalize_atom(rel: sp.Basic, positive) -> set:
+    if rel is sp.true:
+        return set()
+    if rel is sp.false:
+        return {(sp.Integer(0), ">")}
+    if type(rel) in _FLIP:
+        rel = _FLIP[type(rel)](rel.rhs, rel.lhs)
+    if type(rel) not in _OPS:
+        raise ValueError(f"not a relational: {rel}")
+    op = _OPS[type(rel)]
+    g = sp.together(rel.lhs - rel.rhs)
+    num, den = sp.fraction(g)
+    coeff, factors = sp.factor_list(sp.expand(num * den) if op in (">", ">=") else num)
+    sign = 1 if coeff > 0 else -1
+    kept = sp.Integer(1)
+    for f, mult in factors:
+        s = _sign_of(f, positive)
+        if s and op in (">", ">="):
+            sign *= s ** mult
+        elif s and op in ("!=", "=="):
+            continue
+        else:
+            kept *= f ** (mult if op in ("!=", "==") or mult % 2 == 0 else 1)
+    if kept == 1:
+        holds = sign > 0 if op in (">", ">=") else op == "!="
+        return set() if holds else {(sp.Integer(0), ">")}
+    kept = sp.expand(sign * kept) if op in (">", ">=") else sp.expand(kept)
+    if op in ("!=", "==") and sp.default_sort_key(-kept) < sp.default_sort_key(kept):
+        kept = sp.expand(-kept)
+    return {(kept, op)}
+
+
+def normalize_condition(cond: sp.Basic, positive: Iterable[sp.Expr] = ()) -> frozenset:
+    """The atoms ``(g, op)`` of ``cond`` (an ``And`` of relationals), in a normal form.
+
+    Positive factors (by assumption or in ``positive``) are dropped and negative ones flip the
+    relation, so ``tau*k_d > tau*T_a*k_p`` and ``k_d - T_a*k_p > 0`` have the same atoms.
+
+    >>> k_p, k_i = sp.symbols("k_p k_i", real=True)
+    >>> sorted(normalize_condition((2*k_p > 0) & (k_i > 0)), key=str)
+    [(k_i, '>'), (k_p, '>')]
+    """
+    positive = tuple(positive)
+    cond = sp.sympify(cond)
+    atoms = cond.args if isinstance(cond, sp.And) else (cond,)
+    out = set()
+    for a in atoms:
+        out |= _normalize_atom(a, positive)
+    return frozenset(out)
+
+
+def condition_from_atoms(atoms: Iterable) -> sp.Basic:
+    """Rebuild a readable condition from atoms, solving each linear atom for a lone symbol."""
+    rels = []
+    for g, op in sorted(atoms, key=lambda a: sp.default_sort_key(a[0])):
+        rel = {">": sp.StrictGreaterThan, ">=": sp.GreaterThan, "!=": sp.Unequality, "==": sp.Equality}[op]
+        for x in sorted(g.free_symbols, key=str):
+            c = g.coeff(x)
+            if c in (1, -1) and not (g - c * x).has(x):
+                rest = -(g - c * x) / c
+                if c == -1 and op in (">", ">="):
+                    rel = {">": sp.StrictLessThan, ">=": sp.LessThan}[op]
+                rels.append(rel(x, rest))
+                break
+        else:
+            rels.append(rel(g, 0))
+    return sp.And(*rels)

@@ -1,0 +1,114 @@
+"""Linear analyses of a closed loop: characteristic polynomial, eigenvalues, Routh-Hurwitz.
+
+References
+----------
+E. J. Routh (1877), A. Hurwitz (1895); see K. Ogata, *Modern Control Engineering*, ch. 5, for the
+Routh array with symbolic coefficients.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..errors import DerivationError
+from ..model import ClosedLoop, Step
+from .conditions import condition_from_atoms, normalize_condition, positives_of
+from .result import Result
+
+#: The Laplace variable.
+s = sp.Symbol("s")
+
+
+def linearize(loop: ClosedLoop) -> sp.Matrix:
+    """The Jacobian of the closed loop at the origin with ``d = 0``."""
+    origin = {x: 0 for x in loop.states} | {loop.disturbance: 0}
+    return sp.Matrix(loop.rhs).jacobian(loop.states).subs(origin)
+
+
+def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Result:
+    """``det(s I - A)`` of the loop linearised at the origin, denominators cleared.
+
+    Returns
+    -------
+    Result
+        ``char_poly`` (a polynomial in ``s``, equal to ``det(sI - A)`` up to a non-zero factor)
+        and ``A``.
+
+    Examples
+    --------
+    >>> from controlproofs.model import Plant, Law, close_loop
+    >>> v, d, u, k_p = sp.symbols("v d u k_p", real=True)
+    >>> derive_characteristic_polynomial(close_loop(Plant((v,), (u + d,), u, d), Law(-k_p*v, (k_p,))))["char_poly"]
+    k_p + s
+    """
+    A = linearize(loop)
+    steps = [Step("Linearise at the origin with d = 0: the Jacobian is", A)]
+    det = sp.factor(sp.together((var * sp.eye(A.shape[0]) - A).det()))
+    steps.append(Step("Its characteristic polynomial det(sI - A) is", det))
+    num, den = sp.fraction(det)
+    poly = sp.collect(sp.expand(num), var)
+    if den != 1:
+        steps.append(Step(f"Multiply by the non-zero factor {den}:", poly))
+    return Result({"char_poly": poly, "A": A}, tuple(steps))
+
+
+def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The roots of ``char_poly`` with their multiplicities, as a tuple (a multiset)."""
+    roots = sp.roots(sp.Poly(char_poly, var))
+    if sum(roots.values()) != sp.degree(char_poly, var):
+        raise DerivationError(f"SymPy found only some roots of {char_poly}")
+    values = tuple(r for r, m in roots.items() for _ in range(m))
+    steps = (Step("The eigenvalues are the roots of the characteristic polynomial:", sp.Tuple(*values)),)
+    return Result({"eigenvalues": sp.Tuple(*values)}, steps)
+
+
+def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
+    """The Routh array of ``char_poly`` (rows of symbolic entries, highest power first)."""
+    coeffs = sp.Poly(char_poly, var).all_coeffs()
+    n = len(coeffs) - 1
+    rows = [coeffs[0::2], coeffs[1::2]]
+    width = len(rows[0])
+    rows = [r + [sp.Integer(0)] * (width - len(r)) for r in rows]
+    for _ in range(n - 1):
+        above, top = rows[-1], rows[-2]
+        pivot = above[0]
+        if sp.simplify(pivot) == 0:
+            raise DerivationError(f"the Routh array of {char_poly} has a zero in its first column; "
+                                  "the epsilon method is not implemented")
+        new = [sp.cancel((pivot * top[j + 1] - top[0] * above[j + 1]) / pivot) for j in range(width - 1)]
+        rows.append(new + [sp.Integer(0)])
+    return rows[: n + 1]
+
+
+def derive_hurwitz(char_poly: sp.Expr, var: sp.Symbol = s, region: sp.Basic = sp.true) -> Result:
+    """Routh-Hurwitz conditions for ``char_poly`` with symbolic coefficients, of any degree.
+
+    All roots have negative real part iff the first column of the Routh array has no sign
+    change. Each entry ``c_i`` gives the condition ``c_i c_0 > 0``; factors that are positive
+    by assumption or in ``region`` (the claim's admissible range, e.g. ``k_d > -1``) are
+    dropped.
+
+    Returns
+    -------
+    Result
+        ``hurwitz`` (an ``And`` of relationals) and ``routh_column``.
+
+    Examples
+    --------
+    >>> k_p, k_i = sp.symbols("k_p k_i", real=True)
+    >>> derive_hurwitz(s**2 + k_p*s + k_i)["hurwitz"]
+    (k_i > 0) & (k_p > 0)
+    """
+    rows = routh_array(char_poly, var)
+    column = [r[0] for r in rows]
+    steps = [Step("The Routh array has the first column", sp.Matrix(column))]
+    positive = positives_of(region)
+    atoms = normalize_condition(sp.And(*[sp.StrictGreaterThan(sp.expand(c * column[0]), 0)
+                                         for c in column[1:]]), positive)
+    cond = condition_from_atoms(atoms)
+    text = "No sign change in the first column"
+    if region is not sp.true:
+        text += f" (with {region})"
+    steps.append(Step(text + ":", cond))
+    return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps),
+                  references=("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",))

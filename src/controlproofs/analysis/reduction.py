@@ -1,0 +1,148 @@
+"""Feed-forward cancellation, singular-perturbation order reduction and control peaks.
+
+References
+----------
+H. K. Khalil, *Nonlinear Systems*, 3rd ed., 2002, ch. 11 (singular perturbation: the reduced
+model at ``epsilon = 0`` and the boundary layer); P. Kokotovic, H. K. Khalil, J. O'Reilly,
+*Singular Perturbation Methods in Control*, SIAM, 1999, ch. 1 (high-gain feedback).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sp
+
+from ..errors import DerivationError
+from ..model import ClosedLoop, Plant, Step, rate, t
+from .result import Result
+
+
+@dataclass(frozen=True)
+class FeedforwardResult(Result):
+    """A :class:`Result` that also carries the plant seen by the feedback part of the control."""
+
+    plant: Plant | None = None
+
+
+def initial_value(x: sp.Symbol) -> sp.Symbol:
+    """The symbol of ``x(0)``, named ``x_0`` (``v_0``, ``x1_0``)."""
+    return sp.Symbol(f"{x.name}_0", real=True)
+
+
+def derive_feedforward(plant: Plant, feedback: sp.Symbol) -> FeedforwardResult:
+    """The feed-forward ``u_ff`` that cancels the drift: ``u = u_ff + feedback``.
+
+    ``u_ff`` solves ``f(x, u_ff, 0) = 0``: with no disturbance and no feedback the state rests.
+
+    Returns
+    -------
+    FeedforwardResult
+        ``u_ff``, the rate of each state under ``u = u_ff + feedback`` (named ``v_dot``, ...),
+        and ``plant``: the plant with input ``feedback``.
+    """
+    u, d = plant.input, plant.disturbance
+    driven = [(x, f) for x, f in zip(plant.states, plant.rhs) if sp.sympify(f).has(u)]
+    if len(driven) != 1:
+        raise DerivationError(f"{plant.name}: feed-forward needs u in exactly one equation")
+    x, f = driven[0]
+    steps = [Step(f"The drift of {x} (no control, no disturbance) is", sp.simplify(f.subs({u: 0, d: 0})))]
+    solutions = sp.solve(sp.Eq(f.subs(d, 0), 0), u)
+    if len(solutions) != 1:
+        raise DerivationError(f"{plant.name}: no unique feed-forward cancels the drift")
+    u_ff = solutions[0]
+    steps.append(Step("Choose the feed-forward that makes it vanish:", sp.Eq(sp.Symbol("u_ff"), u_ff)))
+    rhs = tuple(sp.simplify(g.subs(u, u_ff + feedback)) for g in plant.rhs)
+    steps.append(Step(f"With u = u_ff + {feedback} the drift cancels:", sp.Eq(rate(x), rhs[plant.states.index(x)])))
+    reduced = Plant(plant.states, rhs, feedback, d, plant.parameters, f"{plant.name} with feed-forward")
+    quantities = {"u_ff": u_ff} | {rate(y).name: g for y, g in zip(plant.states, rhs)}
+    return FeedforwardResult(quantities, tuple(steps), plant=reduced)
+
+
+def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result:
+    """The reduced model of a loop with small parameter ``epsilon`` (``tau``), at ``epsilon = 0``.
+
+    A state whose rate grows like ``1/epsilon`` is fast: multiplying its equation by
+    ``epsilon`` and setting ``epsilon = 0`` leaves an algebraic relation ``g(x) = 0`` (the slow
+    manifold), so the order drops by the number of fast states. The slow states follow the
+    reduced equations, solved by ``dsolve`` from their initial values.
+
+    Returns
+    -------
+    Result
+        ``manifold`` (``g``, or a tuple of them), ``order`` (of the reduced model) and
+        ``<state>_reduced`` for every state, as functions of ``t``.
+    """
+    fast, algebraic = [], []
+    steps = []
+    for x, f in zip(loop.states, loop.rhs):
+        g = sp.limit(sp.expand(epsilon * f), epsilon, 0)
+        if g != 0:
+            fast.append(x)
+            algebraic.append(sp.factor(g))
+            steps.append(Step(f"Multiply the {x} equation by {epsilon}:", sp.Eq(epsilon * rate(x), sp.expand(epsilon * f))))
+    if not fast:
+        raise DerivationError(f"{loop.name}: no rate grows like 1/{epsilon}; nothing to reduce")
+    steps.append(Step(f"At {epsilon} = 0 these become algebraic (the order drops by {len(fast)}):",
+                      sp.Tuple(*[sp.Eq(0, g) for g in algebraic])))
+    solved = sp.solve(algebraic, fast, dict=True)
+    if len(solved) != 1:
+        raise DerivationError(f"{loop.name}: the slow manifold does not give the fast states uniquely")
+    on_manifold = solved[0]
+    steps.append(Step("Solve for the fast state(s):", sp.Tuple(*[sp.Eq(x, e) for x, e in on_manifold.items()])))
+    slow = [x for x in loop.states if x not in fast]
+    reduced = {}
+    if slow:
+        funcs = {x: sp.Function(x.name)(t) for x in slow}
+        equations = [sp.Eq(funcs[x].diff(t), sp.limit(f.subs(on_manifold), epsilon, 0).subs(funcs))
+                     for x, f in zip(loop.states, loop.rhs) if x in slow]
+        steps.append(Step("The reduced model:", sp.Tuple(*equations)))
+        ics = {funcs[x].subs(t, 0): initial_value(x) for x in slow}
+        solution = sp.dsolve(equations if len(equations) > 1 else equations[0], ics=ics)
+        for eq in solution if isinstance(solution, list) else [solution]:
+            reduced[next(x for x in slow if funcs[x] == eq.lhs)] = sp.simplify(eq.rhs)
+        steps.append(Step("Its solution (dsolve):", sp.Tuple(*[sp.Eq(x, e) for x, e in reduced.items()])))
+    for x in fast:
+        reduced[x] = sp.simplify(on_manifold[x].subs(reduced))
+    quantities = {f"{x.name}_reduced": reduced[x] for x in loop.states}
+    quantities["manifold"] = algebraic[0] if len(algebraic) == 1 else sp.Tuple(*algebraic)
+    quantities["order"] = sp.Integer(len(slow))
+    return Result(quantities, tuple(steps), references=("Khalil, Nonlinear Systems, ch. 11",
+                                                        "Kokotovic, Khalil, O'Reilly, ch. 1"))
+
+
+def derive_free_response(loop: ClosedLoop) -> Result:
+    """The solution of the loop with ``d = 0`` from ``x(0) = x_0``, by the matrix exponential."""
+    A = sp.Matrix(loop.rhs).subs(loop.disturbance, 0).jacobian(loop.states)
+    if A.has(*loop.states) or sp.simplify(A * sp.Matrix(loop.states) - sp.Matrix(loop.rhs).subs(loop.disturbance, 0)) != sp.zeros(len(loop.states), 1):
+        raise DerivationError(f"{loop.name}: the free response needs a linear loop")
+    x0 = sp.Matrix([initial_value(x) for x in loop.states])
+    solution = sp.simplify((A * t).exp() * x0)
+    steps = (Step("With d = 0 the loop is x' = A x, so x(t) = exp(A t) x_0:", sp.Tuple(*solution)),)
+    return Result({x.name: e for x, e in zip(loop.states, solution)}, steps)
+
+
+def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u") -> Result:
+    """The value at ``t = 0`` and the peak of ``|signal|`` along the free response (``d = 0``).
+
+    The peak is ``|signal(0)|`` when ``signal(t)^2`` is non-increasing for ``t >= 0`` (shown by
+    the sign of its derivative); otherwise only the initial value is returned.
+
+    Returns
+    -------
+    Result
+        ``initial`` and, when it could be shown, ``peak``.
+    """
+    response = derive_free_response(loop)
+    along = signal.subs(loop.disturbance, 0).subs({x: response[x.name] for x in loop.states})
+    steps = list(response.steps) + [Step(f"Along it, {name}(t) =", sp.simplify(along))]
+    initial = sp.simplify(along.subs(t, 0))
+    steps.append(Step(f"At t = 0, {name} =", initial))
+    quantities = {"initial": initial}
+    tau = sp.Symbol("t", positive=True)
+    slope = sp.simplify(sp.diff(along ** 2, t).subs(t, tau))
+    if slope.is_nonpositive:
+        steps.append(Step(f"d/dt ({name}^2) = {sp.factor(slope)} <= 0 for t > 0, so |{name}| is largest at t = 0:",
+                          sp.Abs(initial)))
+        quantities["peak"] = sp.Abs(initial)
+    return Result(quantities, tuple(steps))

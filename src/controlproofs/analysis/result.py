@@ -1,0 +1,41 @@
+"""The value every analysis returns: named quantities and the proof steps that produced them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Mapping
+
+import sympy as sp
+
+from ..model import Step
+
+
+@dataclass(frozen=True)
+class Result:
+    """Named results of one analysis, with the steps that derived them.
+
+    The steps come from the same computation that gives the quantities, so the narrative and
+    the answer cannot drift apart. ``notes`` hold remarks the renderers show beside the steps
+    (a condition used, a reference).
+    """
+
+    quantities: Mapping[str, sp.Basic]
+    steps: tuple = ()
+    notes: tuple = ()
+    references: tuple = field(default=())
+
+    def __post_init__(self):
+        object.__setattr__(self, "quantities", MappingProxyType(dict(self.quantities)))
+
+    def __getitem__(self, name: str) -> sp.Basic:
+        return self.quantities[name]
+
+    def _repr_markdown_(self) -> str:
+        lines = [f"- {s.text} ${sp.latex(s.expr)}$" if s.expr is not None else f"- {s.text}" for s in self.steps]
+        lines += [f"- **{k}** = ${sp.latex(v)}$" for k, v in self.quantities.items()]
+        return "\n".join(lines)
+
+
+def step(text: str, expr: sp.Basic | None = None) -> Step:
+    return Step(text, expr)

@@ -1,0 +1,64 @@
+"""Steady state of a closed loop: equilibria under constant ``d``, amplitude under ``D sin(omega t)``."""
+
+from __future__ import annotations
+
+import sympy as sp
+
+from ..errors import DerivationError
+from ..model import ClosedLoop, Step
+from .conditions import positives_of, simplify_given
+from .linear import linearize, s
+from .result import Result
+
+
+def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Result:
+    """The equilibrium of the loop under a constant disturbance ``d``: all rates set to zero.
+
+    With ``stability`` (a Hurwitz result) the equilibrium is also the final value of every
+    trajectory, and the step says so.
+
+    Returns
+    -------
+    Result
+        One quantity per state, named by the state (``v``, ``z``, ...).
+    """
+    steps = [Step("With d constant, set every rate to zero:", sp.Tuple(*[sp.Eq(f, 0) for f in loop.rhs]))]
+    solutions = sp.solve(list(loop.rhs), list(loop.states), dict=True)
+    if len(solutions) != 1:
+        raise DerivationError(f"{loop.name}: expected one equilibrium, found {len(solutions)}")
+    sol = {x: sp.simplify(solutions[0].get(x, x)) for x in loop.states}
+    steps.append(Step("The unique equilibrium is", sp.Tuple(*[sp.Eq(x, sol[x]) for x in loop.states])))
+    if stability is not None:
+        steps.append(Step("The loop is asymptotically stable when", stability["hurwitz"]))
+        steps.append(Step("so every trajectory tends to this equilibrium."))
+    return Result({x.name: sol[x] for x in loop.states}, tuple(steps))
+
+
+def derive_transfer(loop: ClosedLoop, state: sp.Symbol) -> Result:
+    """The transfer function from ``d`` to ``state`` of the loop linearised at the origin."""
+    A = linearize(loop)
+    B = sp.Matrix(loop.rhs).diff(loop.disturbance).subs({x: 0 for x in loop.states})
+    C = sp.Matrix([[1 if x == state else 0 for x in loop.states]])
+    G = sp.factor(sp.simplify((C * (s * sp.eye(A.shape[0]) - A).inv() * B)[0]))
+    return Result({"G": G}, (Step(f"The transfer function from d to {state} is G(s) = C (sI - A)^-1 B =", G),))
+
+
+def derive_amplitude(loop: ClosedLoop, state: sp.Symbol, D: sp.Symbol, omega: sp.Symbol,
+                     region: sp.Basic = sp.true) -> Result:
+    """The steady-state amplitude of ``state`` for ``d = D sin(omega t)``: ``D |G(i omega)|``.
+
+    Valid when the loop is asymptotically stable (the transient dies out), so ``region`` should
+    contain the stability condition.
+    """
+    transfer = derive_transfer(loop, state)
+    num, den = sp.fraction(sp.together(transfer["G"]))
+    steps = list(transfer.steps)
+    mags = []
+    for part in (num, den):
+        re, im = sp.expand(part.subs(s, sp.I * omega)).as_real_imag()
+        mags.append(sp.sqrt(sp.factor(re) ** 2 + sp.factor(im) ** 2))
+    steps.append(Step("Substitute s = i omega and take |a + ib| = sqrt(a^2 + b^2) of numerator and denominator:",
+                      mags[0] / mags[1]))
+    amplitude = simplify_given(D * mags[0] / mags[1], positives_of(region))
+    steps.append(Step("The steady-state amplitude is D |G(i omega)|:", amplitude))
+    return Result({"amplitude": amplitude, "G": transfer["G"]}, tuple(steps))

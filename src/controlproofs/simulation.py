@@ -1,0 +1,289 @@
+"""Numerical simulation: the one place that calls ``lambdify`` and ``solve_ivp``.
+
+:func:`simulate` integrates a :class:`~controlproofs.model.ClosedLoop`. :func:`simulate_unsolved`
+integrates the plant and the law *without* the symbolic solution of the algebraic loop: at each
+evaluation it solves ``x' = f(x, u(x, x'), d)`` for ``x'`` numerically, so it is an independent
+path to check a derived closed loop against.
+
+Solver choice (``method="auto"``): the spectral radius ``rho`` of the numeric Jacobian at the
+initial state decides. When ``rho * t_end > 2000`` (small ``tau``) the problem is stiff and
+``Radau`` is used; otherwise ``DOP853``. Defaults ``rtol=1e-10``, ``atol=1e-12``.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+from typing import Callable, Mapping
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from .errors import ModelError, SimulationError
+from .model import ClosedLoop, rate, t
+
+STIFF_THRESHOLD = 2000.0
+NEWTON_TOL = 1e-13
+MAX_NEWTON = 20
+_SCALAR = [{"sign": lambda x: float(np.sign(x)), "Heaviside": lambda x: float(x > 0)}, "math"]
+_ARRAY = [{"sign": np.sign}, "numpy"]
+
+Signal = Callable[[float], float]
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A simulated trajectory: time ``t`` and one column per state, by name.
+
+    ``method``, ``rtol``, ``atol`` and ``nfev`` say how it was computed; ``events`` holds, per
+    event function, the times at which it fired; ``message`` is the solver's.
+    """
+
+    t: np.ndarray
+    names: tuple
+    y: np.ndarray
+    method: str
+    rtol: float
+    atol: float
+    nfev: int
+    message: str = ""
+    events: tuple = ()
+    event_states: tuple = ()
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        try:
+            return self.y[self.names.index(name)]
+        except ValueError:
+            raise KeyError(f"no column {name!r}; columns are t, {', '.join(self.names)}") from None
+
+    def to_csv(self, digits: int = 12) -> str:
+        rows = [",".join(("t",) + self.names)]
+        for j, tj in enumerate(self.t):
+            rows.append(",".join(f"{v:.{digits}g}" for v in (tj, *self.y[:, j])))
+        return "\n".join(rows) + "\n"
+
+
+def _values(names, params: Mapping[str, float], what: str) -> list:
+    missing = [n for n in names if n not in params]
+    if missing:
+        raise ModelError(f"{what} needs value(s) for {', '.join(missing)}")
+    return [float(params[n]) for n in names]
+
+
+def compile_expression(expr: sp.Basic, symbols, vectorized: bool = False) -> Callable:
+    """``expr`` as a Python function of ``symbols`` (scalar ``math`` code unless ``vectorized``)."""
+    return sp.lambdify(list(symbols), expr, modules=_ARRAY if vectorized else _SCALAR)
+
+
+def compile_signal(signal, params: Mapping[str, float]) -> Signal:
+    """A disturbance as a function of time: a number, a callable, or a SymPy expression in ``t``."""
+    if callable(signal) and not isinstance(signal, sp.Basic):
+        return signal
+    if isinstance(signal, str):
+        raise TypeError("parse user text with controlproofs.expressions.parse_expression first")
+    expr = sp.sympify(signal)
+    values = {s: (t if s.name == "t" else params[s.name]) for s in expr.free_symbols if s.name in params or s.name == "t"}
+    expr = expr.subs(values)
+    extra = expr.free_symbols - {t}
+    if extra:
+        raise ModelError(f"the disturbance uses {', '.join(sorted(map(str, extra)))}, which have no value")
+    if expr.is_number:
+        value = float(expr)
+        return lambda _t: value
+    return compile_expression(expr, [t])
+
+
+@functools.lru_cache(maxsize=256)
+def _compile_loop(loop: ClosedLoop):
+    args = [t, *loop.states, loop.disturbance, *loop.parameters]
+    rhs = compile_expression(sp.Tuple(*loop.rhs), args)
+    control = compile_expression(loop.control, args)
+    return rhs, control
+
+
+class _LoopFunction:
+    """``f(t, x)`` for ``solve_ivp`` with the parameters and the disturbance bound in."""
+
+    def __init__(self, loop: ClosedLoop, params: Mapping[str, float], disturbance):
+        self.rhs, self.control_fn = _compile_loop(loop)
+        self.p = _values([p.name for p in loop.parameters], params, loop.name)
+        self.d = compile_signal(disturbance, params)
+
+    def __call__(self, time, x):
+        return self.rhs(time, *x, self.d(time), *self.p)
+
+    def control(self, time, x):
+        return self.control_fn(time, *x, self.d(time), *self.p)
+
+
+def numeric_jacobian(f: Callable, x: np.ndarray, time: float = 0.0, h: float = 1e-6) -> np.ndarray:
+    """Central-difference Jacobian of ``f(t, x)`` at ``x``."""
+    x = np.asarray(x, dtype=float)
+    cols = []
+    for i in range(x.size):
+        e = np.zeros_like(x)
+        e[i] = h
+        cols.append((np.asarray(f(time, x + e)) - np.asarray(f(time, x - e))) / (2 * h))
+    return np.array(cols).T
+
+
+def loop_jacobian(loop: ClosedLoop, params: Mapping[str, float], x=None) -> np.ndarray:
+    """The numeric Jacobian of the loop at ``x`` (default the origin) with ``d = 0``."""
+    f = _LoopFunction(loop, params, 0.0)
+    return numeric_jacobian(f, np.zeros(len(loop.states)) if x is None else x)
+
+
+def _initial_state(states, params, x0) -> np.ndarray:
+    x0 = dict(x0 or {})
+    unknown = set(x0) - {x.name for x in states}
+    if unknown:
+        raise ModelError(f"initial value(s) for unknown state(s) {', '.join(sorted(unknown))}; "
+                         f"states are {', '.join(x.name for x in states)}")
+    return np.array([float(x0.get(x.name, params.get(f"{x.name}_0", 0.0))) for x in states])
+
+
+def choose_method(f: Callable, y0: np.ndarray, t_end: float) -> str:
+    """``Radau`` when the problem is stiff over ``[0, t_end]``, else ``DOP853``."""
+    try:
+        radius = max(abs(np.linalg.eigvals(numeric_jacobian(f, y0))))
+    except (ValueError, ZeroDivisionError, OverflowError, np.linalg.LinAlgError):
+        return "Radau"
+    return "Radau" if radius * t_end > STIFF_THRESHOLD else "DOP853"
+
+
+def _integrate(f, names, y0, t_end, t_eval, method, rtol, atol, events, max_step, dense=False):
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise ModelError(f"t_end must be a positive number, not {t_end}")
+    if method == "auto":
+        method = choose_method(f, y0, t_end)
+    try:
+        sol = solve_ivp(f, (0.0, t_end), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
+                        events=events, max_step=max_step, dense_output=dense)
+    except (ValueError, ZeroDivisionError, OverflowError) as err:
+        raise SimulationError(f"the integration failed ({err})") from err
+    if sol.status < 0:
+        raise SimulationError(f"the integration failed at t = {sol.t[-1]:.6g}: {sol.message}")
+    traj = Trajectory(sol.t, tuple(names), sol.y, method, rtol, atol, sol.nfev, sol.message,
+                      tuple(sol.t_events or ()), tuple(sol.y_events or ()))
+    return (traj, sol.sol) if dense else traj
+
+
+def simulate(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
+             disturbance=0.0, t_end: float = 10.0, samples: int | None = None, t_eval=None,
+             method: str = "auto", rtol: float = 1e-10, atol: float = 1e-12, events=None,
+             max_step: float = np.inf, dense: bool = False):
+    """Integrate the closed loop from ``x0`` over ``[0, t_end]``.
+
+    Parameters
+    ----------
+    loop : ClosedLoop
+    params : mapping of str to float
+        A value for every parameter of the loop, by name. An initial value missing from ``x0``
+        is taken from ``params["<state>_0"]``, else 0.
+    disturbance : float, callable or SymPy expression in ``t``
+        ``d(t)``; an expression may use the parameters by name (``D*sin(omega*t)``).
+    samples : int, optional
+        Output at ``samples`` points evenly spaced over ``[0, t_end]`` (else the solver's steps).
+    events : list of callables ``g(t, x)``, optional
+        Passed to ``solve_ivp`` (with their ``terminal`` and ``direction`` attributes).
+    dense : bool
+        Also return the dense-output interpolant: ``(trajectory, sol)``.
+
+    Raises
+    ------
+    ModelError
+        On a missing parameter or an unknown state.
+    SimulationError
+        When the solver fails.
+
+    Examples
+    --------
+    >>> from controlproofs.model import Plant, Law, close_loop
+    >>> v, d, u, k_p = sp.symbols("v d u k_p", real=True)
+    >>> loop = close_loop(Plant((v,), (u + d,), u, d), Law(-k_p*v, (k_p,)))
+    >>> traj = simulate(loop, {"k_p": 2.0}, {"v": 1.0}, t_end=1.0, samples=3)
+    >>> [round(x, 9) for x in traj["v"].tolist()]
+    [1.0, 0.367879441, 0.135335283]
+    """
+    f = _LoopFunction(loop, params, disturbance)
+    y0 = _initial_state(loop.states, params, x0)
+    if samples is not None:
+        if samples < 2:
+            raise ModelError(f"samples must be at least 2, not {samples}")
+        t_eval = np.linspace(0.0, t_end, samples)
+    return _integrate(f, [x.name for x in loop.states], y0, t_end, t_eval, method, rtol, atol,
+                      events, max_step, dense)
+
+
+def control_along(loop: ClosedLoop, params: Mapping[str, float], traj: Trajectory, disturbance=0.0,
+                  expr: sp.Expr | None = None) -> np.ndarray:
+    """``u`` (or another expression of the states and ``d``) along a trajectory."""
+    if expr is None:
+        f = _LoopFunction(loop, params, disturbance)
+        return np.array([f.control(tj, traj.y[:, j]) for j, tj in enumerate(traj.t)])
+    args = [t, *loop.states, loop.disturbance, *loop.parameters]
+    g = compile_expression(expr, args)
+    d = compile_signal(disturbance, params)
+    p = _values([p.name for p in loop.parameters], params, loop.name)
+    return np.array([g(tj, *traj.y[:, j], d(tj), *p) for j, tj in enumerate(traj.t)])
+
+
+@functools.lru_cache(maxsize=64)
+def _compile_unsolved(loop: ClosedLoop):
+    plant, law = loop.plant, loop.law
+    states = loop.states
+    rates = [rate(x) for x in states]
+    params = list(loop.parameters) + [p for p in plant.parameters + law.parameters if p not in loop.parameters]
+    args = [t, *states, *rates, loop.disturbance, *params]
+    u = compile_expression(law.control, args)
+    f_args = [t, *plant.states, plant.input, plant.disturbance, *params]
+    f = compile_expression(sp.Tuple(*plant.rhs), f_args)
+    integrals = compile_expression(sp.Tuple(*[e for _, e in law.integrals]), args)
+    implicit = law.control.has(*rates)
+    return u, f, integrals, [p.name for p in params], len(plant.states), implicit
+
+
+def simulate_unsolved(loop: ClosedLoop, params: Mapping[str, float], x0=None, disturbance=0.0,
+                      t_end: float = 10.0, t_eval=None, rtol: float = 1e-10, atol: float = 1e-12,
+                      method: str = "auto") -> Trajectory:
+    """Integrate ``loop.plant`` under ``loop.law`` without the symbolic closed loop.
+
+    The law is evaluated as written; when it uses rates, ``x' = f(x, u(x, x'), d)`` is solved
+    for ``x'`` at every evaluation by Newton's method with a finite-difference Jacobian (to a
+    residual of ``NEWTON_TOL`` relative), starting from the rates of the previous evaluation.
+    """
+    u, f, integrals, names, n_plant, implicit = _compile_unsolved(loop)
+    p = _values(names, params, loop.name)
+    d = compile_signal(disturbance, params)
+    n = len(loop.states)
+    guess = np.zeros(n)
+
+    def rates_at(time, x, r):
+        dt = d(time)
+        uu = u(time, *x, *r, dt, *p)
+        plant_rates = f(time, *x[:n_plant], uu, dt, *p)
+        return np.concatenate([np.asarray(plant_rates, float), np.asarray(integrals(time, *x, *r, dt, *p), float)])
+
+    def rhs(time, x):
+        nonlocal guess
+        if not implicit:
+            return rates_at(time, x, np.zeros(n))
+        residual = lambda r: r - rates_at(time, x, r)  # noqa: E731
+        r = guess
+        for _ in range(MAX_NEWTON):
+            F = residual(r)
+            if np.max(np.abs(F)) <= NEWTON_TOL * (1.0 + np.max(np.abs(r))):
+                guess = r
+                return r
+            J = numeric_jacobian(lambda _t, q: residual(q), r, time, h=1e-7 * (1.0 + np.max(np.abs(r))))
+            try:
+                r = r - np.linalg.solve(J, F)
+            except np.linalg.LinAlgError:
+                raise SimulationError(f"the algebraic loop is singular at t = {time:.6g} "
+                                      "(is the loop solvable at these parameters?)") from None
+        raise SimulationError(f"the algebraic loop did not converge at t = {time:.6g}")
+
+    y0 = _initial_state(loop.states, params, x0)
+    return _integrate(rhs, [x.name for x in loop.states], y0, t_end, t_eval, method, rtol, atol, None, np.inf)
