@@ -1,1 +1,32 @@
-"""controlproofs: derive a control lecture's proofs with SymPy and check them by simulation."""
+"""controlproofs: derive a control lecture's proofs with SymPy and check them by simulation.
+
+The pipeline: a :class:`Plant` and a :class:`Law` make a :class:`ClosedLoop` (:func:`close_loop`);
+analyses (``derive_*``, ``bound_*``, ``reduce_*``) return results with their proof steps;
+:func:`make_claim` binds a statement and its quantities to a symbolic and a numeric check;
+:func:`check_claim` returns a :class:`Verdict`. Claims are found by id with :func:`find_claims`.
+
+>>> import controlproofs as cp
+>>> verdict = cp.check_claim(cp.get_claim("first-order/p/ultimate-bound"), draws=2)
+>>> verdict.passed, verdict.symbolic.value, verdict.numeric.status.value
+(True, 'proved', 'passed')
+"""
+
+from .analysis.audit import AuditEntry, audit_decreasing, audit_equal, audit_smaller
+from .analysis.bounds import bound_ultimate, bound_ultimate_lyapunov
+from .analysis.linear import derive_characteristic_polynomial, derive_eigenvalues, derive_hurwitz, routh_array, s
+from .analysis.reduction import (derive_feedforward, derive_free_response, derive_peak, initial_value,
+                                 reduce_singular_perturbation)
+from .analysis.result import Result
+from .analysis.steady import derive_amplitude, derive_equilibrium, derive_transfer
+from .checks import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius,
+                     MatchesTrajectory, NumericCheck, Peak, ReducedSolution, StabilityCondition,
+                     SteadyAmplitude, UltimateBound)
+from .claims import Claim, Numeric, Parameter, Verdict, check_claim, make_claim
+from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
+from .expressions import parse_expression
+from .model import ClosedLoop, Law, Plant, Step, close_loop, rate, t
+from .registry import all_claims, claim, claim_ids, find_claims, get_claim
+from .simulation import Trajectory, simulate, simulate_unsolved
+from .symbolic import Comparison, Symbolic
+
+__version__ = "0.1.0"

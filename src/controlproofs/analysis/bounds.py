@@ -22,7 +22,7 @@ def _scalar_coefficients(loop: ClosedLoop, region):
     (x,) = loop.states
     f = sp.expand(loop.rhs[0])
     a, b = -f.diff(x), f.diff(loop.disturbance)
-    if sp.simplify(f - (-a * x + b * loop.disturbance)) != 0 or a.has(x, loop.disturbance) or b.has(x):
+    if sp.expand(f - (-a * x + b * loop.disturbance)) != 0 or a.has(x, loop.disturbance) or b.has(x):
         raise DerivationError(f"{loop.name}: not of the form x' = -a x + b d")
     a = simplify_given(a, positives_of(region))
     b = simplify_given(b, positives_of(region))

@@ -68,8 +68,9 @@ def simplify_given(expr: sp.Basic, positive: Iterable[sp.Expr] = ()) -> sp.Basic
     1/(k_d + 1)
     """
     expr, back = _in_region(expr, positive)
-    expr = sp.simplify(expr)
-    return sp.factor_terms(sp.simplify(expr.subs(back))) if back else expr
+    cheap = sp.factor_terms(sp.cancel(expr))
+    expr = cheap if not cheap.has(sp.Abs, sp.Pow, sp.exp, sp.sign) else sp.simplify(expr)
+    return sp.factor_terms(expr.subs(back)) if back else expr
 
 
 def is_positive_given(expr: sp.Basic, positive: Iterable[sp.Expr] = ()) -> bool | None:
@@ -79,7 +80,9 @@ def is_positive_given(expr: sp.Basic, positive: Iterable[sp.Expr] = ()) -> bool 
     >>> is_positive_given(k_p/(1 + k_d), [k_d + 1])
     True
     """
-    return sp.simplify(_in_region(expr, positive)[0]).is_positive
+    inside = _in_region(expr, positive)[0]
+    sign = sp.cancel(inside).is_positive
+    return sign if sign is not None else sp.simplify(inside).is_positive
 
 
 def _sign_of(f: sp.Expr, positive) -> int:

@@ -54,7 +54,9 @@ def derive_feedforward(plant: Plant, feedback: sp.Symbol) -> FeedforwardResult:
     steps.append(Step("Choose the feed-forward that makes it vanish:", sp.Eq(sp.Symbol("u_ff"), u_ff)))
     rhs = tuple(sp.simplify(g.subs(u, u_ff + feedback)) for g in plant.rhs)
     steps.append(Step(f"With u = u_ff + {feedback} the drift cancels:", sp.Eq(rate(x), rhs[plant.states.index(x)])))
-    reduced = Plant(plant.states, rhs, feedback, d, plant.parameters, f"{plant.name} with feed-forward")
+    used = set().union(*(g.free_symbols for g in rhs))
+    reduced = Plant(plant.states, rhs, feedback, d, tuple(p for p in plant.parameters if p in used),
+                    f"{plant.name} with feed-forward")
     quantities = {"u_ff": u_ff} | {rate(y).name: g for y, g in zip(plant.states, rhs)}
     return FeedforwardResult(quantities, tuple(steps), plant=reduced)
 

@@ -1,0 +1,373 @@
+"""Numeric checks: measure a quantity by simulation and compare a candidate with it.
+
+Each check is a small strategy object. :meth:`NumericCheck.run` takes the closed loop, the
+candidate expression (a claim's statement or a user's answer) and the admissible parameter
+draws, and returns one :class:`Measurement` per draw: the error (relative unless said
+otherwise) and a sentence that says what was measured. The check passes when every error is
+at most ``tolerance``. Nothing here uses the symbolic derivation: measurements come from
+trajectories and numeric Jacobians only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import sympy as sp
+
+from .errors import ModelError, SimulationError
+from .model import ClosedLoop, t
+from .simulation import compile_expression, loop_jacobian, simulate, simulate_unsolved
+
+
+@dataclass(frozen=True)
+class Measurement:
+    error: float
+    detail: str
+    params: tuple = ()
+
+
+#: Transients are integrated for SETTLE / (slowest decay rate): exp(-20) ~ 2e-9 of them is left.
+SETTLE = 20.0
+
+
+def _slowest_rate(loop, params) -> float:
+    eig = np.linalg.eigvals(loop_jacobian(loop, params))
+    slow = min(abs(e.real) for e in eig)
+    return max(slow, 1e-3)
+
+
+def _fastest_rate(loop, params) -> float:
+    return max(max(abs(np.linalg.eigvals(loop_jacobian(loop, params)))), 1e-3)
+
+
+def _param_symbols(params) -> list:
+    return [sp.Symbol(n) for n in params]
+
+
+def _value(expr, params):
+    """A candidate constant evaluated at a parameter draw (by name)."""
+    value = sp.N(sp.sympify(expr).subs({s: params[s.name] for s in expr.free_symbols if s.name in params}))
+    if value.free_symbols:
+        raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
+    return complex(value)
+
+
+class NumericCheck:
+    """Base class. Subclasses set ``tolerance`` and ``description`` and implement ``measure``.
+
+    ``draw_factor`` multiplies the number of parameter draws (conditions need many samples).
+    """
+
+    tolerance: float = 1e-6
+    description: str = ""
+    draw_factor: int = 1
+
+    def run(self, loop: ClosedLoop, candidate: sp.Basic, draws: Sequence[dict], rngs) -> list:
+        out = []
+        for params, rng in zip(draws, rngs):
+            try:
+                out.append(self.measure(loop, candidate, params, rng))
+            except (ModelError, SimulationError, TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
+                out.append(Measurement(math.inf, f"could not be measured: {err}"))
+        return out
+
+    def measure(self, loop, candidate, params, rng) -> Measurement:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def _rel(measured: float, claimed: float) -> float:
+    return abs(measured - claimed) / max(abs(measured), 1e-12)
+
+
+@dataclass(frozen=True)
+class MatchesTrajectory(NumericCheck):
+    """The candidate right-hand side of ``state`` against the loop integrated without it.
+
+    Both are integrated from the same random initial state under ``d = a0 + a1 sin(w t)`` (random
+    ``a0, a1, w``): the candidate loop by :func:`simulate`, the plant and law as written by
+    :func:`simulate_unsolved`. Error: the largest difference relative to the largest ``|state|``.
+    """
+
+    state: sp.Symbol
+    tolerance: float = 1e-7
+    description: str = "trajectory of the candidate closed loop against plant and law integrated as written"
+
+    def measure(self, loop, candidate, params, rng):
+        a0, a1, w = rng.uniform(-1, 1), rng.uniform(0.2, 1), rng.uniform(0.5, 3)
+        d = a0 + a1 * sp.sin(w * t)
+        x0 = {x.name: rng.uniform(-2, 2) for x in loop.states}
+        horizon = min(3.0, 5.0 / _fastest_rate(loop, params))
+        t_eval = np.linspace(0, horizon, 60)
+        reference = simulate_unsolved(loop, params, x0, d, horizon, t_eval=t_eval)
+        mine = simulate(loop.replace(self.state, candidate), params, x0, d, horizon, t_eval=t_eval)
+        ref, got = reference[self.state.name], mine[self.state.name]
+        err = float(np.max(np.abs(ref - got)) / max(np.max(np.abs(ref)), 1e-12))
+        return Measurement(err, f"max |{self.state}| difference {err:.3g} (relative) over [0, {horizon:.3g}]")
+
+
+@dataclass(frozen=True)
+class FinalValue(NumericCheck):
+    """The value of ``state`` after the transient, under the constant disturbance ``d``.
+
+    Integrates from a random initial state to ``t = SETTLE/rate`` (``rate``: the slowest decay rate
+    of the numeric Jacobian). Error relative to ``max(1, |value|)``.
+    """
+
+    state: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "value after the transient under constant d"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {x.name: rng.uniform(-2, 2) for x in loop.states}
+        t_end = SETTLE / _slowest_rate(loop, params)
+        d = params.get(loop.disturbance.name, 0.0)
+        traj = simulate(loop, params, x0, d, t_end, t_eval=[0.0, t_end])
+        measured = traj[self.state.name][-1]
+        claimed = _value(candidate, params).real
+        err = abs(measured - claimed) / max(1.0, abs(measured))
+        return Measurement(err, f"{self.state}({t_end:.3g}) = {measured:.9g}, candidate {claimed:.9g}")
+
+
+def _steady_window(loop, params, disturbance, omega, periods=2, per_period=128):
+    t0 = SETTLE / _slowest_rate(loop, params)
+    period = 2 * math.pi / omega
+    t0 = period * math.ceil(t0 / period)
+    t_eval = np.linspace(t0, t0 + periods * period, periods * per_period + 1)
+    traj = simulate(loop, params, None, disturbance, t_eval[-1], t_eval=t_eval)
+    return traj, t_eval, period
+
+
+@dataclass(frozen=True)
+class SteadyAmplitude(NumericCheck):
+    """The steady-state amplitude of ``state`` under ``d = D sin(omega t)``.
+
+    After the transient (``SETTLE/rate``), the first Fourier coefficient over two whole periods
+    (trapezoid rule, exact to rounding for a periodic signal) gives the amplitude.
+    """
+
+    state: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "first Fourier coefficient of the steady response to D sin(omega t)"
+
+    def measure(self, loop, candidate, params, rng):
+        D, omega = params["D"], params["omega"]
+        traj, ts, period = _steady_window(loop, params, sp.Symbol("D") * sp.sin(sp.Symbol("omega") * t), omega)
+        x = traj[self.state.name][:-1]
+        tt = ts[:-1]
+        a = 2 * np.mean(x * np.sin(omega * tt))
+        b = 2 * np.mean(x * np.cos(omega * tt))
+        measured = math.hypot(a, b)
+        claimed = _value(candidate, params).real
+        return Measurement(_rel(measured, claimed), f"amplitude {measured:.9g}, candidate {claimed:.9g}")
+
+
+@dataclass(frozen=True)
+class UltimateBound(NumericCheck):
+    """``limsup |state|`` over disturbances with ``|d| <= D``, and its tightness.
+
+    Disturbances: ``D``, ``-D`` (constant: the worst case of a scalar linear loop) and
+    ``D sin(w t)`` for a random ``w``. The measured limsup is the largest
+    ``|state|`` after the transient. Error: the larger of the violation
+    ``(largest limsup - candidate)`` and the slack ``(candidate - largest limsup)``, relative to
+    the candidate, so a bound that is too small or too large fails.
+    """
+
+    state: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "largest limsup |state| over |d| <= D (constant, sinusoidal), and tightness"
+
+    def measure(self, loop, candidate, params, rng):
+        D = params["D"]
+        rate = _slowest_rate(loop, params)
+        t0 = SETTLE / rate
+        window = 10.0 / rate
+        disturbances = [D, -D, D * sp.sin(rng.uniform(0.3, 3) * rate * t)]
+        measured = []
+        for d in disturbances:
+            traj = simulate(loop, params, None, d, t0 + window, t_eval=np.linspace(t0, t0 + window, 200))
+            measured.append(float(np.max(np.abs(traj[self.state.name]))))
+        worst = max(measured)
+        claimed = _value(candidate, params).real
+        err = max(worst - claimed, claimed - worst) / max(abs(claimed), 1e-12)
+        return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (constant d = D), candidate {claimed:.9g}")
+
+
+@dataclass(frozen=True)
+class LyapunovRadius(NumericCheck):
+    """The radius beyond which ``V' <= -(1 - mu) W`` for every ``|d| <= D``, along a trajectory.
+
+    ``W = -V'`` with ``d = 0`` is the nominal decrease. The loop is integrated from far outside
+    under the worst constant disturbance ``d = D`` (for ``state > 0``) until ``V'(D) + (1 - mu) W``
+    changes sign (event location); ``|state|`` there is the measured radius.
+    """
+
+    state: sp.Symbol
+    V: sp.Expr
+    tolerance: float = 1e-8
+    description: str = "radius where V' = -(1 - mu) W under the worst disturbance, by event location"
+
+    def measure(self, loop, candidate, params, rng):
+        D, mu = params["D"], params["mu"]
+        args = [t, *loop.states, loop.disturbance, *loop.parameters]
+        Vdot = compile_expression(sp.diff(self.V, self.state) * loop.rate(self.state), args)
+        p = [params[q.name] for q in loop.parameters]
+        start = 100.0 * D / _slowest_rate(loop, params)
+
+        def gap(time, x):
+            return Vdot(time, *x, D, *p) - (1 - mu) * Vdot(time, *x, 0.0, *p)
+        gap.terminal, gap.direction = True, 0
+        traj = simulate(loop, params, {self.state.name: start}, D, 200.0 / _slowest_rate(loop, params), events=[gap])
+        if not len(traj.events[0]):
+            return Measurement(math.inf, "V' + (1 - mu) W never changed sign")
+        measured = abs(float(traj.event_states[0][0][loop.states.index(self.state)]))
+        claimed = _value(candidate, params).real
+        return Measurement(_rel(measured, claimed), f"radius {measured:.10g}, candidate {claimed:.10g}")
+
+
+@dataclass(frozen=True)
+class DecayRate(NumericCheck):
+    """The exponential decay rate of ``state`` with ``d = 0``: ``ln(x(T/2)/x(T))/(T/2)``."""
+
+    state: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "exponential decay rate of the free response"
+
+    def measure(self, loop, candidate, params, rng):
+        T = 6.0 / _fastest_rate(loop, params)
+        traj = simulate(loop, params, {self.state.name: 1.0}, 0.0, T, t_eval=[T / 2, T])
+        x = traj[self.state.name]
+        measured = math.log(x[0] / x[1]) / (T / 2)
+        claimed = _value(candidate, params).real
+        return Measurement(_rel(measured, claimed), f"decay rate {measured:.9g}, candidate {claimed:.9g}")
+
+
+@dataclass(frozen=True)
+class Eigenvalues(NumericCheck):
+    """The candidate eigenvalues against ``numpy.linalg.eigvals`` of the numeric Jacobian."""
+
+    tolerance: float = 1e-6
+    description: str = "eigenvalues of the finite-difference Jacobian at the origin"
+
+    def measure(self, loop, candidate, params, rng):
+        got = np.sort_complex(np.linalg.eigvals(loop_jacobian(loop, params)))
+        items = list(candidate) if isinstance(candidate, sp.Tuple) else [candidate]
+        claimed = np.sort_complex(np.array([_value(e, params) for e in items]))
+        if len(claimed) != len(got):
+            return Measurement(math.inf, f"{len(claimed)} eigenvalue(s) given, the Jacobian has {len(got)}")
+        err = float(np.max(np.abs(_match(got, claimed) - got)) / (1 + np.max(np.abs(got))))
+        return Measurement(err, f"numeric eigenvalues {np.round(got, 8).tolist()}, candidate {np.round(claimed, 8).tolist()}")
+
+
+def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``values`` reordered to pair greedily with the nearest entries of ``reference``."""
+    rest = list(values)
+    out = []
+    for r in reference:
+        j = int(np.argmin([abs(r - v) for v in rest]))
+        out.append(rest.pop(j))
+    return np.array(out)
+
+
+@dataclass(frozen=True)
+class CharacteristicPolynomial(NumericCheck):
+    """The candidate's monic coefficients against those of the numeric Jacobian's polynomial."""
+
+    var: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "monic coefficients against numpy.poly of the numeric Jacobian"
+
+    def measure(self, loop, candidate, params, rng):
+        J = loop_jacobian(loop, params)
+        got = np.real_if_close(np.poly(J))
+        coeffs = sp.Poly(candidate, self.var).all_coeffs()
+        claimed = np.array([_value(c, params) for c in coeffs])
+        if len(claimed) != len(got) or claimed[0] == 0:
+            return Measurement(math.inf, f"degree {len(claimed) - 1}, the loop has order {len(got) - 1}")
+        claimed = np.real_if_close(claimed / claimed[0])
+        err = float(np.max(np.abs(claimed - got)) / (1 + np.max(np.abs(got))))
+        return Measurement(err, f"numeric coefficients {np.round(got, 8).tolist()}, candidate {np.round(claimed, 8).tolist()}")
+
+
+@dataclass(frozen=True)
+class StabilityCondition(NumericCheck):
+    """The candidate condition against numeric stability (all Jacobian eigenvalues in Re < 0).
+
+    Runs on many draws (``draw_factor``) over a box that includes unstable gains. Error 1 at a
+    draw where the condition and the eigenvalues disagree, else 0.
+    """
+
+    tolerance: float = 0.0
+    draw_factor: int = 40
+    description: str = "condition against the sign of the numeric eigenvalues, at many draws"
+
+    def measure(self, loop, candidate, params, rng):
+        eig = np.linalg.eigvals(loop_jacobian(loop, params))
+        stable = bool(np.max(eig.real) < 0)
+        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
+        if holds not in (sp.true, sp.false):
+            raise ModelError(f"the condition {candidate} has no truth value at this draw")
+        agree = bool(holds) == stable
+        return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, max Re(eig) {np.max(eig.real):.6g}")
+
+
+@dataclass(frozen=True)
+class ReducedSolution(NumericCheck):
+    """The candidate reduced solution of ``state`` against the full loop as ``small -> 0``.
+
+    For ``small`` in ``factors`` times the drawn value the full loop is integrated (stiff
+    solver) under ``disturbance``; the error is the largest ``|state - candidate(t)|`` after
+    the boundary layer (``t >= 20 small``). The check passes when the log-log slope of the error
+    against ``small`` is ``order`` within ``tolerance`` (a wrong reduced model leaves an error
+    that does not vanish: slope near 0). The integration tolerance is ``rtol = 1e-8``,
+    ``atol = 1e-11``: far below the errors measured (of order ``small``).
+    """
+
+    state: sp.Symbol
+    small: sp.Symbol
+    disturbance: sp.Expr = sp.Integer(0)
+    order: float = 1.0
+    factors: tuple = (1.0, 0.3, 0.1)
+    t_end: float = 4.0
+    tolerance: float = 0.15
+    description: str = "error after the boundary layer, slope against the small parameter"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
+        names = sorted(params)
+        fn = compile_expression(candidate, [t] + _param_symbols(names), vectorized=True)
+        smalls, errors = [], []
+        for factor in self.factors:
+            p = dict(params, **{self.small.name: params[self.small.name] * factor})
+            p.update({f"{k}_0": v for k, v in x0.items()})
+            eps = p[self.small.name]
+            ts = np.linspace(20 * eps, self.t_end, 200)
+            traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts, rtol=1e-8, atol=1e-11)
+            ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
+            smalls.append(eps)
+            errors.append(max(float(np.max(np.abs(traj[self.state.name] - ref))), 1e-300))
+        slope = float(np.polyfit(np.log(smalls), np.log(errors), 1)[0])
+        return Measurement(abs(slope - self.order), f"errors {[f'{e:.3g}' for e in errors]} at "
+                           f"{self.small} = {[f'{e:.3g}' for e in smalls]}: log-log slope {slope:.3f}")
+
+
+@dataclass(frozen=True)
+class Peak(NumericCheck):
+    """The largest ``|signal|`` along the free response (``d = 0``) from the drawn initial state."""
+
+    signal: sp.Expr
+    tolerance: float = 1e-6
+    description: str = "largest |signal| along the simulated free response"
+
+    def measure(self, loop, candidate, params, rng):
+        T = 10.0 / _slowest_rate(loop, params)
+        ts = np.concatenate([[0.0], np.geomspace(1e-6 * T, T, 2000)])
+        traj = simulate(loop, params, None, 0.0, T, t_eval=ts)
+        args = [t, *loop.states, loop.disturbance, *loop.parameters]
+        g = compile_expression(self.signal, args)
+        p = [params[q.name] for q in loop.parameters]
+        measured = max(abs(g(tj, *traj.y[:, j], 0.0, *p)) for j, tj in enumerate(traj.t))
+        claimed = _value(candidate, params).real
+        return Measurement(_rel(measured, claimed), f"peak {measured:.9g}, candidate {claimed:.9g}")

@@ -1,0 +1,65 @@
+"""Text and LaTeX renderings of the report dicts (:mod:`controlproofs.report`). No computation."""
+
+from __future__ import annotations
+
+import textwrap
+
+
+def _err(x) -> str:
+    return "n/a" if x is None else f"{x:.2g}"
+
+
+def render_list(summaries) -> str:
+    width = max(len(s["id"]) for s in summaries)
+    return "\n".join(f"{s['id']:<{width}}  {s['statement']}" for s in summaries) + "\n"
+
+
+def render_derivation_text(d: dict) -> str:
+    lines = [d["id"], "=" * len(d["id"]), d["statement"], ""]
+    for i, s in enumerate(d["steps"], 1):
+        lines.append(f"{i:2d}. {s['text']}" + (f"  {s['expr']}" if s["expr"] else ""))
+    lines.append("")
+    if d["region"] != "True":
+        lines.append(f"Admissible range: {d['region']}")
+    lines.append("Quantities:")
+    lines += [f"  {k} = {v}" for k, v in d["quantities"].items()]
+    if d["audit"]:
+        lines += ["", "The lecture's words against the exact analysis:"]
+        for a in d["audit"]:
+            verdict = {True: "holds", False: "does not hold", None: "undecided"}[a["holds"]]
+            lines.append(f"  - {a['reading']}: {verdict} ({a['explanation']})")
+    for note in d["notes"]:
+        lines += textwrap.wrap(f"Note: {note}", 100)
+    if d["references"]:
+        lines.append("References: " + "; ".join(d["references"]))
+    return "\n".join(lines) + "\n"
+
+
+def render_derivation_latex(d: dict) -> str:
+    lines = [rf"\subsection*{{\texttt{{{d['id']}}}}}", d["statement"] + ".", r"\begin{enumerate}"]
+    for s in d["steps"]:
+        body = s["text"].replace("_", r"\_")
+        lines.append(rf"  \item {body}" + (rf" \[ {s['latex']} \]" if s["latex"] else ""))
+    lines.append(r"\end{enumerate}")
+    return "\n".join(lines) + "\n"
+
+
+def render_check_text(report: dict) -> str:
+    lines = []
+    for c in report["claims"]:
+        n = c["numeric"]
+        status = "passed" if c["passed"] else "FAILED"
+        numeric = n["status"]
+        if n["status"] != "skipped":
+            numeric += f" (max error {_err(n['max_error'])}, tolerance {n['tolerance']:g}, {n['draws']} draws, seed {n['seed']})"
+        lines.append(f"{status:6}  {c['id']}: symbolic {c['symbolic']}, numeric {numeric}")
+        for q in c["details"]:
+            if q["symbolic"] != "proved" or q["numeric"] == "failed":
+                lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: {q['evidence']}")
+        for name, a in c["answers"].items():
+            lines.append(f"        answer {name} = {a['given']}: {a['verdict'].upper()}")
+            lines += ["          " + line for line in textwrap.wrap(a["reason"], 96)]
+    s = report["summary"]
+    total = s["passed"] + s["failed"]
+    lines.append(f"{s['passed']} of {total} claims passed" + (f", {s['failed']} failed" if s["failed"] else ""))
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,130 @@
+"""Plain data for reports: claims and verdicts as JSON-ready dicts.
+
+These dicts are the one format every renderer reads (text, JSON, later the notes), and what a
+worker process sends back when claims are checked in parallel. Expressions are ``str()`` of
+the SymPy object, so ``sympify`` reads them back.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+from typing import Mapping, Sequence
+
+import sympy as sp
+
+from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim
+from .errors import InputError
+from .registry import claim_ids, get_claim, resolve
+
+
+def _number(x):
+    return x if x is None or math.isfinite(x) else None
+
+
+def claim_summary(claim: Claim) -> dict:
+    """``{"id", "statement", "quantities"}`` for ``list``."""
+    return {"id": claim.id, "statement": claim.statement, "quantities": [q.name for q in claim.quantities]}
+
+
+def derivation_dict(claim: Claim) -> dict:
+    """``{"id", "statement", "steps": [{"text", "latex", "expr"}], "quantities", ...}`` for ``derive``."""
+    return {
+        "id": claim.id,
+        "statement": claim.statement,
+        "steps": [{"text": s.text, "latex": sp.latex(s.expr, symbol_names=_dot_names(s.expr)) if s.expr is not None else "",
+                   "expr": str(s.expr) if s.expr is not None else None} for s in claim.steps],
+        "quantities": {q.name: str(q.derived) for q in claim.quantities},
+        "claimed": {q.name: str(q.claimed) for q in claim.quantities},
+        "region": str(claim.region),
+        "audit": [{"reading": a.reading, "lecture": str(a.lecture), "exact": str(a.exact), "holds": a.holds,
+                   "explanation": a.explanation} for a in claim.audit],
+        "notes": list(claim.notes),
+        "references": list(claim.references),
+    }
+
+
+def _dot_names(expr) -> dict:
+    """LaTeX names ``\\dot{v}`` for the rate symbols ``v_dot``."""
+    if expr is None:
+        return {}
+    return {x: rf"\dot{{{sp.latex(sp.Symbol(x.name[:-4]))}}}" for x in sp.sympify(expr).free_symbols
+            if isinstance(x, sp.Symbol) and x.name.endswith("_dot")}
+
+
+def verdict_dict(verdict: Verdict) -> dict:
+    """One entry of ``check --json``; see the README for the schema."""
+    n = verdict.numeric
+    return {
+        "id": verdict.claim.id,
+        "statement": verdict.claim.statement,
+        "quantities": {q.name: str(q.derived) for q in verdict.quantities},
+        "symbolic": verdict.symbolic.value,
+        "numeric": {"status": n.status.value, "max_error": _number(n.max_error), "tolerance": n.tolerance,
+                    "draws": n.draws, "seed": n.seed},
+        "answers": {a.name: {"given": a.given, "verdict": "right" if a.right else "wrong", "reason": a.reason}
+                    for a in verdict.answers},
+        "passed": verdict.passed,
+        "details": [{"name": q.name, "claimed": str(q.claimed), "symbolic": q.symbolic.status.value,
+                     "symbolic_reason": q.symbolic.reason, "numeric": q.numeric.status.value,
+                     "max_error": _number(q.numeric.max_error), "tolerance": q.numeric.tolerance,
+                     "samples": q.numeric.draws, "evidence": q.numeric.detail,
+                     "worst_parameters": dict(q.numeric.worst or {})} for q in verdict.quantities],
+        "parameters": dict(verdict.parameters),
+    }
+
+
+def _check_one(job) -> tuple:
+    """Check one claim; also say which fixed parameters and answers applied to it."""
+    cid, seed, draws, fixed, answers = job
+    claim = get_claim(cid)
+    names = {q.name for q in claim.quantities}
+    mine = {k: v for k, v in answers.items() if k in names}
+    used = {p.name for p in claim.parameters} & set(fixed)
+    return verdict_dict(check_claim(claim, seed, draws, fixed, mine)), used, set(mine)
+
+
+def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                 fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
+                 jobs: int = 1) -> dict:
+    """Check the selected claims (all when ``ids`` is empty): ``{"claims": [...], "summary": {...}}``.
+
+    ``jobs > 1`` checks claims in that many forked worker processes; results keep lecture
+    order. A fixed parameter or an answer applies to the selected claims that have a parameter
+    or quantity of that name.
+
+    Raises
+    ------
+    InputError
+        On an unknown id, a parameter outside a claim's admissible range, a bad answer, or a
+        parameter or answer name that no selected claim has.
+    """
+    selected = resolve(ids) if ids else list(claim_ids())
+    fixed, answers = dict(fixed or {}), dict(answers or {})
+    work = [(c, seed, draws, fixed, answers) for c in selected]
+    jobs = max(1, min(jobs, len(work)))
+    if jobs == 1:
+        results = [_check_one(w) for w in work]
+    else:
+        with multiprocessing.get_context("fork").Pool(jobs) as pool:
+            results = pool.map(_check_one, work, chunksize=1)
+    used_params = set().union(*(r[1] for r in results))
+    used_answers = set().union(*(r[2] for r in results))
+    for name in fixed:
+        if name not in used_params:
+            raise InputError(f"--param {name}: no selected claim has a parameter {name!r}")
+    for name in answers:
+        if name not in used_answers:
+            raise InputError(f"--answer {name}: no selected claim has a quantity {name!r}")
+    entries = [r[0] for r in results]
+    passed = sum(e["passed"] for e in entries)
+    return {"claims": entries, "summary": {"passed": passed, "failed": len(entries) - passed}}
+
+
+def default_jobs() -> int:
+    """Worker processes for ``check``: the cores this process may use, at most 4."""
+    try:
+        return max(1, min(4, len(os.sched_getaffinity(0))))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, min(4, os.cpu_count() or 1))
