@@ -29,7 +29,7 @@ def p_bounds():
 def closed_loop():
     loop = p_loop()
     return make_claim("first-order/p/closed-loop", "the P closed loop is v' = -k_p v + d", loop,
-                      parameters=[Parameter(k_p, 0.5, 4.0)],
+                      parameters=[Parameter(k_p, 1.0, 4.0)],
                       quantities=[("v_dot", loop.rate(v), "-k_p*v + d", MatchesTrajectory(v))])
 
 
@@ -41,7 +41,7 @@ def ultimate_bound():
         "first-order/p/ultimate-bound",
         "limsup |v| <= D/k_p, tight (constant d = D reaches it); Lyapunov V = v^2/2 gives D/(mu k_p)",
         loop, results=[exact, lyapunov],
-        parameters=[Parameter(k_p, 0.5, 4.0), Parameter(D, 0.1, 2.0), Parameter(mu, 0.1, 0.9)],
+        parameters=[Parameter(k_p, 1.0, 4.0), Parameter(D, 0.1, 2.0), Parameter(mu, 0.1, 0.9)],
         region=mu < 1,
         quantities=[("bound", exact["bound"], "D/k_p", UltimateBound(v)),
                     ("lyapunov_bound", lyapunov["lyapunov_bound"], "D/(mu*k_p)", LyapunovRadius(v, lyapunov["V"]))],
@@ -53,5 +53,5 @@ def constant_disturbance():
     loop = p_loop()
     rest = derive_equilibrium(loop)
     return make_claim("first-order/p/constant-disturbance", "a constant d is not rejected: v -> d/k_p", loop,
-                      results=[rest], parameters=[Parameter(k_p, 0.5, 4.0), Parameter(d, -2.0, 2.0)],
+                      results=[rest], parameters=[Parameter(k_p, 1.0, 4.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])

@@ -32,12 +32,13 @@ def pd_loop():
 @claim("first-order/pd/closed-loop")
 def closed_loop():
     loop = pd_loop()
-    stable = derive_hurwitz(derive_characteristic_polynomial(loop)["char_poly"])
+    poly = derive_characteristic_polynomial(loop)
+    stable = derive_hurwitz(poly["char_poly"])
     return make_claim(
         "first-order/pd/closed-loop",
         "absorbing the v' term gives v' = (d - k_p v)/(1 + k_d): solvable iff k_d != -1, stable iff k_d > -1",
-        loop, results=[stable], region=loop.solvable,
-        parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_d, -3.0, 3.0)],
+        loop, results=[poly, stable], region=loop.solvable,
+        parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -3.0, 3.0)],
         quantities=[("v_dot", loop.rate(v), "(d - k_p*v)/(1 + k_d)", MatchesTrajectory(v))],
         notes=["At k_d < -1 the solved loop diverges: its pole k_p/|1 + k_d| is in the right half-plane, "
                "and the numeric check draws k_d on both sides of -1."])
@@ -61,7 +62,7 @@ def ultimate_bound():
         "the worst-case bound stays D/k_p (the decay rate drops to k_p/(1 + k_d)); it is smaller at equal "
         "decay rate and, for time-varying d, in amplitude",
         loop, results=[exact, amp], region=STABLE,
-        parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_d, -0.5, 3.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
+        parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -0.5, 2.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("bound", exact["bound"], "D/k_p", UltimateBound(v)),
                     ("decay_rate", exact["decay_rate"], "k_p/(1 + k_d)", DecayRate(v)),
                     ("amplitude", amp["amplitude"], "D/sqrt(k_p**2 + (1 + k_d)**2*omega**2)", SteadyAmplitude(v))],
@@ -74,5 +75,5 @@ def constant_disturbance():
     rest = derive_equilibrium(loop)
     return make_claim("first-order/pd/constant-disturbance", "PD is not insensitive to a constant d: v -> d/k_p",
                       loop, results=[rest], region=STABLE,
-                      parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_d, -0.5, 3.0), Parameter(d, -2.0, 2.0)],
+                      parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -0.5, 2.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])

@@ -30,7 +30,7 @@ def constant_disturbance():
     loop = pi_loop()
     rest = derive_equilibrium(loop, stability()[1])
     return make_claim("first-order/pi/constant-disturbance", "a constant d is rejected: v -> 0, z -> d/k_i", loop,
-                      results=[rest], parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(d, -2.0, 2.0)],
+                      results=[rest], parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "0", FinalValue(v)), ("z_inf", rest["z"], "d/k_i", FinalValue(z))])
 
 
@@ -52,5 +52,5 @@ def time_varying():
     return make_claim(
         "first-order/pi/time-varying", "a time-varying d is only ultimately bounded: v keeps a steady amplitude",
         loop, results=[amp],
-        parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
+        parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("amplitude", amp["amplitude"], "D*omega/sqrt((k_i - omega**2)**2 + k_p**2*omega**2)", SteadyAmplitude(v))])

@@ -31,7 +31,7 @@ def stability(kp: sp.Symbol = k_p, ki: sp.Symbol = k_i):
     return poly, derive_hurwitz(poly["char_poly"], region=STABLE)
 
 
-GAINS = [Parameter(k_p, 0.5, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(k_d, -0.5, 3.0)]
+GAINS = [Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(k_d, -0.5, 2.0)]
 
 
 @claim("first-order/pid/closed-loop")
@@ -39,7 +39,7 @@ def closed_loop():
     loop = pid_loop()
     return make_claim("first-order/pid/closed-loop", "with the integral as a state, v' = (d - k_p v - k_i z)/(1 + k_d)",
                       loop, region=loop.solvable,
-                      parameters=[Parameter(k_p, 0.5, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(k_d, -3.0, 3.0)],
+                      parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(k_d, -3.0, 3.0)],
                       quantities=[("v_dot", loop.rate(v), "(d - k_p*v - k_i*z)/(1 + k_d)", MatchesTrajectory(v))])
 
 

@@ -21,7 +21,7 @@ from .analysis.steady import derive_amplitude, derive_equilibrium, derive_transf
 from .checks import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius,
                      MatchesTrajectory, NumericCheck, Peak, ReducedSolution, StabilityCondition,
                      SteadyAmplitude, UltimateBound)
-from .claims import Claim, Numeric, Parameter, Verdict, check_claim, make_claim
+from .claims import Claim, Numeric, Parameter, Verdict, check_answer, check_claim, make_claim
 from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
 from .expressions import parse_expression
 from .model import ClosedLoop, Law, Plant, Step, close_loop, rate, t

@@ -20,8 +20,9 @@ import numpy as np
 import sympy as sp
 
 from .analysis.audit import AuditEntry  # noqa: F401  (part of a claim)
-from .analysis.conditions import positives_of
+from .analysis.conditions import describe, positives_of
 from .analysis.linear import s as laplace_s
+from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .checks import Measurement, NumericCheck
 from .errors import InputError
@@ -119,8 +120,9 @@ class Claim:
 
     @property
     def symbols(self) -> dict:
-        """Every name an answer may use: parameters, states, ``t``, ``s`` and derived symbols."""
+        """Every name an answer may use: parameters, states and their initial values, ``t``, ``s``."""
         found = {t, laplace_s, *self.loop.states, self.loop.disturbance, *(p.symbol for p in self.parameters)}
+        found |= {initial_value(x) for x in self.loop.states}
         for q in self.quantities:
             found |= sp.sympify(q.derived).free_symbols
         return {x.name: x for x in sorted(found, key=str)}
@@ -193,7 +195,7 @@ def validate_fixed(claim: Claim, fixed: Mapping[str, float]) -> dict:
             continue
         if not bool(atom.subs({names[n].symbol: v for n, v in out.items()})):
             given = ", ".join(f"{n}={out[n]:g}" for n in sorted(out) if names[n].symbol in atom.free_symbols)
-            raise InputError(f"--param {given} is outside the admissible range of {claim.id}: needs {atom}")
+            raise InputError(f"--param {given} is outside the admissible range of {claim.id}: needs {describe(atom)}")
     return out
 
 
@@ -263,10 +265,14 @@ class QuantityVerdict:
 
 @dataclass(frozen=True)
 class AnswerVerdict:
+    """A user's answer for one quantity: right or wrong, and why (both checks' evidence)."""
+
     name: str
     given: str
     right: bool
     reason: str
+    symbolic: Decision | None = None
+    numeric: NumericVerdict | None = None
 
 
 @dataclass(frozen=True)
@@ -332,6 +338,50 @@ def _run_numeric(claim: Claim, q: Quantity, candidate, draws, rng, seed) -> Nume
     return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail, samples[j])
 
 
+@dataclass(frozen=True)
+class _Setup:
+    fixed: dict
+    sample: list
+    points: list
+    rng: np.random.Generator
+
+
+def _setup(claim: Claim, seed: int, draws: int, fixed) -> _Setup:
+    if draws < 1:
+        raise InputError(f"--draws must be at least 1, not {draws}")
+    fixed = validate_fixed(claim, dict(fixed or {}))
+    rng = claim_rng(claim, seed)
+    sample = draw_parameters(claim, rng, draws, fixed)
+    return _Setup(fixed, sample, _exact_points(claim, rng), rng)
+
+
+def _judge(claim: Claim, q: Quantity, name: str, given: str, expr, setup: _Setup, seed: int) -> AnswerVerdict:
+    decision = decide(expr, q.derived, q.comparison, setup.points, claim.positive, laplace_s)
+    numeric = _run_numeric(claim, q, expr, setup.sample, setup.rng, seed)
+    right = decision.status is not Symbolic.REFUTED and numeric.status is not Numeric.FAILED
+    reasons = [f"symbolically {decision.status.value}: {decision.reason}"]
+    if numeric.status is not Numeric.SKIPPED:
+        where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
+        reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
+                       f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:g})")
+    return AnswerVerdict(name, given, right, "; ".join(reasons), decision, numeric)
+
+
+def check_answer(claim: Claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                 fixed: Mapping[str, float] | None = None) -> AnswerVerdict:
+    """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.
+
+    Examples
+    --------
+    >>> from controlproofs.registry import get_claim
+    >>> check_answer(get_claim("first-order/p/ultimate-bound"), "bound", "D/(2*k_p)", draws=2).right
+    False
+    """
+    q = claim.quantity(name)
+    expr = claim.parse(given, f"answer {name}")
+    return _judge(claim, q, name, given, expr, _setup(claim, seed, draws, fixed), seed)
+
+
 def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                 fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> Verdict:
     """Check every quantity of ``claim`` symbolically and numerically; check ``answers`` too.
@@ -352,32 +402,11 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     InputError
         On a fixed value outside the admissible range, an unknown quantity or a bad expression.
     """
-    if draws < 1:
-        raise InputError(f"--draws must be at least 1, not {draws}")
-    fixed = validate_fixed(claim, dict(fixed or {}))
-    rng = claim_rng(claim, seed)
-    sample = draw_parameters(claim, rng, draws, fixed)
-    points = _exact_points(claim, rng)
-    parsed = {name: claim.parse(text, f"answer {name}") for name, text in (answers or {}).items()}
-    for name in parsed:
-        claim.quantity(name)
-
+    setup = _setup(claim, seed, draws, fixed)
+    parsed = {name: (claim.quantity(name), claim.parse(text, f"answer {name}")) for name, text in (answers or {}).items()}
     results = []
     for q in claim.quantities:
-        decision = decide(q.claimed, q.derived, q.comparison, points, claim.positive, laplace_s)
-        numeric = _run_numeric(claim, q, q.claimed, sample, rng, seed)
-        results.append(QuantityVerdict(q.name, q.derived, q.claimed, decision, numeric))
-
-    verdicts = []
-    for name, expr in parsed.items():
-        q = claim.quantity(name)
-        decision = decide(expr, q.derived, q.comparison, points, claim.positive, laplace_s)
-        numeric = _run_numeric(claim, q, expr, sample, rng, seed)
-        right = decision.status is not Symbolic.REFUTED and numeric.status is not Numeric.FAILED
-        reasons = [f"symbolically {decision.status.value}: {decision.reason}"]
-        if numeric.status is not Numeric.SKIPPED:
-            where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
-            reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
-                           f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:g})")
-        verdicts.append(AnswerVerdict(name, answers[name], right, "; ".join(reasons)))
-    return Verdict(claim, tuple(results), tuple(verdicts), seed, draws, tuple(sorted(fixed.items())))
+        judged = _judge(claim, q, q.name, str(q.claimed), q.claimed, setup, seed)
+        results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
+    verdicts = tuple(_judge(claim, q, name, answers[name], expr, setup, seed) for name, (q, expr) in parsed.items())
+    return Verdict(claim, tuple(results), verdicts, seed, draws, tuple(sorted(setup.fixed.items())))

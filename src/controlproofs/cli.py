@@ -12,7 +12,7 @@ import math
 import sys
 
 from . import __version__
-from .errors import DerivationError, InputError, SimulationError
+from .errors import DerivationError, ExpressionError, InputError, SimulationError
 
 EPILOG = """examples:
   controlproofs list
@@ -132,6 +132,7 @@ def _cmd_check(args) -> int:
 
 def _cmd_simulate(args) -> int:
     import numpy as np
+    import sympy as sp
 
     from .claims import validate_fixed
     from .expressions import parse_expression
@@ -142,14 +143,22 @@ def _cmd_simulate(args) -> int:
     claim = find_claims([args.id])[0]
     loop = claim.loop
     fixed = _numbers(args.param, "--param")
-    known = {p.name for p in claim.parameters} | {p.name for p in loop.parameters}
+    known = {p.name: p.symbol for p in claim.parameters} | {p.name: p for p in loop.parameters}
+    symbols = {"t": t} | known | {n: sp.Symbol(n, real=True) for n in fixed if n not in known}
+    try:
+        disturbance = parse_expression(args.disturbance, symbols, "--disturbance")
+    except ExpressionError as err:
+        hint = "; give its value with --param NAME=VALUE" if "unknown name" in str(err) else ""
+        raise ExpressionError(f"{err}{hint}") from None
+    used = {x.name for x in disturbance.free_symbols}
     for name in fixed:
-        if name not in known:
-            raise InputError(f"--param {name}: {claim.id} has no parameter {name!r} "
+        if name not in known and name not in used:
+            raise InputError(f"--param {name}: neither {claim.id} nor the disturbance has a parameter {name!r} "
                              f"(parameters: {', '.join(sorted(known))})")
     params = {p.name: (p.low + p.high) / 2 for p in claim.parameters}
+    params.update(fixed)
     params.update(validate_fixed(claim, fixed))
-    missing = [p.name for p in loop.parameters if p.name not in params]
+    missing = sorted(({p.name for p in loop.parameters} | used) - {"t"} - set(params))
     if missing:
         raise InputError(f"simulate {claim.id} needs --param for {', '.join(missing)}")
     x0 = _numbers(args.x0, "--x0")
@@ -158,8 +167,6 @@ def _cmd_simulate(args) -> int:
         if name not in states:
             raise InputError(f"--x0 {name}: not a state of {claim.id} (states: {', '.join(states)})")
     x0 = {name: x0.get(name, 1.0 if i == 0 else 0.0) for i, name in enumerate(states)}
-    symbols = {"t": t} | {p.name: p.symbol for p in claim.parameters}
-    disturbance = parse_expression(args.disturbance, symbols, "--disturbance")
     if not (math.isfinite(args.t_end) and args.t_end > 0):
         raise InputError(f"--t-end {args.t_end}: must be a positive number")
     if not 2 <= args.samples <= 1_000_000:

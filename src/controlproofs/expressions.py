@@ -62,10 +62,10 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     >>> k_p = sp.Symbol("k_p", positive=True)
     >>> parse_expression("D/(2*k_p)", {"k_p": k_p, "D": sp.Symbol("D", positive=True)})
     D/(2*k_p)
-    >>> parse_expression("__import__('os')", {})
+    >>> parse_expression("__import__('os')", {})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    controlproofs.errors.ExpressionError: expression: calls only sqrt, exp, log, ... (not '__import__')
+    controlproofs.errors.ExpressionError: expression: '__import__' is not an allowed function (allowed: sqrt, ...)
     """
     if not isinstance(text, str) or not text.strip():
         raise ExpressionError(f"{what}: empty expression")
@@ -137,7 +137,7 @@ class _Builder:
         if isinstance(node, ast.Call):
             if not isinstance(node.func, ast.Name) or node.func.id not in FUNCTIONS:
                 name = node.func.id if isinstance(node.func, ast.Name) else ast.unparse(node.func)
-                self.fail(f"calls only {', '.join(list(FUNCTIONS)[:3])}, ... (not {name!r})")
+                self.fail(f"{name!r} is not an allowed function (allowed: {', '.join(FUNCTIONS)})")
             if node.keywords:
                 self.fail(f"{node.func.id}() takes no keyword arguments")
             try:

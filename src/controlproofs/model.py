@@ -219,7 +219,7 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
                           "Collect ('absorb') the rate terms on the left; their coefficient is", det))
         steps.append(Step("so the loop can be solved exactly when", solvable))
         (solved,) = sp.solve(list(residual), unknown, dict=True)
-        solved = {r: sp.factor_terms(sp.together(sp.simplify(e))) for r, e in solved.items()}
+        solved = {r: sp.factor_terms(sp.cancel(e)) for r, e in solved.items()}
         rhs = [solved.get(rate(x), sp.sympify(f).subs(solved)) for x, f in zip(states, rhs)]
         for r in unknown:
             steps.append(Step(f"Solve for {r}:", sp.Eq(r, solved[r])))

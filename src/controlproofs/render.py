@@ -17,7 +17,7 @@ def render_list(summaries) -> str:
 def render_derivation_text(d: dict) -> str:
     lines = [d["id"], "=" * len(d["id"]), d["statement"], ""]
     for i, s in enumerate(d["steps"], 1):
-        lines.append(f"{i:2d}. {s['text']}" + (f"  {s['expr']}" if s["expr"] else ""))
+        lines.append(f"{i:2d}. {s['text']}" + (f"  {s['plain']}" if s["plain"] else ""))
     lines.append("")
     if d["region"] != "True":
         lines.append(f"Admissible range: {d['region']}")

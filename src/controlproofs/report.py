@@ -13,10 +13,43 @@ import os
 from typing import Mapping, Sequence
 
 import sympy as sp
+from sympy.printing.str import StrPrinter
+
+from .analysis.conditions import describe
 
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim
 from .errors import InputError
 from .registry import claim_ids, get_claim, resolve
+
+
+class _PlainPrinter(StrPrinter):
+    """Expressions as people write them: ``v_dot = d - k_p*v``, ``k_d != -1``, ``[a, b; c, d]``."""
+
+    def _print_Equality(self, e):
+        return f"{self._print(e.lhs)} = {self._print(e.rhs)}"
+
+    def _print_Unequality(self, e):
+        return f"{self._print(e.lhs)} != {self._print(e.rhs)}"
+
+    def _print_MatrixBase(self, m):
+        return "[" + "; ".join(", ".join(self._print(x) for x in m.row(i)) for i in range(m.rows)) + "]"
+
+    _print_MutableDenseMatrix = _print_ImmutableDenseMatrix = _print_MatrixBase
+
+    def _print_Tuple(self, e):
+        return ", ".join(self._print(x) for x in e)
+
+    def _print_And(self, e):
+        return " and ".join(self._print(a) for a in e.args)
+
+
+def plain(expr) -> str:
+    """``expr`` in the plain notation of the text reports.
+
+    >>> plain(sp.Eq(sp.Symbol("v_dot"), -sp.Symbol("v")))
+    'v_dot = -v'
+    """
+    return _PlainPrinter().doprint(expr)
 
 
 def _number(x):
@@ -34,10 +67,11 @@ def derivation_dict(claim: Claim) -> dict:
         "id": claim.id,
         "statement": claim.statement,
         "steps": [{"text": s.text, "latex": sp.latex(s.expr, symbol_names=_dot_names(s.expr)) if s.expr is not None else "",
-                   "expr": str(s.expr) if s.expr is not None else None} for s in claim.steps],
+                   "expr": str(s.expr) if s.expr is not None else None,
+                   "plain": plain(s.expr) if s.expr is not None else ""} for s in claim.steps],
         "quantities": {q.name: str(q.derived) for q in claim.quantities},
         "claimed": {q.name: str(q.claimed) for q in claim.quantities},
-        "region": str(claim.region),
+        "region": describe(claim.region),
         "audit": [{"reading": a.reading, "lecture": str(a.lecture), "exact": str(a.exact), "holds": a.holds,
                    "explanation": a.explanation} for a in claim.audit],
         "notes": list(claim.notes),
@@ -85,6 +119,11 @@ def _check_one(job) -> tuple:
     return verdict_dict(check_claim(claim, seed, draws, fixed, mine)), used, set(mine)
 
 
+def _check_topic(job) -> list:
+    ids, *rest = job
+    return [_check_one((cid, *rest)) for cid in ids]
+
+
 def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                  fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
                  jobs: int = 1) -> dict:
@@ -102,13 +141,19 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     """
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
-    work = [(c, seed, draws, fixed, answers) for c in selected]
+    topics = {}
+    for c in selected:
+        topics.setdefault(c.rsplit("/", 1)[0] if c.count("/") > 1 else c, []).append(c)
+    work = [(ids_, seed, draws, fixed, answers) for ids_ in topics.values()]
     jobs = max(1, min(jobs, len(work)))
     if jobs == 1:
-        results = [_check_one(w) for w in work]
+        done = [_check_topic(w) for w in work]
     else:
+        # whole topics go to one worker, so the loops a topic shares are derived once
         with multiprocessing.get_context("fork").Pool(jobs) as pool:
-            results = pool.map(_check_one, work, chunksize=1)
+            done = pool.map(_check_topic, sorted(work, key=lambda w: -len(w[0])), chunksize=1)
+    by_id = {r[0]["id"]: r for batch in done for r in batch}
+    results = [by_id[c] for c in selected]
     used_params = set().union(*(r[1] for r in results))
     used_answers = set().union(*(r[2] for r in results))
     for name in fixed:

@@ -12,7 +12,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step, t
-from .conditions import is_positive_given, positives_of, region_substitution, simplify_given
+from .conditions import is_positive_given, positives_of, simplify_given
 from .result import Result
 
 
@@ -46,14 +46,16 @@ def bound_ultimate(loop: ClosedLoop, D: sp.Symbol, region: sp.Basic = sp.true) -
     if is_positive_given(a, positive) is not True:
         raise DerivationError(f"{loop.name}: the decay rate {a} is not positive, so there is no bound")
     r = sp.Dummy("r", real=True)
+    A, B = sp.Symbol("a", positive=True), sp.Symbol("|b|", positive=True)
     steps = [Step("The loop is x' = -a x + b d with", sp.Tuple(sp.Eq(sp.Symbol("a"), a), sp.Eq(sp.Symbol("b"), b)))]
-    forward, back = region_substitution(positive)
-    forced = sp.Integral(sp.exp(-a * (t - r)) * sp.Abs(b) * D, (r, 0, t))
-    value = sp.simplify(forced.subs(forward).doit())
+    forced = sp.Integral(sp.exp(-A * (t - r)) * B * D, (r, 0, t))
+    value = forced.doit()
     steps.append(Step("Variation of constants; the forced part is largest for d = D sign(b):",
-                      sp.Eq(forced, simplify_given(value.subs(back), positive))))
-    bound = simplify_given(sp.limit(value, t, sp.oo).subs(back), positive)
-    steps.append(Step("As t -> oo the free part dies out and the bound is", bound))
+                      sp.Eq(forced, sp.factor_terms(value))))
+    generic = sp.limit(value, t, sp.oo)
+    steps.append(Step("As t -> oo it tends to", generic))
+    bound = simplify_given(generic.subs({A: a, B: sp.Abs(b)}), positive)
+    steps.append(Step("The free part dies out, so with this loop's a and b the bound is", bound))
     steps.append(Step("The constant d = D sign(b) reaches it, so the bound is tight."))
     return Result({"bound": bound, "decay_rate": a}, tuple(steps),
                   references=("Khalil, Nonlinear Systems, ch. 9",))

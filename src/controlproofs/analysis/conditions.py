@@ -165,3 +165,19 @@ def condition_from_atoms(atoms: Iterable) -> sp.Basic:
         else:
             rels.append(rel(g, 0))
     return sp.And(*rels)
+
+
+def describe(cond: sp.Basic) -> str:
+    """A condition as people write it: ``k_d != -1``, ``(k_p > 0) & (k_i > 0)``.
+
+    >>> describe(sp.Ne(sp.Symbol("k_d"), -1))
+    'k_d != -1'
+    """
+    if isinstance(cond, sp.Ne):
+        return f"{cond.lhs} != {cond.rhs}"
+    if isinstance(cond, sp.Eq):
+        return f"{cond.lhs} == {cond.rhs}"
+    if isinstance(cond, (sp.And, sp.Or)):
+        joiner = " & " if isinstance(cond, sp.And) else " | "
+        return joiner.join(f"({describe(a)})" for a in cond.args)
+    return str(cond)

@@ -46,13 +46,13 @@ def derive_feedforward(plant: Plant, feedback: sp.Symbol) -> FeedforwardResult:
     if len(driven) != 1:
         raise DerivationError(f"{plant.name}: feed-forward needs u in exactly one equation")
     x, f = driven[0]
-    steps = [Step(f"The drift of {x} (no control, no disturbance) is", sp.simplify(f.subs({u: 0, d: 0})))]
+    steps = [Step(f"The drift of {x} (no control, no disturbance) is", f.subs({u: 0, d: 0}))]
     solutions = sp.solve(sp.Eq(f.subs(d, 0), 0), u)
     if len(solutions) != 1:
         raise DerivationError(f"{plant.name}: no unique feed-forward cancels the drift")
     u_ff = solutions[0]
     steps.append(Step("Choose the feed-forward that makes it vanish:", sp.Eq(sp.Symbol("u_ff"), u_ff)))
-    rhs = tuple(sp.simplify(g.subs(u, u_ff + feedback)) for g in plant.rhs)
+    rhs = tuple(sp.factor_terms(sp.cancel(g.subs(u, u_ff + feedback))) for g in plant.rhs)
     steps.append(Step(f"With u = u_ff + {feedback} the drift cancels:", sp.Eq(rate(x), rhs[plant.states.index(x)])))
     used = set().union(*(g.free_symbols for g in rhs))
     reduced = Plant(plant.states, rhs, feedback, d, tuple(p for p in plant.parameters if p in used),

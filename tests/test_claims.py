@@ -1,0 +1,146 @@
+"""Every claim holds; every claim has false variants that both checks reject."""
+
+import math
+
+import pytest
+import sympy as sp
+
+import controlproofs as cp
+from controlproofs.claims import draw_parameters, claim_rng, validate_fixed
+from controlproofs.errors import InputError
+
+#: For each claim, false variants: (quantity, expression). Each must be refuted symbolically and
+#: fail numerically. They are the mistakes a student makes: a wrong factor, a wrong sign, a
+#: wrong condition, a bound that is valid but not tight.
+FALSE_VARIANTS = {
+    "first-order/feedforward": [("v_dot", "u_fb + d"), ("v_dot", "(u_fb + d - b*v*Abs(v))/m")],
+    "first-order/p/closed-loop": [("v_dot", "k_p*v + d"), ("v_dot", "-k_p*v - d")],
+    "first-order/p/ultimate-bound": [("bound", "D/(2*k_p)"), ("bound", "2*D/k_p"),
+                                     ("lyapunov_bound", "D/(2*mu*k_p)"), ("lyapunov_bound", "D/k_p")],
+    "first-order/p/constant-disturbance": [("v_inf", "-d/k_p"), ("v_inf", "0")],
+    "first-order/pi/constant-disturbance": [("v_inf", "d/k_p"), ("z_inf", "-d/k_i"), ("z_inf", "d/k_p")],
+    "first-order/pi/eigenvalues": [("char_poly", "s**2 - k_p*s + k_i"), ("char_poly", "s**2 + k_i*s + k_p"),
+                                   ("hurwitz", "(k_p > 0) | (k_i > 0)"), ("hurwitz", "k_p > 0")],
+    "first-order/pi/time-varying": [("amplitude", "D/sqrt((k_i - omega**2)**2 + k_p**2*omega**2)"),
+                                    ("amplitude", "D*omega/sqrt((k_i + omega**2)**2 + k_p**2*omega**2)")],
+    "first-order/pd/closed-loop": [("v_dot", "(d - k_p*v)/(1 - k_d)"), ("v_dot", "d - k_p*v/(1 + k_d)")],
+    "first-order/pd/ultimate-bound": [("bound", "D/(k_p*(1 + k_d))"), ("decay_rate", "k_p*(1 + k_d)"),
+                                      ("amplitude", "D/sqrt(k_p**2 + omega**2)")],
+    "first-order/pd/constant-disturbance": [("v_inf", "d/(k_p*(1 + k_d))")],
+    "first-order/pid/closed-loop": [("v_dot", "(d - k_p*v + k_i*z)/(1 + k_d)")],
+    "first-order/pid/constant-disturbance": [("v_inf", "d/k_p")],
+    "first-order/pid/eigenvalues": [("char_poly", "s**2 + k_p*s + k_i"),
+                                    ("hurwitz", "(k_p > 0) & (k_i > 0) & (k_d > 0)")],
+    "first-order/pid/time-varying": [("amplitude", "D*omega/sqrt((k_i - (1 - k_d)*omega**2)**2 + k_p**2*omega**2)")],
+    "first-order/high-gain/closed-loop": [("v_dot", "-v*tau + d"), ("v_dot", "-v/tau")],
+    "first-order/high-gain/ultimate-bound": [("bound", "tau*D/2"), ("bound", "D/tau")],
+    "first-order/high-gain/order-reduction": [("v_reduced", "v_0*exp(-t)"), ("v_reduced", "D*cos(omega*t)")],
+    "first-order/high-gain/control-peak": [("u_peak", "Abs(v_0)*tau"), ("u_peak", "2*Abs(v_0)/tau")],
+}
+
+ALL_IDS = cp.claim_ids()
+
+
+def test_every_claim_has_false_variants():
+    assert set(FALSE_VARIANTS) == set(ALL_IDS) - set(_later_sections())
+
+
+def _later_sections():
+    return [c for c in ALL_IDS if not c.startswith("first-order")]
+
+
+@pytest.mark.parametrize("cid", ALL_IDS)
+def test_claim_holds(cid):
+    verdict = cp.check_claim(cp.get_claim(cid))
+    assert verdict.symbolic is cp.Symbolic.PROVED, [q.symbolic.reason for q in verdict.quantities]
+    assert verdict.numeric.status is cp.Numeric.PASSED, verdict.numeric.detail
+    assert verdict.numeric.max_error <= verdict.numeric.tolerance
+    assert verdict.passed
+
+
+@pytest.mark.parametrize("cid,name,expr", [(c, n, e) for c, vs in FALSE_VARIANTS.items() for n, e in vs])
+def test_false_variant_rejected_by_both_checks(cid, name, expr):
+    answer = cp.check_answer(cp.get_claim(cid), name, expr)
+    assert not answer.right
+    assert answer.symbolic.status is cp.Symbolic.REFUTED, answer.symbolic.reason
+    assert answer.numeric.status is cp.Numeric.FAILED, answer.numeric.detail
+    assert answer.numeric.max_error > answer.numeric.tolerance
+
+
+def test_claimed_quantities_use_lecture_names():
+    names = {c: [q.name for q in cp.get_claim(c).quantities] for c in ALL_IDS if c.startswith("first-order")}
+    assert names["first-order/pd/ultimate-bound"] == ["bound", "decay_rate", "amplitude"]
+    assert names["first-order/pi/constant-disturbance"] == ["v_inf", "z_inf"]
+    assert names["first-order/high-gain/control-peak"] == ["u_peak"]
+
+
+def test_equivalent_answer_is_right():
+    claim = cp.get_claim("first-order/pi/time-varying")
+    answer = cp.check_answer(claim, "amplitude", "D*omega/sqrt(k_i**2 - 2*k_i*omega**2 + omega**4 + k_p**2*omega**2)")
+    assert answer.right and answer.symbolic.status is cp.Symbolic.PROVED
+
+
+def test_pd_audit_says_where_the_lecture_holds():
+    audit = {a.reading.split(":")[0]: a for a in cp.get_claim("first-order/pd/ultimate-bound").audit}
+    assert audit["worst case"].holds is False
+    assert sp.simplify(audit["worst case"].exact - sp.Symbol("D", positive=True) / sp.Symbol("k_p", positive=True)) == 0
+    assert audit["at equal decay rate"].holds is True
+    assert audit["time-varying d = D sin(omega t)"].holds is True
+
+
+def test_pd_closed_loop_records_solvability_and_stability():
+    claim = cp.get_claim("first-order/pd/closed-loop")
+    k_d = sp.Symbol("k_d", real=True)
+    assert claim.loop.solvable == sp.Ne(k_d, -1)
+    stability = [s.expr for s in claim.steps if s.text.startswith("No sign change")]
+    assert stability == [k_d > -1]
+
+
+def test_pd_lecture_reading_of_the_bound_fails_numerically_on_both_sides():
+    claim = cp.get_claim("first-order/pd/ultimate-bound")
+    for k_d, direction in ((2.0, "too small"), (-0.5, "too large")):
+        answer = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", fixed={"k_d": k_d})
+        assert answer.numeric.status is cp.Numeric.FAILED, direction
+
+
+def test_seed_changes_draws_and_is_reported():
+    claim = cp.get_claim("first-order/p/ultimate-bound")
+    a = draw_parameters(claim, claim_rng(claim, 1), 3)
+    b = draw_parameters(claim, claim_rng(claim, 2), 3)
+    assert a != b
+    assert cp.check_claim(claim, seed=7, draws=1).numeric.seed == 7
+
+
+def test_draws_respect_region():
+    claim = cp.get_claim("first-order/pd/ultimate-bound")
+    for values in draw_parameters(claim, claim_rng(claim, 0), 50):
+        assert values["k_d"] > -1
+
+
+@pytest.mark.parametrize("cid,fixed,message", [
+    ("first-order/pd/closed-loop", {"k_d": -1.0}, "k_d != -1"),
+    ("first-order/pd/ultimate-bound", {"k_d": -1.0}, "k_d > -1"),
+    ("first-order/pd/ultimate-bound", {"k_d": -2.0}, "k_d > -1"),
+    ("first-order/high-gain/ultimate-bound", {"tau": 0.0}, "tau must be positive"),
+    ("first-order/p/ultimate-bound", {"mu": 1.5}, "mu < 1"),
+    ("first-order/p/ultimate-bound", {"k_p": math.nan}, "not a finite number"),
+])
+def test_fixed_parameters_outside_admissible_range_are_rejected(cid, fixed, message):
+    with pytest.raises(InputError, match=message.replace("(", r"\(")):
+        validate_fixed(cp.get_claim(cid), fixed)
+
+
+def test_fixed_parameter_is_used():
+    verdict = cp.check_claim(cp.get_claim("first-order/p/ultimate-bound"), fixed={"k_p": 2.0}, draws=2)
+    assert verdict.parameters == (("k_p", 2.0),)
+    assert verdict.numeric.worst["k_p"] == 2.0
+
+
+def test_unknown_quantity_in_answer():
+    with pytest.raises(InputError, match="no quantity 'bond'.*bound, lyapunov_bound"):
+        cp.check_answer(cp.get_claim("first-order/p/ultimate-bound"), "bond", "D/k_p")
+
+
+def test_answer_with_unknown_symbol_is_an_input_error():
+    with pytest.raises(InputError, match="unknown name 'K'"):
+        cp.check_answer(cp.get_claim("first-order/p/ultimate-bound"), "bound", "D/K")

@@ -1,0 +1,64 @@
+import pytest
+import sympy as sp
+
+from controlproofs import DerivationError, Law, ModelError, Plant, close_loop, rate
+
+v, z, d, u = sp.symbols("v z d u", real=True)
+k_p, k_i = sp.symbols("k_p k_i", positive=True)
+k_d = sp.Symbol("k_d", real=True)
+PLANT = Plant((v,), (u + d,), u, d, name="plant")
+
+
+def test_substitution_builds_the_closed_loop():
+    loop = close_loop(PLANT, Law(-k_p * v, (k_p,)))
+    assert loop.rate(v) == d - k_p * v
+    assert loop.solvable == sp.true
+    assert loop.control == -k_p * v
+
+
+def test_integral_becomes_a_state():
+    loop = close_loop(PLANT, Law(-k_p * v - k_i * z, (k_p, k_i), ((z, v),)))
+    assert loop.states == (v, z)
+    assert loop.rate(z) == v
+
+
+def test_algebraic_loop_is_solved_with_its_condition():
+    loop = close_loop(PLANT, Law(-k_p * v - k_d * rate(v), (k_p, k_d)))
+    assert sp.simplify(loop.rate(v) - (d - k_p * v) / (1 + k_d)) == 0
+    assert loop.solvable == sp.Ne(k_d, -1)
+    texts = [s.text for s in loop.steps]
+    assert any("algebraic loop" in t for t in texts)
+    # the solved rate satisfies the implicit equation it came from
+    implicit = (u + d).subs(u, -k_p * v - k_d * rate(v)).subs(rate(v), loop.rate(v))
+    assert sp.simplify(implicit - loop.rate(v)) == 0
+
+
+def test_degenerate_algebraic_loop():
+    with pytest.raises(DerivationError, match="no unique solution"):
+        close_loop(PLANT, Law(rate(v), ()))
+
+
+def test_nonlinear_algebraic_loop():
+    with pytest.raises(DerivationError, match="not linear"):
+        close_loop(PLANT, Law(-rate(v) ** 3, ()))
+
+
+def test_undeclared_symbol_in_law():
+    with pytest.raises(ModelError, match="undeclared symbol.*k_x"):
+        close_loop(PLANT, Law(-sp.Symbol("k_x") * v, ()))
+
+
+def test_undeclared_symbol_in_plant():
+    with pytest.raises(ModelError, match="undeclared symbol.*b"):
+        Plant((v,), (u - sp.Symbol("b") * v,), u, d)
+
+
+def test_mismatched_plant():
+    with pytest.raises(ModelError, match="1 states but 2"):
+        Plant((v,), (u, d), u, d)
+
+
+def test_unknown_state():
+    loop = close_loop(PLANT, Law(-k_p * v, (k_p,)))
+    with pytest.raises(ModelError, match="not a state"):
+        loop.rate(z)
