@@ -1,4 +1,4 @@
-"""Numerical simulation: the one place that calls ``lambdify`` and ``solve_ivp``.
+"""Smooth closed loops: ``solve_ivp`` on the lambdified right-hand side.
 
 :func:`simulate` integrates a :class:`~controlproofs.model.ClosedLoop`. :func:`simulate_unsolved`
 integrates the plant and the law *without* the symbolic solution of the algebraic loop: at each
@@ -23,8 +23,8 @@ import numpy as np
 import sympy as sp
 from scipy.integrate import solve_ivp
 
-from .errors import ModelError, SimulationError
-from .model import ClosedLoop, rate, t
+from ..errors import ModelError, SimulationError
+from ..model import ClosedLoop, rate, t
 
 NEWTON_TOL = 1e-13
 MAX_NEWTON = 20
