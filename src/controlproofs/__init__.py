@@ -13,20 +13,26 @@ analyses (``derive_*``, ``bound_*``, ``reduce_*``) return results with their pro
 
 from .analysis.audit import AuditEntry, audit_decreasing, audit_equal, audit_smaller
 from .analysis.bounds import bound_ultimate, bound_ultimate_lyapunov
-from .analysis.linear import derive_characteristic_polynomial, derive_eigenvalues, derive_hurwitz, routh_array, s
+from .analysis.coordinates import derive_energy, derive_limits, derive_modal_coordinates, derive_polar, rate_along
+from .analysis.linear import (classify_stability, derive_characteristic_polynomial, derive_eigenvalues, derive_hurwitz,
+                              derive_second_order_form, routh_array, s)
+from .analysis.signals import derive_noise_through_law, sinusoid_amplitude
+from .analysis.sliding import cite_condition, derive_sliding_set
+from .analysis.switching import derive_convergence_time, derive_half_turn
 from .analysis.reduction import (derive_feedforward, derive_free_response, derive_peak, initial_value,
                                  reduce_singular_perturbation)
 from .analysis.result import Result
 from .analysis.steady import derive_amplitude, derive_equilibrium, derive_transfer
-from .checks import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius,
-                     MatchesTrajectory, NumericCheck, Peak, ReducedSolution, StabilityCondition,
-                     SteadyAmplitude, UltimateBound)
+from .checks import (CharacteristicPolynomial, Conserved, ConvergenceCondition, ConvergenceTime, CrossingRatio,
+                     DecayRate, DifferentiatedNoise, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
+                     ModalCoordinate, NumericCheck, Peak, Period, RateAlongFlow, ReducedSolution, SecondOrderParameter,
+                     SlidingLimit, StabilityCondition, SteadyAmplitude, SufficientCondition, UltimateBound)
 from .claims import Claim, Numeric, Parameter, Verdict, check_answer, check_claim, make_claim
 from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
 from .expressions import parse_expression
 from .model import ClosedLoop, Law, Plant, Step, close_loop, rate, t
 from .registry import all_claims, claim, claim_ids, find_claims, get_claim
-from .simulation import Trajectory, simulate, simulate_unsolved
+from .simulation import Trajectory, simulate, simulate_fixed_step, simulate_switching, simulate_unsolved
 from .symbolic import Comparison, Symbolic
 
 __version__ = "0.1.0"

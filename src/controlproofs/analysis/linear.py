@@ -112,3 +112,37 @@ def derive_hurwitz(char_poly: sp.Expr, var: sp.Symbol = s, region: sp.Basic = sp
     steps.append(Step(text + ":", cond))
     return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps),
                   references=("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",))
+
+
+def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
+    """Natural frequency and damping ratio of ``s^2 + a1 s + a0`` (after dividing by the leading term).
+
+    Matches ``s^2 + 2 zeta omega_n s + omega_n^2``.
+
+    Returns
+    -------
+    Result
+        ``omega_n`` and ``zeta``.
+    """
+    coeffs = sp.Poly(char_poly, var).all_coeffs()
+    if len(coeffs) != 3:
+        raise DerivationError(f"{char_poly} is not of degree 2")
+    a1, a0 = (sp.cancel(c / coeffs[0]) for c in coeffs[1:])
+    wn, zeta = sp.Symbol("omega_n", positive=True), sp.Symbol("zeta", real=True)
+    (sol,) = sp.solve([sp.Eq(2 * zeta * wn, a1), sp.Eq(wn ** 2, a0)], [zeta, wn], dict=True)
+    steps = (Step("Match s^2 + 2 zeta omega_n s + omega_n^2 with", sp.expand(var ** 2 + a1 * var + a0)),
+             Step("so", sp.Tuple(sp.Eq(wn, sol[wn]), sp.Eq(zeta, sol[zeta]))))
+    return Result({"omega_n": sol[wn], "zeta": sol[zeta]}, steps)
+
+
+def classify_stability(eigenvalues) -> Result:
+    """Asymptotic stability from the real parts of the eigenvalues (True, False, or None)."""
+    parts = [sp.simplify(sp.re(e)) for e in eigenvalues]
+    if all(p.is_negative for p in parts):
+        verdict, text = sp.true, "Every real part is negative: asymptotically stable."
+    elif any(p.is_nonnegative for p in parts):
+        verdict, text = sp.false, "A real part is not negative: not asymptotically stable, for any parameter value."
+    else:
+        verdict, text = None, "The signs of the real parts depend on the parameters."
+    steps = (Step("The real parts of the eigenvalues:", sp.Tuple(*parts)), Step(text))
+    return Result({"asymptotically_stable": verdict} if verdict is not None else {}, steps)

@@ -1,85 +1,16 @@
-"""Numeric checks: measure a quantity by simulation and compare a candidate with it.
-
-Each check is a small strategy object. :meth:`NumericCheck.run` takes the closed loop, the
-candidate expression (a claim's statement or a user's answer) and the admissible parameter
-draws, and returns one :class:`Measurement` per draw: the error (relative unless said
-otherwise) and a sentence that says what was measured. The check passes when every error is
-at most ``tolerance``. Nothing here uses the symbolic derivation: measurements come from
-trajectories and numeric Jacobians only.
-"""
+"""Checks of smooth loops: trajectories, final values, amplitudes, bounds, eigenvalues, reduction."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 import sympy as sp
 
-from .errors import ModelError, SimulationError
-from .model import ClosedLoop, t
-from .simulation import compile_expression, loop_jacobian, simulate, simulate_unsolved
-
-
-@dataclass(frozen=True)
-class Measurement:
-    error: float
-    detail: str
-    params: tuple = ()
-
-
-#: Transients are integrated for SETTLE / (slowest decay rate): exp(-20) ~ 2e-9 of them is left.
-SETTLE = 20.0
-
-
-def _slowest_rate(loop, params) -> float:
-    eig = np.linalg.eigvals(loop_jacobian(loop, params))
-    slow = min(abs(e.real) for e in eig)
-    return max(slow, 1e-3)
-
-
-def _fastest_rate(loop, params) -> float:
-    return max(max(abs(np.linalg.eigvals(loop_jacobian(loop, params)))), 1e-3)
-
-
-def _param_symbols(params) -> list:
-    return [sp.Symbol(n) for n in params]
-
-
-def _value(expr, params):
-    """A candidate constant evaluated at a parameter draw (by name)."""
-    value = sp.N(sp.sympify(expr).subs({s: params[s.name] for s in expr.free_symbols if s.name in params}))
-    if value.free_symbols:
-        raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
-    return complex(value)
-
-
-class NumericCheck:
-    """Base class. Subclasses set ``tolerance`` and ``description`` and implement ``measure``.
-
-    ``draw_factor`` multiplies the number of parameter draws (conditions need many samples).
-    """
-
-    tolerance: float = 1e-6
-    description: str = ""
-    draw_factor: int = 1
-
-    def run(self, loop: ClosedLoop, candidate: sp.Basic, draws: Sequence[dict], rngs) -> list:
-        out = []
-        for params, rng in zip(draws, rngs):
-            try:
-                out.append(self.measure(loop, candidate, params, rng))
-            except (ModelError, SimulationError, TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
-                out.append(Measurement(math.inf, f"could not be measured: {err}"))
-        return out
-
-    def measure(self, loop, candidate, params, rng) -> Measurement:  # pragma: no cover - abstract
-        raise NotImplementedError
-
-
-def _rel(measured: float, claimed: float) -> float:
-    return abs(measured - claimed) / max(abs(measured), 1e-12)
+from ..model import t
+from ..simulation import compile_expression, loop_jacobian, simulate, simulate_unsolved
+from .base import SETTLE, Measurement, NumericCheck, candidate_value, fastest_rate, rel_error, slowest_rate
 
 
 @dataclass(frozen=True)
@@ -99,7 +30,7 @@ class MatchesTrajectory(NumericCheck):
         a0, a1, w = rng.uniform(-1, 1), rng.uniform(0.2, 1), rng.uniform(0.5, 3)
         d = a0 + a1 * sp.sin(w * t)
         x0 = {x.name: rng.uniform(-2, 2) for x in loop.states}
-        horizon = min(3.0, 5.0 / _fastest_rate(loop, params))
+        horizon = min(3.0, 5.0 / fastest_rate(loop, params))
         t_eval = np.linspace(0, horizon, 60)
         reference = simulate_unsolved(loop, params, x0, d, horizon, t_eval=t_eval)
         mine = simulate(loop.replace(self.state, candidate), params, x0, d, horizon, t_eval=t_eval)
@@ -112,8 +43,9 @@ class MatchesTrajectory(NumericCheck):
 class FinalValue(NumericCheck):
     """The value of ``state`` after the transient, under the constant disturbance ``d``.
 
-    Integrates from a random initial state to ``t = SETTLE/rate`` (``rate``: the slowest decay rate
-    of the numeric Jacobian). Error relative to ``max(1, |value|)``.
+    Integrates from the drawn initial state (``<state>_0``, else random) to ``t = SETTLE/rate``
+    (``rate``: the slowest non-zero decay rate of the numeric Jacobian). Error relative to
+    ``max(1, |value|)``.
     """
 
     state: sp.Symbol
@@ -121,18 +53,18 @@ class FinalValue(NumericCheck):
     description: str = "value after the transient under constant d"
 
     def measure(self, loop, candidate, params, rng):
-        x0 = {x.name: rng.uniform(-2, 2) for x in loop.states}
-        t_end = SETTLE / _slowest_rate(loop, params)
+        x0 = {x.name: params.get(f"{x.name}_0", rng.uniform(-2, 2)) for x in loop.states}
+        t_end = SETTLE / slowest_rate(loop, params)
         d = params.get(loop.disturbance.name, 0.0)
         traj = simulate(loop, params, x0, d, t_end, t_eval=[0.0, t_end])
         measured = traj[self.state.name][-1]
-        claimed = _value(candidate, params).real
+        claimed = candidate_value(candidate, params).real
         err = abs(measured - claimed) / max(1.0, abs(measured))
         return Measurement(err, f"{self.state}({t_end:.3g}) = {measured:.9g}, candidate {claimed:.9g}")
 
 
 def _steady_window(loop, params, disturbance, omega, periods=2, per_period=128):
-    t0 = SETTLE / _slowest_rate(loop, params)
+    t0 = SETTLE / slowest_rate(loop, params)
     period = 2 * math.pi / omega
     t0 = period * math.ceil(t0 / period)
     t_eval = np.linspace(t0, t0 + periods * period, periods * per_period + 1)
@@ -160,8 +92,8 @@ class SteadyAmplitude(NumericCheck):
         a = 2 * np.mean(x * np.sin(omega * tt))
         b = 2 * np.mean(x * np.cos(omega * tt))
         measured = math.hypot(a, b)
-        claimed = _value(candidate, params).real
-        return Measurement(_rel(measured, claimed), f"amplitude {measured:.9g}, candidate {claimed:.9g}")
+        claimed = candidate_value(candidate, params).real
+        return Measurement(rel_error(measured, claimed), f"amplitude {measured:.9g}, candidate {claimed:.9g}")
 
 
 @dataclass(frozen=True)
@@ -181,7 +113,7 @@ class UltimateBound(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         D = params["D"]
-        rate = _slowest_rate(loop, params)
+        rate = slowest_rate(loop, params)
         t0 = SETTLE / rate
         window = 10.0 / rate
         disturbances = [D, -D, D * sp.sin(rng.uniform(0.3, 3) * rate * t)]
@@ -190,7 +122,7 @@ class UltimateBound(NumericCheck):
             traj = simulate(loop, params, None, d, t0 + window, t_eval=np.linspace(t0, t0 + window, 200))
             measured.append(float(np.max(np.abs(traj[self.state.name]))))
         worst = max(measured)
-        claimed = _value(candidate, params).real
+        claimed = candidate_value(candidate, params).real
         err = max(worst - claimed, claimed - worst) / max(abs(claimed), 1e-12)
         return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (constant d = D), candidate {claimed:.9g}")
 
@@ -214,17 +146,17 @@ class LyapunovRadius(NumericCheck):
         args = [t, *loop.states, loop.disturbance, *loop.parameters]
         Vdot = compile_expression(sp.diff(self.V, self.state) * loop.rate(self.state), args)
         p = [params[q.name] for q in loop.parameters]
-        start = 100.0 * D / _slowest_rate(loop, params)
+        start = 100.0 * D / slowest_rate(loop, params)
 
         def gap(time, x):
             return Vdot(time, *x, D, *p) - (1 - mu) * Vdot(time, *x, 0.0, *p)
         gap.terminal, gap.direction = True, 0
-        traj = simulate(loop, params, {self.state.name: start}, D, 200.0 / _slowest_rate(loop, params), events=[gap])
+        traj = simulate(loop, params, {self.state.name: start}, D, 200.0 / slowest_rate(loop, params), events=[gap])
         if not len(traj.events[0]):
             return Measurement(math.inf, "V' + (1 - mu) W never changed sign")
         measured = abs(float(traj.event_states[0][0][loop.states.index(self.state)]))
-        claimed = _value(candidate, params).real
-        return Measurement(_rel(measured, claimed), f"radius {measured:.10g}, candidate {claimed:.10g}")
+        claimed = candidate_value(candidate, params).real
+        return Measurement(rel_error(measured, claimed), f"radius {measured:.10g}, candidate {claimed:.10g}")
 
 
 @dataclass(frozen=True)
@@ -236,12 +168,12 @@ class DecayRate(NumericCheck):
     description: str = "exponential decay rate of the free response"
 
     def measure(self, loop, candidate, params, rng):
-        T = 6.0 / _fastest_rate(loop, params)
+        T = 6.0 / fastest_rate(loop, params)
         traj = simulate(loop, params, {self.state.name: 1.0}, 0.0, T, t_eval=[T / 2, T])
         x = traj[self.state.name]
         measured = math.log(x[0] / x[1]) / (T / 2)
-        claimed = _value(candidate, params).real
-        return Measurement(_rel(measured, claimed), f"decay rate {measured:.9g}, candidate {claimed:.9g}")
+        claimed = candidate_value(candidate, params).real
+        return Measurement(rel_error(measured, claimed), f"decay rate {measured:.9g}, candidate {claimed:.9g}")
 
 
 @dataclass(frozen=True)
@@ -254,7 +186,7 @@ class Eigenvalues(NumericCheck):
     def measure(self, loop, candidate, params, rng):
         got = np.sort_complex(np.linalg.eigvals(loop_jacobian(loop, params)))
         items = list(candidate) if isinstance(candidate, sp.Tuple) else [candidate]
-        claimed = np.sort_complex(np.array([_value(e, params) for e in items]))
+        claimed = np.sort_complex(np.array([candidate_value(e, params) for e in items]))
         if len(claimed) != len(got):
             return Measurement(math.inf, f"{len(claimed)} eigenvalue(s) given, the Jacobian has {len(got)}")
         err = float(np.max(np.abs(_match(got, claimed) - got)) / (1 + np.max(np.abs(got))))
@@ -283,7 +215,7 @@ class CharacteristicPolynomial(NumericCheck):
         J = loop_jacobian(loop, params)
         got = np.real_if_close(np.poly(J))
         coeffs = sp.Poly(candidate, self.var).all_coeffs()
-        claimed = np.array([_value(c, params) for c in coeffs])
+        claimed = np.array([candidate_value(c, params) for c in coeffs])
         if len(claimed) != len(got) or claimed[0] == 0:
             return Measurement(math.inf, f"degree {len(claimed) - 1}, the loop has order {len(got) - 1}")
         claimed = np.real_if_close(claimed / claimed[0])
@@ -337,7 +269,7 @@ class ReducedSolution(NumericCheck):
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
         names = sorted(params)
-        fn = compile_expression(candidate, [t] + _param_symbols(names), vectorized=True)
+        fn = compile_expression(candidate, [t] + [sp.Symbol(n) for n in names], vectorized=True)
         smalls, errors = [], []
         for factor in self.factors:
             p = dict(params, **{self.small.name: params[self.small.name] * factor})
@@ -362,12 +294,12 @@ class Peak(NumericCheck):
     description: str = "largest |signal| along the simulated free response"
 
     def measure(self, loop, candidate, params, rng):
-        T = 10.0 / _slowest_rate(loop, params)
+        T = 10.0 / slowest_rate(loop, params)
         ts = np.concatenate([[0.0], np.geomspace(1e-6 * T, T, 2000)])
         traj = simulate(loop, params, None, 0.0, T, t_eval=ts)
         args = [t, *loop.states, loop.disturbance, *loop.parameters]
         g = compile_expression(self.signal, args)
         p = [params[q.name] for q in loop.parameters]
         measured = max(abs(g(tj, *traj.y[:, j], 0.0, *p)) for j, tj in enumerate(traj.t))
-        claimed = _value(candidate, params).real
-        return Measurement(_rel(measured, claimed), f"peak {measured:.9g}, candidate {claimed:.9g}")
+        claimed = candidate_value(candidate, params).real
+        return Measurement(rel_error(measured, claimed), f"peak {measured:.9g}, candidate {claimed:.9g}")

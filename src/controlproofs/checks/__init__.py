@@ -1,0 +1,17 @@
+"""Numeric checks: measure a quantity by simulation and compare a candidate with it.
+
+:mod:`.base` states the contract; :mod:`.smooth` holds the checks of smooth loops,
+:mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws.
+"""
+
+from .base import Measurement, NumericCheck
+from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
+from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
+                     Peak, ReducedSolution, StabilityCondition, SteadyAmplitude, UltimateBound)
+from .switching import ConvergenceCondition, ConvergenceTime, CrossingRatio, SlidingLimit, SufficientCondition
+
+__all__ = ["CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
+           "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "LyapunovRadius", "MatchesTrajectory",
+           "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
+           "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition",
+           "UltimateBound"]

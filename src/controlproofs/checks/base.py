@@ -1,0 +1,83 @@
+"""The contract of a numeric check, and helpers shared by the checks.
+
+A check is a small strategy object. :meth:`NumericCheck.run` takes the closed loop, the
+candidate expression (a claim's statement or a user's answer) and the admissible parameter
+draws, and returns one :class:`Measurement` per draw: the error (relative unless said
+otherwise) and a sentence that says what was measured. The check passes when every error is at
+most ``tolerance``. A subclass must:
+
+1. measure from trajectories or numeric Jacobians only, never from the symbolic derivation;
+2. make a false candidate fail (a wrong factor, sign or condition gives an error above
+   ``tolerance``), which the tests show for every claim;
+3. say in its docstring what it integrates, with which method and tolerance.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError, SimulationError
+from ..model import ClosedLoop
+from ..simulation import loop_jacobian
+
+#: Transients are integrated for SETTLE / (slowest decay rate): exp(-20) ~ 2e-9 of them is left.
+SETTLE = 20.0
+
+
+@dataclass(frozen=True)
+class Measurement:
+    error: float
+    detail: str
+    params: tuple = ()
+
+
+class NumericCheck:
+    """Base class. Subclasses set ``tolerance`` and ``description`` and implement ``measure``.
+
+    ``draw_factor`` multiplies the number of parameter draws (conditions need many samples).
+    """
+
+    tolerance: float = 1e-6
+    description: str = ""
+    draw_factor: int = 1
+
+    def run(self, loop: ClosedLoop, candidate: sp.Basic, draws: Sequence[dict], rngs) -> list:
+        out = []
+        for params, rng in zip(draws, rngs):
+            try:
+                out.append(self.measure(loop, candidate, params, rng))
+            except (ModelError, SimulationError, TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
+                out.append(Measurement(math.inf, f"could not be measured: {err}"))
+        return out
+
+    def measure(self, loop, candidate, params, rng) -> Measurement:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+def slowest_rate(loop, params) -> float:
+    """The smallest non-zero ``|Re(eigenvalue)|`` of the numeric Jacobian (at least 1e-3)."""
+    eig = np.linalg.eigvals(loop_jacobian(loop, params))
+    rates = [abs(e.real) for e in eig if abs(e.real) > 1e-9]
+    return max(min(rates), 1e-3) if rates else 1.0
+
+
+def fastest_rate(loop, params) -> float:
+    """The spectral radius of the numeric Jacobian (at least 1e-3)."""
+    return max(max(abs(np.linalg.eigvals(loop_jacobian(loop, params)))), 1e-3)
+
+
+def rel_error(measured: float, claimed: float) -> float:
+    return abs(measured - claimed) / max(abs(measured), 1e-12)
+
+
+def candidate_value(expr, params) -> complex:
+    """A candidate constant evaluated at a parameter draw (by name)."""
+    value = sp.N(sp.sympify(expr).subs({s: params[s.name] for s in expr.free_symbols if s.name in params}))
+    if value.free_symbols:
+        raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
+    return complex(value)

@@ -1,0 +1,196 @@
+"""Checks of sign-based laws, simulated exactly (:func:`simulate_switching`) or by the stated
+fixed-step scheme (:func:`simulate_fixed_step`)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..model import ClosedLoop, t
+from ..simulation import compile_expression, simulate_fixed_step, simulate_switching
+from .base import Measurement, NumericCheck, candidate_value, rel_error
+
+#: Stopping radii at which the zero crossings are counted, to show them growing without bound.
+COUNT_RADII = (1e-2, 1e-4, 1e-6, 1e-8, 1e-10)
+
+
+def _axis_speeds(traj, surface: int, speed: int):
+    """``|x_speed|`` at each crossing of surface ``surface`` (the x2-axis crossings of x1 = 0)."""
+    out = []
+    for tm, i, kind in traj.switches:
+        if i == surface and kind == "cross":
+            j = int(np.searchsorted(traj.t, tm))
+            out.append(abs(traj.y[speed, min(j, traj.y.shape[1] - 1)]))
+    return out
+
+
+@dataclass(frozen=True)
+class CrossingRatio(NumericCheck):
+    """The ratio of successive ``|x2|`` where the trajectory crosses ``x1 = 0`` (a half-turn).
+
+    Simulated exactly from ``(0, 1)`` under ``disturbance`` until the origin (or 12 half-turns).
+    The detail also counts the crossings of both axes before ``|x|`` falls below each radius in
+    :data:`COUNT_RADII`: for a Zeno trajectory they grow without bound as the radius shrinks.
+    """
+
+    position: sp.Symbol
+    velocity: sp.Symbol
+    disturbance: sp.Expr = sp.Integer(0)
+    tolerance: float = 1e-8
+    description: str = "ratio of successive axis crossings, simulated exactly"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
+        traj = simulate_switching(loop, params, x0, self.disturbance, t_end=200.0)
+        surfaces = traj.surfaces
+        i1 = surfaces.index(self.position.name)
+        v = loop.states.index(self.velocity)
+        speeds = [1.0] + _axis_speeds(traj, i1, v)
+        ratios = [b / a for a, b in zip(speeds, speeds[1:]) if a > 1e-9][:12]
+        if not ratios:
+            return Measurement(math.inf, "no half-turn was completed")
+        claimed = candidate_value(candidate, params).real
+        err = max(rel_error(r, claimed) for r in ratios)
+        norms = np.linalg.norm(traj.y, axis=0)
+        counts = []
+        for radius in COUNT_RADII:
+            below = np.nonzero(norms < radius)[0]
+            t_r = traj.t[below[0]] if len(below) else np.inf
+            counts.append(sum(1 for tm, _, kind in traj.switches if kind == "cross" and tm <= t_r))
+        shown = ", ".join(f"{c} by |x| < {r:g}" for c, r in zip(counts, COUNT_RADII))
+        return Measurement(err, f"mean ratio {np.mean(ratios):.10g} over {len(ratios)} half-turns, candidate "
+                           f"{claimed:.10g}; zero crossings: {shown}")
+
+
+@dataclass(frozen=True)
+class ConvergenceTime(NumericCheck):
+    """The time at which the exact simulation from ``(0, x2_0)`` reaches the origin."""
+
+    position: sp.Symbol
+    velocity: sp.Symbol
+    tolerance: float = 1e-6
+    description: str = "arrival time at the origin, simulated exactly (events, Zeno stop)"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {self.position.name: 0.0, self.velocity.name: params[f"{self.velocity.name}_0"]}
+        traj = simulate_switching(loop, params, x0, 0, t_end=1000.0)
+        if traj.stopped != "origin":
+            return Measurement(math.inf, f"did not reach the origin by t = {traj.t_stop:.6g}")
+        claimed = candidate_value(candidate, params).real
+        return Measurement(rel_error(traj.t_stop, claimed), f"reached the origin at t = {traj.t_stop:.10g} after "
+                           f"{len(traj.switches)} switchings, candidate {claimed:.10g}")
+
+
+@dataclass(frozen=True)
+class ConvergenceCondition(NumericCheck):
+    """Does the candidate condition say when trajectories reach the origin under every ``|d| <= D``?
+
+    At each draw (many: ``draw_factor``) the loop is simulated exactly from ``(0, 1)`` under each
+    of ``disturbances`` (the worst cases) for 60 half-turn times; it converges when it reaches the
+    origin under all of them. Error 1 where the candidate and the simulation disagree.
+    """
+
+    position: sp.Symbol
+    velocity: sp.Symbol
+    disturbances: tuple = ()
+    draw_factor: int = 4
+    tolerance: float = 0.0
+    description: str = "condition against exact simulation under the worst disturbances"
+
+    def measure(self, loop, candidate, params, rng):
+        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
+        if holds not in (sp.true, sp.false):
+            return Measurement(math.inf, f"the condition {candidate} has no truth value here")
+        x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
+        reached = []
+        for d in self.disturbances:
+            traj = simulate_switching(loop, params, x0, d, t_end=60.0, stop_radius=1e-9, max_switches=400)
+            reached.append(traj.stopped == "origin")
+        converges = all(reached)
+        agree = bool(holds) == converges
+        return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, simulation "
+                           f"{'converges' if converges else 'does not converge'} under "
+                           f"{', '.join(map(str, self.disturbances))}")
+
+
+def _with_disturbance_state(loop: ClosedLoop, d_rate: sp.Expr) -> ClosedLoop:
+    """The loop with ``d`` made a state with ``d' = d_rate`` (an adversarial Lipschitz disturbance)."""
+    d = sp.Symbol(loop.disturbance.name + "_state", real=True)
+    rhs = tuple(sp.sympify(f).subs(loop.disturbance, d) for f in loop.rhs) + (d_rate.subs(loop.disturbance, d),)
+    return ClosedLoop(loop.states + (d,), rhs, sp.Dummy("none"), loop.parameters + tuple(
+        s for s in d_rate.free_symbols if s not in loop.states and s not in loop.parameters and s != loop.disturbance),
+        loop.control, loop.plant, loop.law, name=loop.name)
+
+
+@dataclass(frozen=True)
+class SlidingLimit(NumericCheck):
+    """``state -> candidate`` on the sliding set, by the stated fixed-step scheme (explicit Euler).
+
+    Under ``d = (L/omega) sin(omega t)`` (``|d'| <= L``) the loop is integrated with step ``h``
+    over ``t_end``; the error is ``max |state - candidate(t)|`` over the second half, relative to
+    ``max(1, max |d|)``. Draws where ``given`` (the hypothesis) fails are skipped.
+    """
+
+    state: sp.Symbol
+    sigma: sp.Expr
+    L: sp.Symbol
+    given: sp.Basic = sp.true
+    h: float = 2e-4
+    t_end: float = 12.0
+    tolerance: float = 1e-2
+    description: str = "value on the sliding set, explicit Euler with h = 2e-4"
+
+    def measure(self, loop, candidate, params, rng):
+        if not bool(self.given.subs({s: params[s.name] for s in self.given.free_symbols})):
+            return Measurement(0.0, "skipped: the gains do not meet the hypothesis")
+        L, w = params[self.L.name], rng.uniform(0.5, 2.0)
+        d = (L / w) * sp.sin(w * t)
+        x0 = {x.name: rng.uniform(-1, 1) for x in loop.states}
+        traj = simulate_fixed_step(loop, params, x0, d, self.t_end, self.h)
+        fn = compile_expression(sp.sympify(candidate), [t, loop.disturbance] + [sp.Symbol(n) for n in params],
+                                vectorized=True)
+        late = traj.t >= self.t_end / 2
+        ts = traj.t[late]
+        dv = (L / w) * np.sin(w * ts)
+        want = np.broadcast_to(fn(ts, dv, *params.values()), ts.shape)
+        err = float(np.max(np.abs(traj[self.state.name][late] - want)) / max(1.0, L / w))
+        return Measurement(err, f"max |{self.state} - candidate| {err:.3g} on [{self.t_end / 2:g}, {self.t_end:g}] "
+                           f"(explicit Euler, h = {self.h:g})")
+
+
+@dataclass(frozen=True)
+class SufficientCondition(NumericCheck):
+    """Where the candidate (sufficient) condition holds, ``sigma`` must reach 0 and stay, under the
+    adversarial disturbance ``d' = L sign(sigma)`` (``d`` made a state) and a smooth one.
+
+    Explicit Euler with step ``h``; converged when ``max |sigma| <= 1e-3`` over the last quarter.
+    Draws where the candidate fails assert nothing (a sufficient condition). Error 1 where it
+    holds and the simulation does not converge.
+    """
+
+    sigma: sp.Expr
+    L: sp.Symbol
+    draw_factor: int = 3
+    h: float = 5e-4
+    t_end: float = 16.0
+    tolerance: float = 0.0
+    description: str = "sufficient condition: convergence under adversarial |d'| <= L, explicit Euler"
+
+    def measure(self, loop, candidate, params, rng):
+        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
+        if holds not in (sp.true, sp.false):
+            return Measurement(math.inf, f"the condition {candidate} has no truth value here")
+        if not bool(holds):
+            return Measurement(0.0, "condition false: nothing is claimed")
+        adversarial = _with_disturbance_state(loop, self.L * sp.sign(self.sigma))
+        x0 = {x.name: rng.uniform(-1, 1) for x in loop.states} | {adversarial.states[-1].name: 0.0}
+        traj = simulate_fixed_step(adversarial, params, x0, 0, self.t_end, self.h)
+        sig = compile_expression(self.sigma, list(loop.states), vectorized=True)
+        late = traj.t >= 0.75 * self.t_end
+        worst = float(np.max(np.abs(sig(*[traj[x.name][late] for x in loop.states]))))
+        ok = worst <= 1e-3
+        return Measurement(0.0 if ok else 1.0, f"condition true; max |sigma| on the last quarter {worst:.3g} "
+                           f"under d' = L sign(sigma)")

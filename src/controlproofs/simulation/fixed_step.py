@@ -1,0 +1,50 @@
+"""A stated discretisation for laws whose solutions accumulate switchings (super-twisting).
+
+Explicit Euler with a fixed step ``h``: ``x_{n+1} = x_n + h f(t_n, x_n)``, with ``sign(0) = 0``.
+For the super-twisting algorithm this is the standard discretisation: on the second-order
+sliding set its accuracy is ``|sigma| = O(h^2)`` and ``|sigma'| = O(h)`` (Levant, 2003), so
+``phi + d`` is ``O(h)``. Event location cannot be used there: the switchings of ``sign(sigma)``
+accumulate, and the solution then slides with no first-order equivalent control.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError
+from ..model import ClosedLoop, t
+from .smooth import Trajectory, _initial_state, _values, compile_expression
+
+
+def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
+                        disturbance: sp.Expr = sp.Integer(0), t_end: float = 10.0, h: float = 1e-4,
+                        every: int = 10) -> Trajectory:
+    """Integrate by explicit Euler with step ``h``; keep every ``every``-th point.
+
+    ``disturbance`` may depend on ``t``, the states and the parameters.
+    """
+    if not (h > 0 and math.isfinite(h)) or not (t_end > 0 and math.isfinite(t_end)):
+        raise ModelError(f"h and t_end must be positive numbers, not {h}, {t_end}")
+    rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
+    symbols = {p.name: p for p in loop.parameters}
+    extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
+    rhs = [f.subs({s: params[s.name] for s in extra if s.name in params}) for f in rhs]
+    f = compile_expression(sp.Tuple(*rhs), [t, *loop.states, *loop.parameters])
+    p = _values(list(symbols), params, loop.name)
+    x = list(_initial_state(loop.states, params, x0))
+    steps = int(round(t_end / h))
+    out_t, out_y = [0.0], [list(x)]
+    n = len(x)
+    for k in range(steps):
+        tk = k * h
+        dx = f(tk, *x, *p)
+        x = [x[i] + h * dx[i] for i in range(n)]
+        if (k + 1) % every == 0 or k + 1 == steps:
+            out_t.append((k + 1) * h)
+            out_y.append(list(x))
+    return Trajectory(np.array(out_t), tuple(s.name for s in loop.states), np.array(out_y).T,
+                      f"explicit Euler, h = {h:g}", 0.0, 0.0, steps)
