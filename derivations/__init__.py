@@ -7,4 +7,11 @@ TOPICS = (
     "first_order.pd",
     "first_order.pid",
     "first_order.high_gain",
+    "double_integrator.position_only",
+    "double_integrator.velocity_only",
+    "double_integrator.noise",
+    "double_integrator.pd",
+    "double_integrator.twisting",
+    "double_integrator.relay",
+    "double_integrator.super_twisting",
 )

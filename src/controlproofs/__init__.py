@@ -11,7 +11,7 @@ analyses (``derive_*``, ``bound_*``, ``reduce_*``) return results with their pro
 (True, 'proved', 'passed')
 """
 
-from .analysis.audit import AuditEntry, audit_decreasing, audit_equal, audit_smaller
+from .analysis.audit import AuditEntry, audit_decreasing, audit_equal, audit_holds_at, audit_smaller
 from .analysis.bounds import bound_ultimate, bound_ultimate_lyapunov
 from .analysis.coordinates import derive_energy, derive_limits, derive_modal_coordinates, derive_polar, rate_along
 from .analysis.linear import (classify_stability, derive_characteristic_polynomial, derive_eigenvalues, derive_hurwitz,

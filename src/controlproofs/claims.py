@@ -25,7 +25,7 @@ from .analysis.linear import s as laplace_s
 from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .checks import Measurement, NumericCheck
-from .errors import InputError
+from .errors import InputError, ModelError
 from .expressions import parse_expression
 from .model import ClosedLoop, t
 from .symbolic import Comparison, Decision, Symbolic, decide
@@ -120,12 +120,29 @@ class Claim:
 
     @property
     def symbols(self) -> dict:
-        """Every name an answer may use: parameters, states and their initial values, ``t``, ``s``."""
-        found = {t, laplace_s, *self.loop.states, self.loop.disturbance, *(p.symbol for p in self.parameters)}
-        found |= {initial_value(x) for x in self.loop.states}
+        """Every name an answer may use: parameters, states and their initial values, ``t``, ``s``.
+
+        A parameter takes precedence over the initial value of the same name (``x2_0`` positive
+        rather than real).
+
+        Raises
+        ------
+        ModelError
+            When two different symbols of the claim share a name (their assumptions differ).
+        """
+        table = {x.name: x for x in (initial_value(y) for y in self.loop.states)}
+        found = {t, laplace_s, *self.loop.states, self.loop.disturbance}
         for q in self.quantities:
             found |= sp.sympify(q.derived).free_symbols
-        return {x.name: x for x in sorted(found, key=str)}
+        found |= {p.symbol for p in self.parameters}
+        named = {}
+        for x in found:
+            if x.name in named and named[x.name] != x:
+                raise ModelError(f"{self.id}: two symbols are named {x.name} ({named[x.name].assumptions0} and "
+                                 f"{x.assumptions0}); use one")
+            named[x.name] = x
+        table.update(named)
+        return dict(sorted(table.items()))
 
     def parse(self, text: str, what: str) -> sp.Basic:
         return parse_expression(text, self.symbols, what)

@@ -15,7 +15,7 @@ from typing import Sequence
 
 import sympy as sp
 
-from .analysis.conditions import normalize_condition, simplify_given
+from .analysis.conditions import normalize_condition, region_substitution, simplify_given
 
 
 class Symbolic(enum.Enum):
@@ -54,10 +54,15 @@ def _value(expr, point):
 
 
 def _is_zero(expr, positive) -> bool:
+    """SymPy shows ``expr == 0``: by ``cancel``, by ``simplify`` inside the admissible region, or by
+    ``Expr.equals`` (which ``simplify`` alone does not always settle for nested radicals)."""
     if sp.cancel(sp.together(expr)) == 0:
         return True
     try:
-        return simplify_given(expr, positive) == 0
+        if simplify_given(expr, positive) == 0:
+            return True
+        inside, _ = region_substitution(positive)
+        return bool(sp.sympify(expr).subs(inside).equals(0))
     except (ValueError, TypeError, NotImplementedError):
         return False
 

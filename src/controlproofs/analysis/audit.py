@@ -45,3 +45,11 @@ def audit_decreasing(reading: str, expr: sp.Expr, var: sp.Symbol, region: sp.Bas
     holds = is_positive_given(-slope, positives_of(region))
     text = f"d/d{var} = {slope}, " + ("negative" if holds else "not shown negative") + f" for {region}"
     return AuditEntry(reading, expr, slope, holds, text)
+
+
+def audit_holds_at(reading: str, condition: sp.Basic, values: dict) -> AuditEntry:
+    """Does ``condition`` hold at ``values`` (for example a tuning rule)? Reports what it reduces to."""
+    reduced = sp.simplify(condition.subs(values))
+    holds = True if reduced is sp.true else False if reduced is sp.false else None
+    text = f"at {', '.join(f'{k} = {v}' for k, v in values.items())} it reduces to {reduced}"
+    return AuditEntry(reading, condition, reduced, holds, text)

@@ -32,7 +32,7 @@ def _along(expr, loop, params, traj):
     args = [t, *loop.states, *loop.parameters]
     fn = compile_expression(sp.sympify(expr).subs(loop.disturbance, 0), args, vectorized=True)
     p = [params[q.name] for q in loop.parameters]
-    return np.broadcast_to(fn(traj.t, *traj.y, *p), traj.t.shape).astype(complex)
+    return np.broadcast_to(fn(traj.t, *traj.y[:len(loop.states)], *p), traj.t.shape).astype(complex)
 
 
 @dataclass(frozen=True)

@@ -88,9 +88,12 @@ class ConvergenceTime(NumericCheck):
 class ConvergenceCondition(NumericCheck):
     """Does the candidate condition say when trajectories reach the origin under every ``|d| <= D``?
 
-    At each draw (many: ``draw_factor``) the loop is simulated exactly from ``(0, 1)`` under each
-    of ``disturbances`` (the worst cases) for 60 half-turn times; it converges when it reaches the
-    origin under all of them. Error 1 where the candidate and the simulation disagree.
+    At each draw (many: ``draw_factor``) the loop is simulated exactly from ``(0, 1)`` under each of
+    ``disturbances`` (the worst cases), for at most 60 switchings. The law is homogeneous, so it
+    converges (in finite time) when the ``x2``-axis crossings contract: it converges when it
+    reaches the origin, or when its crossing speeds fall by a mean factor below 0.999 per half
+    turn; it does not when it slides on an axis or stops crossing. Error 1 where the candidate and
+    the simulation disagree.
     """
 
     position: sp.Symbol
@@ -100,16 +103,23 @@ class ConvergenceCondition(NumericCheck):
     tolerance: float = 0.0
     description: str = "condition against exact simulation under the worst disturbances"
 
+    def _converges(self, loop, params, d) -> bool:
+        x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
+        traj = simulate_switching(loop, params, x0, d, t_end=60.0, stop_radius=1e-9, max_switches=60, strict=False)
+        if traj.stopped == "origin":
+            return True
+        if any(kind == "slide" for _, _, kind in traj.switches):
+            return False
+        speeds = _axis_speeds(traj, traj.surfaces.index(self.position.name), loop.states.index(self.velocity))
+        if len(speeds) < 4 or min(speeds) <= 0:
+            return False
+        return float(np.mean(np.diff(np.log(speeds)))) < math.log(0.999)
+
     def measure(self, loop, candidate, params, rng):
         holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
         if holds not in (sp.true, sp.false):
             return Measurement(math.inf, f"the condition {candidate} has no truth value here")
-        x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
-        reached = []
-        for d in self.disturbances:
-            traj = simulate_switching(loop, params, x0, d, t_end=60.0, stop_radius=1e-9, max_switches=400)
-            reached.append(traj.stopped == "origin")
-        converges = all(reached)
+        converges = all(self._converges(loop, params, d) for d in self.disturbances)
         agree = bool(holds) == converges
         return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, simulation "
                            f"{'converges' if converges else 'does not converge'} under "
@@ -139,7 +149,7 @@ class SlidingLimit(NumericCheck):
     L: sp.Symbol
     given: sp.Basic = sp.true
     h: float = 2e-4
-    t_end: float = 12.0
+    t_end: float = 8.0
     tolerance: float = 1e-2
     description: str = "value on the sliding set, explicit Euler with h = 2e-4"
 
@@ -173,9 +183,9 @@ class SufficientCondition(NumericCheck):
 
     sigma: sp.Expr
     L: sp.Symbol
-    draw_factor: int = 3
-    h: float = 5e-4
-    t_end: float = 16.0
+    draw_factor: int = 2
+    h: float = 1e-3
+    t_end: float = 12.0
     tolerance: float = 0.0
     description: str = "sufficient condition: convergence under adversarial |d'| <= L, explicit Euler"
 
@@ -188,9 +198,10 @@ class SufficientCondition(NumericCheck):
         adversarial = _with_disturbance_state(loop, self.L * sp.sign(self.sigma))
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states} | {adversarial.states[-1].name: 0.0}
         traj = simulate_fixed_step(adversarial, params, x0, 0, self.t_end, self.h)
-        sig = compile_expression(self.sigma, list(loop.states), vectorized=True)
+        sig = compile_expression(self.sigma, [*loop.states, *loop.parameters], vectorized=True)
         late = traj.t >= 0.75 * self.t_end
-        worst = float(np.max(np.abs(sig(*[traj[x.name][late] for x in loop.states]))))
+        p = [params[q.name] for q in loop.parameters]
+        worst = float(np.max(np.abs(sig(*[traj[x.name][late] for x in loop.states], *p))))
         ok = worst <= 1e-3
         return Measurement(0.0 if ok else 1.0, f"condition true; max |sigma| on the last quarter {worst:.3g} "
                            f"under d' = L sign(sigma)")

@@ -79,13 +79,29 @@ class _Modes:
         if any(f.has(sp.sign, sp.Abs) for f in self.rhs):
             raise ModelError(f"{loop.name}: a sign() or Abs() of an expression not of the form sign(sigma)")
         self.states = loop.states
-        self.params = [p for p in loop.parameters]
+        extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
+        self.params = list(loop.parameters) + sorted(extra, key=str)
         args = [t, *loop.states, *self.params, *self.w]
         self.f = compile_expression(sp.Tuple(*self.rhs), args)
         grads = [sp.Matrix([sp.diff(sigma, x) for x in loop.states]) for sigma in self.sigmas]
         self.sigma_fns = [compile_expression(sigma, [t, *loop.states, *self.params]) for sigma in self.sigmas]
         # sigma_i' = a_i + b_i w_i: the rate of each surface, affine in its own sign
         self.rate = [compile_expression((grads[i].T * sp.Matrix(self.rhs))[0], args) for i in range(len(signs))]
+        # x' = J x + b in a mode, with J and b free of the states: candidates for closed-form arcs
+        X = sp.Matrix(loop.states)
+        J = sp.Matrix(self.rhs).jacobian(loop.states)
+        b = sp.expand(sp.Matrix(self.rhs) - J * X)
+        coeff_args = [*self.params, *self.w]
+        self.affine = not (J.free_symbols | b.free_symbols) & (set(loop.states) | {t})
+        self.J = compile_expression(J, coeff_args, vectorized=True) if self.affine else None
+        self.b = compile_expression(b, coeff_args, vectorized=True) if self.affine else None
+        lin = []
+        for sigma in self.sigmas:
+            g = sp.Matrix([sp.diff(sigma, x) for x in loop.states])
+            h = sp.expand(sigma - (g.T * X)[0])
+            ok = not (g.free_symbols | h.free_symbols) & (set(loop.states) | {t})
+            lin.append((compile_expression(g, self.params, vectorized=True), compile_expression(h, self.params)) if ok else None)
+        self.linear = lin if all(v is not None for v in lin) else None
         self.equivalent = []
         for i in range(len(signs)):
             sdot = sp.expand((grads[i].T * sp.Matrix(self.rhs))[0])
@@ -97,13 +113,49 @@ class _Modes:
                 self.equivalent.append(compile_expression(w_eq, args))
 
 
+def _polynomial_arc(A: np.ndarray, b: np.ndarray, x0: np.ndarray):
+    """Coefficients ``c_k`` of ``x(t) = sum_k c_k t^k`` for ``x' = A x + b`` with ``A`` nilpotent."""
+    n = len(x0)
+    coeffs, v, fact = [x0.copy()], A @ x0 + b, 1.0
+    for k in range(1, n + 1):
+        fact *= k
+        coeffs.append(v / fact)
+        v = A @ v
+    return np.array(coeffs)  # (n + 1, n)
+
+
+def _first_crossing(poly: np.ndarray, side: float, on_surface: bool):
+    """The first ``t > 0`` at which ``sum_k poly[k] t^k`` crosses to the side opposite ``side``."""
+    p = poly.copy()
+    if on_surface:
+        p[0] = 0.0
+    coeffs = np.trim_zeros(p[::-1], "f")  # highest power first
+    if coeffs.size <= 1:
+        return None
+    while on_surface and coeffs.size > 1 and coeffs[-1] == 0.0:
+        coeffs = coeffs[:-1]  # divide out the root t = 0 where the arc starts
+    roots = np.roots(coeffs) if coeffs.size > 1 else []
+    best = None
+    for r in roots:
+        if abs(r.imag) > 1e-12 * max(1.0, abs(r.real)) or r.real <= 0:
+            continue
+        tr = r.real
+        # the value just after the root must be on the other side
+        after = np.polyval(coeffs, tr * (1 + 1e-9) + 1e-300)
+        before = np.polyval(coeffs, tr * (1 - 1e-9))
+        if side * after < 0 or side * before > 0 and side * after <= 0:
+            best = tr if best is None else min(best, tr)
+    return best
+
+
 def _sgn(x: float) -> float:
     return 1.0 if x > 0 else -1.0
 
 
 def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
                        disturbance: sp.Expr = sp.Integer(0), t_end: float = 10.0, samples: int | None = None,
-                       stop_radius: float = 1e-14, max_switches: int = 100_000) -> SwitchingTrajectory:
+                       stop_radius: float = 1e-14, max_switches: int = 100_000,
+                       strict: bool = True) -> SwitchingTrajectory:
     """Integrate a loop with ``sign`` terms exactly: arcs, events, sliding, and a clean stop.
 
     Parameters
@@ -116,6 +168,9 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
         Output at evenly spaced times from 0 to ``t_end`` (else the arcs' own steps).
     stop_radius : float
         Stop when ``|x|`` is below it at a switching instant; afterwards the state is the origin.
+    max_switches : int
+        At most this many switchings; then ``strict`` raises, otherwise the run ends with
+        ``stopped == "max_switches"``.
 
     Raises
     ------
@@ -127,9 +182,6 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
         raise ModelError(f"t_end must be a positive number, not {t_end}")
     symbols = {p.name: p for p in loop.parameters} | {x.name: x for x in loop.states} | {"t": t}
     d_expr = sp.sympify(disturbance).subs({s: symbols.get(s.name, s) for s in sp.sympify(disturbance).free_symbols})
-    extra = {s for s in d_expr.free_symbols if s.name not in symbols} - {t}
-    if extra:
-        d_expr = d_expr.subs({s: params[s.name] for s in extra if s.name in params})
     modes = _compiled(loop, d_expr)
     p = _values([q.name for q in modes.params], params, loop.name)
     x = _initial_state(loop.states, params, x0)
@@ -162,6 +214,9 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
             stopped = "origin"
             break
         if len(switches) >= max_switches:
+            if not strict:
+                stopped = "max_switches"
+                break
             raise SimulationError(f"{loop.name}: {max_switches} switches before t = {time:.6g} (chattering or "
                                   "accumulation); raise stop_radius or max_switches")
         sliding = [i for i in range(n_s) if w[i] is None]
@@ -190,6 +245,45 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
                 cross.terminal, cross.direction = True, -w[i]
                 events.append(cross)
 
+        if not sliding and modes.affine and modes.linear is not None:
+            A = np.asarray(modes.J(*p, *w), dtype=float)
+            if not np.any(np.linalg.matrix_power(A, len(x))):
+                b = np.asarray(modes.b(*p, *w), dtype=float).ravel()
+                C = _polynomial_arc(A, b, x)
+                hits = []
+                for i in range(n_s):
+                    g, h = modes.linear[i]
+                    g = np.asarray(g(*p), dtype=float).ravel()
+                    poly = C @ g
+                    poly[0] += h(*p)
+                    on = modes.sigma_fns[i](time, *x, *p) == 0 or (switches and switches[-1][1] == i and
+                                                                   switches[-1][0] == time)
+                    tc = _first_crossing(poly, w[i], on)
+                    if tc is not None:
+                        hits.append((tc, i))
+                tc, k = min(hits) if hits else (np.inf, None)
+                t_next = min(time + tc, t_end)
+                tau = t_next - time
+                powers = tau ** np.arange(C.shape[0])
+                x_new = powers @ C
+                if samples is not None:
+                    arcs.append((time, t_next, lambda tt, C=C, t0=time: (C.T @ ((tt - t0) ** np.arange(C.shape[0])[:, None]))))
+                nfev += 1
+                times.append(t_next)
+                states.append(x_new)
+                time = t_next
+                x = x_new
+                if k is None or t_next >= t_end:
+                    break
+                if np.linalg.norm(x) <= stop_radius:
+                    switches.append((time, k, "cross"))
+                    stopped = "origin"
+                    break
+                kept = list(w)
+                decided = signs_at(time, x, on=[k])
+                w = [decided[k] if j == k else kept[j] for j in range(n_s)]
+                switches.append((time, k, "slide" if w[k] is None else "cross"))
+                continue
         sol = solve_ivp(rhs, (time, t_end), x, method="DOP853", rtol=RTOL, atol=ATOL, events=events,
                         dense_output=samples is not None)
         if samples is not None:

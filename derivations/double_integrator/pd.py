@@ -1,0 +1,71 @@
+"""PD feedback on the double integrator: u = -k1 x1 - k2 x2.
+
+The lecture "decouples" the system before its one-dimensional argument: in the modal
+coordinates xi1 = x2 - lambda2 x1, xi2 = x2 - lambda1 x1 each coordinate obeys xi' = lambda xi,
+which exists only when the eigenvalues differ (k2^2 != 4 k1).
+"""
+
+import functools
+
+import sympy as sp
+
+from controlproofs import (CharacteristicPolynomial, Comparison, Eigenvalues, FinalValue, Law, ModalCoordinate,
+                           Parameter, SecondOrderParameter, StabilityCondition, claim, close_loop,
+                           derive_characteristic_polynomial, derive_eigenvalues, derive_equilibrium, derive_hurwitz,
+                           derive_modal_coordinates, derive_second_order_form, make_claim)
+
+from .plant import d, double_integrator, x1, x2
+
+k1, k2 = sp.symbols("k1 k2", positive=True)
+GAINS = [Parameter(k1, 0.5, 4.0), Parameter(k2, 0.5, 4.0)]
+
+
+def pd_loop(g1: sp.Symbol = k1, g2: sp.Symbol = k2):
+    return close_loop(double_integrator(), Law(-g1 * x1 - g2 * x2, (g1, g2), name="PD law"))
+
+
+@claim("double-integrator/pd/eigenvalues")
+def eigenvalues():
+    r1, r2 = sp.symbols("k1 k2", real=True)
+    loop = pd_loop(r1, r2)
+    poly = derive_characteristic_polynomial(loop)
+    eig = derive_eigenvalues(poly["char_poly"])
+    form = derive_second_order_form(poly["char_poly"])
+    hurwitz = derive_hurwitz(poly["char_poly"])
+    return make_claim(
+        "double-integrator/pd/eigenvalues", "PD places both eigenvalues in the left half-plane iff k1 > 0 and k2 > 0: "
+        "(x1, x2) -> 0", loop, results=[poly, eig, form, hurwitz],
+        parameters=[Parameter(r1, -2.0, 4.0), Parameter(r2, -2.0, 4.0)], region=r1 > 0,
+        quantities=[
+            ("char_poly", poly["char_poly"], "s**2 + k2*s + k1", CharacteristicPolynomial(sp.Symbol("s")),
+             Comparison.POLYNOMIAL),
+            ("eigenvalues", eig["eigenvalues"], "[(-k2 + sqrt(k2**2 - 4*k1))/2, (-k2 - sqrt(k2**2 - 4*k1))/2]",
+             Eigenvalues(), Comparison.MULTISET),
+            ("omega_n", form["omega_n"], "sqrt(k1)", SecondOrderParameter("omega_n")),
+            ("zeta", form["zeta"], "k2/(2*sqrt(k1))", SecondOrderParameter("zeta")),
+            ("hurwitz", hurwitz["hurwitz"], "(k1 > 0) & (k2 > 0)", StabilityCondition(), Comparison.CONDITION)],
+        notes=["omega_n and zeta are those of s^2 + 2 zeta omega_n s + omega_n^2, so k1 > 0 is assumed for them "
+               "(the draws keep k1 > 0; k2 takes both signs)."])
+
+
+@claim("double-integrator/pd/decoupling")
+def decoupling():
+    loop = pd_loop()
+    modal = derive_modal_coordinates(loop)
+    return make_claim(
+        "double-integrator/pd/decoupling", "in xi1 = x2 - lambda2 x1 and xi2 = x2 - lambda1 x1 the loop decouples, "
+        "xi' = lambda xi, when k2^2 != 4 k1; a repeated root is a Jordan block", loop, results=[modal],
+        parameters=GAINS, region=sp.Ne(k2 ** 2, 4 * k1),
+        quantities=[("xi1", modal["xi1"], "x2 - (-k2 - sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate()),
+                    ("xi2", modal["xi2"], "x2 - (-k2 + sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate())],
+        notes=list(modal.notes))
+
+
+@claim("double-integrator/pd/constant-disturbance")
+def constant_disturbance():
+    loop = pd_loop()
+    rest = derive_equilibrium(loop, derive_hurwitz(derive_characteristic_polynomial(loop)["char_poly"]))
+    return make_claim(
+        "double-integrator/pd/constant-disturbance", "a constant d leaves the offset x1 -> d/k1, x2 -> 0", loop,
+        results=[rest], parameters=GAINS + [Parameter(d, -2.0, 2.0)],
+        quantities=[("x1_inf", rest["x1"], "d/k1", FinalValue(x1)), ("x2_inf", rest["x2"], "0", FinalValue(x2))])

@@ -1,0 +1,47 @@
+"""Position-only feedback u = -k x1: harmonic motion that never reaches the origin.
+
+The lecture's argument: with r = sqrt(k x1^2 + x2^2) and tan(theta) = x2/(sqrt(k) x1), r is
+constant and theta turns at the constant rate -sqrt(k) (using sec^2 = 1 + tan^2).
+"""
+
+import functools
+
+import sympy as sp
+
+from controlproofs import (Comparison, Eigenvalues, Law, Parameter, Period, RateAlongFlow, classify_stability, claim,
+                           close_loop, derive_characteristic_polynomial, derive_eigenvalues, derive_polar, make_claim)
+
+from .plant import double_integrator, x1, x2
+
+k = sp.Symbol("k", positive=True)
+GAIN = [Parameter(k, 0.5, 4.0)]
+
+
+@functools.cache
+def position_loop():
+    return close_loop(double_integrator(), Law(-k * x1, (k,), name="position-only law"))
+
+
+@claim("double-integrator/position-only/polar")
+def polar():
+    loop = position_loop()
+    p = derive_polar(loop, x1, x2, sp.sqrt(k))
+    return make_claim(
+        "double-integrator/position-only/polar",
+        "r = sqrt(k x1^2 + x2^2) is constant and theta turns at -sqrt(k): harmonic motion that never reaches the origin",
+        loop, results=[p], parameters=GAIN,
+        quantities=[("r_dot", p["r_dot"], "0", RateAlongFlow(p["r"])),
+                    ("theta_dot", p["theta_dot"], "-sqrt(k)", RateAlongFlow(p["theta"], angle=True)),
+                    ("period", p["period"], "2*pi/sqrt(k)", Period(x1))])
+
+
+@claim("double-integrator/position-only/eigenvalues")
+def eigenvalues():
+    loop = position_loop()
+    poly = derive_characteristic_polynomial(loop)
+    eig = derive_eigenvalues(poly["char_poly"])
+    stable = classify_stability(eig["eigenvalues"])
+    return make_claim(
+        "double-integrator/position-only/eigenvalues", "the eigenvalues are +-i sqrt(k): not asymptotically stable "
+        "for any k", loop, results=[poly, eig, stable], parameters=GAIN,
+        quantities=[("eigenvalues", eig["eigenvalues"], "[I*sqrt(k), -I*sqrt(k)]", Eigenvalues(), Comparison.MULTISET)])

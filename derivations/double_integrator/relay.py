@@ -1,0 +1,19 @@
+"""The relay u = -k sign(x1): energy is conserved, so the orbits are closed (contrast twisting)."""
+
+import sympy as sp
+
+from controlproofs import Conserved, Law, Parameter, claim, close_loop, derive_energy, make_claim
+
+from .plant import double_integrator, x1, x2
+
+k = sp.Symbol("k", positive=True)
+
+
+@claim("double-integrator/relay")
+def relay():
+    loop = close_loop(double_integrator(), Law(-k * sp.sign(x1), (k,), name="relay law"))
+    energy = derive_energy(loop, x1, x2)
+    return make_claim(
+        "double-integrator/relay", "energy x2^2/2 + k|x1| is conserved: periodic orbits, infinitely many crossings, "
+        "no convergence", loop, results=[energy], parameters=[Parameter(k, 0.5, 4.0)],
+        quantities=[("energy", energy["energy"], "x2**2/2 + k*Abs(x1)", Conserved())])

@@ -1,0 +1,72 @@
+"""The twisting controller u = -k1 sign(x1) - k2 sign(x2), k1 > k2 > 0.
+
+Reading: the transcript's "sign(x1) ... present and future information ... x1 and x2 equal 0 an
+infinite number of times" is the twisting controller. In each quadrant the control is constant,
+so the trajectory is made of parabolic arcs; each half turn shrinks the x2-axis crossing by q,
+and the geometric series of arc times sums to a finite convergence time.
+"""
+
+import functools
+
+import sympy as sp
+
+from controlproofs import (Comparison, ConvergenceCondition, ConvergenceTime, CrossingRatio, Law, Parameter, claim,
+                           close_loop, derive_convergence_time, derive_half_turn, make_claim)
+
+from .plant import double_integrator, x1, x2
+
+k1, k2, D = sp.symbols("k1 k2 D", positive=True)
+x2_0 = sp.Symbol("x2_0", positive=True)  # the claim starts from (0, x2_0) with x2_0 > 0
+TWISTING = k1 > k2
+GAINS = [Parameter(k1, 1.0, 5.0), Parameter(k2, 0.2, 3.0)]
+
+
+@functools.cache
+def twisting_loop():
+    return close_loop(double_integrator(), Law(-k1 * sp.sign(x1) - k2 * sp.sign(x2), (k1, k2), name="twisting law"))
+
+
+@functools.cache
+def half_turn():
+    return derive_half_turn(twisting_loop(), x1, x2, TWISTING)
+
+
+@claim("double-integrator/twisting/zero-crossings")
+def zero_crossings():
+    loop = twisting_loop()
+    turn = half_turn()
+    return make_claim(
+        "double-integrator/twisting/zero-crossings",
+        "each half turn shrinks the x2-axis crossing by q = sqrt((k1 - k2)/(k1 + k2)): both states cross zero "
+        "infinitely many times", loop, results=[turn], parameters=GAINS, region=TWISTING,
+        quantities=[("q", turn["q"], "sqrt((k1 - k2)/(k1 + k2))", CrossingRatio(x1, x2))])
+
+
+@claim("double-integrator/twisting/finite-time")
+def finite_time():
+    loop = twisting_loop()
+    time = derive_convergence_time(half_turn(), x2_0, TWISTING)
+    return make_claim(
+        "double-integrator/twisting/finite-time",
+        "the crossings accumulate: from (0, x2_0), x2_0 > 0, the origin is reached in finite time T", loop,
+        results=[half_turn(), time], parameters=GAINS + [Parameter(x2_0, 0.2, 3.0)],
+        region=TWISTING,
+        quantities=[("T", time["T"], "x2_0*(1/(k1 + k2) + sqrt((k1 - k2)/(k1 + k2))/(k1 - k2))/"
+                     "(1 - sqrt((k1 - k2)/(k1 + k2)))", ConvergenceTime(x1, x2))])
+
+
+@claim("double-integrator/twisting/robust")
+def robust():
+    loop = twisting_loop()
+    worst = derive_half_turn(loop, x1, x2, TWISTING, D=D)
+    return make_claim(
+        "double-integrator/twisting/robust",
+        "with |d| <= D twisting converges iff k1 - k2 > D and k2 > D; the worst disturbance shrinks the crossing "
+        "only by q_worst", loop, results=[worst], region=TWISTING,
+        parameters=GAINS + [Parameter(D, 0.05, 2.0)],
+        quantities=[("condition", worst["condition"], "(k1 - k2 > D) & (k2 > D)",
+                     ConvergenceCondition(x1, x2, disturbances=(D * sp.sign(x2), D)), Comparison.CONDITION),
+                    ("q_worst", worst["q_worst"], "sqrt(k1 - k2 + D)/sqrt(k1 + k2 - D)",
+                     CrossingRatio(x1, x2, disturbance=D * sp.sign(x2)))],
+        notes=["q_worst is the crossing ratio under d = D sign(x2), for D < k1 - k2; its numeric check is "
+               "meaningful where the arcs exist."])
