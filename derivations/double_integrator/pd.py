@@ -12,7 +12,7 @@ import sympy as sp
 from controlproofs import (CharacteristicPolynomial, Comparison, Eigenvalues, FinalValue, Law, ModalCoordinate,
                            Parameter, SecondOrderParameter, StabilityCondition, claim, close_loop,
                            derive_characteristic_polynomial, derive_eigenvalues, derive_equilibrium, derive_hurwitz,
-                           derive_modal_coordinates, derive_second_order_form, make_claim)
+                           derive_modal_coordinates, derive_second_order_form, figure, make_claim, phase_portrait)
 
 from .plant import d, double_integrator, x1, x2
 
@@ -69,3 +69,10 @@ def constant_disturbance():
         "double-integrator/pd/constant-disturbance", "a constant d leaves the offset x1 -> d/k1, x2 -> 0", loop,
         results=[rest], parameters=GAINS + [Parameter(d, -2.0, 2.0)],
         quantities=[("x1_inf", rest["x1"], "d/k1", FinalValue(x1)), ("x2_inf", rest["x2"], "0", FinalValue(x2))])
+
+
+@figure("double-integrator/pd")
+def portrait():
+    starts = [{"x1": a, "x2": b} for a, b in ((1.5, 0.0), (-1.0, 1.5), (0.0, -1.5))]
+    return phase_portrait("double-integrator/pd", "u = -k1 x1 - k2 x2 (k1 = 2, k2 = 1): spirals into the origin",
+                          pd_loop(), {"k1": 2.0, "k2": 1.0}, starts, t_end=12.0)

@@ -2,7 +2,7 @@
 
 import sympy as sp
 
-from controlproofs import Plant
+from controlproofs import (Plant)
 
 x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
 

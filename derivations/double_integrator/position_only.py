@@ -8,8 +8,9 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (Comparison, Eigenvalues, Law, Parameter, Period, RateAlongFlow, classify_stability, claim,
-                           close_loop, derive_characteristic_polynomial, derive_eigenvalues, derive_polar, make_claim)
+from controlproofs import (Comparison, Eigenvalues, Law, Parameter, Period, RateAlongFlow, claim, classify_stability,
+                           close_loop, derive_characteristic_polynomial, derive_eigenvalues, derive_polar, figure,
+                           make_claim, phase_portrait)
 
 from .plant import double_integrator, x1, x2
 
@@ -45,3 +46,9 @@ def eigenvalues():
         "double-integrator/position-only/eigenvalues", "the eigenvalues are +-i sqrt(k): not asymptotically stable "
         "for any k", loop, results=[poly, eig, stable], parameters=GAIN,
         quantities=[("eigenvalues", eig["eigenvalues"], "[I*sqrt(k), -I*sqrt(k)]", Eigenvalues(), Comparison.MULTISET)])
+
+
+@figure("double-integrator/position-only")
+def portrait():
+    return phase_portrait("double-integrator/position-only", "u = -k x1 (k = 2): ellipses, never the origin",
+                          position_loop(), {"k": 2.0}, [{"x1": a, "x2": 0.0} for a in (0.5, 1.0, 1.5)], t_end=4.5)

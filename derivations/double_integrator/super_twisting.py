@@ -13,10 +13,11 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (Comparison, Law, Parameter, SlidingLimit, SufficientCondition, audit_holds_at, claim,
-                           cite_condition, close_loop, derive_sliding_set, make_claim)
+from controlproofs import (Comparison, Law, Parameter, SlidingLimit, SufficientCondition, audit_holds_at,
+                           cite_condition, claim, close_loop, derive_sliding_set, figure, make_claim, phase_portrait,
+                           t)
 
-from .plant import d, double_integrator, x1, x2
+from .plant import double_integrator, x1, x2
 
 c, k1, k2, L = sp.symbols("c k1 k2 L", positive=True)
 phi = sp.Symbol("phi", real=True)
@@ -52,3 +53,12 @@ def super_twisting():
         notes=["The popular tuning k1 = 1.5 sqrt(L), k2 = 1.1 L needs k1^2 >= 84 L to meet the condition at "
                "k2 = 1.1 L; it converges in simulation (the tests show it) but is not covered by the proof.",
                "On sigma = 0, x1' = -c x1: x1 and x2 tend to 0 at rate c."])
+
+
+@figure("double-integrator/super-twisting")
+def portrait():
+    params = {"c": 1.0, "k1": 1.5, "k2": 1.1, "L": 1.0}
+    return phase_portrait("double-integrator/super-twisting", "super-twisting, d = sin t (c = 1, k1 = 1.5, "
+                          "k2 = 1.1): reach sigma = 0, then slide to the origin", super_twisting_loop(), params,
+                          [{"x1": 1.0, "x2": 0.0}, {"x1": -1.0, "x2": 1.0}], t_end=10.0, disturbance=sp.sin(t),
+                          curves=[("sigma = x2 + c x1 = 0", "-c*x1", (-1.0, 1.0))])

@@ -11,7 +11,7 @@ import functools
 import sympy as sp
 
 from controlproofs import (Comparison, ConvergenceCondition, ConvergenceTime, CrossingRatio, Law, Parameter, claim,
-                           close_loop, derive_convergence_time, derive_half_turn, make_claim)
+                           close_loop, derive_convergence_time, derive_half_turn, figure, make_claim, phase_portrait)
 
 from .plant import double_integrator, x1, x2
 
@@ -70,3 +70,10 @@ def robust():
                      CrossingRatio(x1, x2, disturbance=D * sp.sign(x2)))],
         notes=["q_worst is the crossing ratio under d = D sign(x2), for D < k1 - k2; its numeric check is "
                "meaningful where the arcs exist."])
+
+
+@figure("double-integrator/twisting")
+def portrait():
+    return phase_portrait("double-integrator/twisting", "twisting (k1 = 3, k2 = 1): parabolic arcs, each half turn "
+                          "shrunk by q, into the origin in finite time", twisting_loop(), {"k1": 3.0, "k2": 1.0},
+                          [{"x1": 0.0, "x2": 1.0}, {"x1": -0.3, "x2": -0.8}], t_end=4.0, samples=4001)

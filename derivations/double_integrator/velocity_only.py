@@ -10,7 +10,7 @@ import sympy as sp
 
 from controlproofs import (Comparison, Eigenvalues, FinalValue, Law, Parameter, claim, close_loop,
                            derive_characteristic_polynomial, derive_eigenvalues, derive_free_response, derive_limits,
-                           initial_value, make_claim)
+                           figure, initial_value, make_claim, phase_portrait)
 
 from .plant import double_integrator, x1, x2
 
@@ -47,3 +47,11 @@ def eigenvalues():
         "double-integrator/velocity-only/eigenvalues", "the eigenvalues are 0 and -k: a line of equilibria",
         loop, results=[poly, eig], parameters=[Parameter(k, 0.5, 4.0)],
         quantities=[("eigenvalues", eig["eigenvalues"], "[0, -k]", Eigenvalues(), Comparison.MULTISET)])
+
+
+@figure("double-integrator/velocity-only")
+def portrait():
+    starts = [{"x1": a, "x2": b} for a, b in ((1.0, 1.0), (-1.0, 1.5), (0.5, -1.0), (-1.5, 1.5))]
+    return phase_portrait("double-integrator/velocity-only", "u = -k x2 (k = 1): x2 -> 0, x1 stops at x1_0 + x2_0/k",
+                          velocity_loop(), {"k": 1.0}, starts, t_end=8.0,
+                          curves=[("x1 + x2/k = 0: reaches the origin", "-x1", (-1.5, 1.5))])

@@ -31,6 +31,7 @@ from .claims import Claim, Numeric, Parameter, Verdict, check_answer, check_clai
 from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
 from .expressions import parse_expression
 from .model import ClosedLoop, Law, Plant, Step, close_loop, rate, t
+from .portraits import PhasePortrait, figure, figure_names, get_figure, phase_portrait
 from .registry import all_claims, claim, claim_ids, find_claims, get_claim
 from .simulation import Trajectory, simulate, simulate_fixed_step, simulate_switching, simulate_unsolved
 from .symbolic import Comparison, Symbolic

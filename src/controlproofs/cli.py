@@ -85,7 +85,29 @@ def _parser() -> argparse.ArgumentParser:
                     help="an initial state (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
+    fi = sub.add_parser("figures", help="write the phase portraits as PNG and SVG")
+    fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
+    fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
+    fi.add_argument("--list", action="store_true", help="only list the figure names")
     return p
+
+
+def _cmd_figures(args) -> int:
+    from .portraits import figure_names, get_figure
+
+    names = figure_names()
+    chosen = [n for n in names if not args.names or any(n == g or n.startswith(g.rstrip("/") + "/") for g in args.names)]
+    if args.names and not chosen:
+        raise InputError(f"no figure matches {' '.join(args.names)}; figures are {', '.join(names)}")
+    if args.list:
+        print("\n".join(chosen))
+        return 0
+    from .plotting import plot_phase_portrait, save_figure
+
+    for name in chosen:
+        for path in save_figure(plot_phase_portrait(get_figure(name)), f"{args.out}/{name.replace('/', '--')}"):
+            print(path)
+    return 0
 
 
 def _cmd_list(args) -> int:
@@ -131,14 +153,13 @@ def _cmd_check(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    import numpy as np
     import sympy as sp
 
     from .claims import validate_fixed
     from .expressions import parse_expression
     from .model import t
     from .registry import find_claims
-    from .simulation import simulate
+    from .simulation import simulate_loop
 
     claim = find_claims([args.id])[0]
     loop = claim.loop
@@ -171,12 +192,13 @@ def _cmd_simulate(args) -> int:
         raise InputError(f"--t-end {args.t_end}: must be a positive number")
     if not 2 <= args.samples <= 1_000_000:
         raise InputError(f"--samples {args.samples}: must be from 2 to 1000000")
-    traj = simulate(loop, params, x0, disturbance, args.t_end, t_eval=np.linspace(0, args.t_end, args.samples))
+    traj = simulate_loop(loop, params, x0, disturbance, args.t_end, args.samples)
     sys.stdout.write(traj.to_csv())
     return 0
 
 
-COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simulate": _cmd_simulate}
+COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simulate": _cmd_simulate,
+            "figures": _cmd_figures}
 
 
 def main(argv=None) -> int:
