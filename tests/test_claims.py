@@ -36,17 +36,32 @@ FALSE_VARIANTS = {
     "first-order/high-gain/ultimate-bound": [("bound", "tau*D/2"), ("bound", "D/tau")],
     "first-order/high-gain/order-reduction": [("v_reduced", "v_0*exp(-t)"), ("v_reduced", "D*cos(omega*t)")],
     "first-order/high-gain/control-peak": [("u_peak", "Abs(v_0)*tau"), ("u_peak", "2*Abs(v_0)/tau")],
+    "double-integrator/position-only/polar": [("r_dot", "-sqrt(k)*x2"), ("theta_dot", "sqrt(k)"), ("theta_dot", "-k"),
+                                              ("period", "pi/sqrt(k)")],
+    "double-integrator/position-only/eigenvalues": [("eigenvalues", "[sqrt(k), -sqrt(k)]"),
+                                                    ("eigenvalues", "[I*k, -I*k]")],
+    "double-integrator/velocity-only/limit": [("x1_inf", "x1_0"), ("x1_inf", "x1_0 - x2_0/k"), ("x2_inf", "x2_0")],
+    "double-integrator/velocity-only/eigenvalues": [("eigenvalues", "[0, k]"), ("eigenvalues", "[-k, -k]")],
+    "double-integrator/differentiator-noise": [("gain", "1/omega"), ("u_noise", "k2*a"),
+                                               ("u_noise_total", "a*(k1 + k2*omega)")],
+    "double-integrator/pd/eigenvalues": [("char_poly", "s**2 + k1*s + k2"), ("eigenvalues", "[-k2, -k1]"),
+                                         ("omega_n", "k1"), ("zeta", "k2/sqrt(k1)"), ("hurwitz", "k1 > 0")],
+    "double-integrator/pd/decoupling": [("xi1", "x2 + (-k2 - sqrt(k2**2 - 4*k1))/2*x1"), ("xi2", "x2 + k2*x1")],
+    "double-integrator/pd/constant-disturbance": [("x1_inf", "d/k2"), ("x2_inf", "d/k1")],
+    "double-integrator/twisting/zero-crossings": [("q", "(k1 - k2)/(k1 + k2)"), ("q", "sqrt(k2/k1)")],
+    "double-integrator/twisting/finite-time": [("T", "x2_0/(k1 + k2)"),
+                                               ("T", "x2_0*(1/(k1 + k2) + 1/(k1 - k2))")],
+    "double-integrator/twisting/robust": [("condition", "k1 > k2 + D"), ("condition", "(k1 > k2) & (k2 > D)"),
+                                          ("q_worst", "sqrt(k1 - k2)/sqrt(k1 + k2)")],
+    "double-integrator/relay": [("energy", "x2**2/2 + k*x1**2/2"), ("energy", "x2**2 + k*Abs(x1)")],
+    "double-integrator/super-twisting": [("phi_inf", "d"), ("phi_inf", "0"), ("condition", "(k2 > 0) & (k1 > 0)")],
 }
 
 ALL_IDS = cp.claim_ids()
 
 
 def test_every_claim_has_false_variants():
-    assert set(FALSE_VARIANTS) == set(ALL_IDS) - set(_later_sections())
-
-
-def _later_sections():
-    return [c for c in ALL_IDS if not c.startswith("first-order")]
+    assert set(FALSE_VARIANTS) == set(ALL_IDS)
 
 
 @pytest.mark.parametrize("cid", ALL_IDS)

@@ -100,6 +100,23 @@ def test_simulate_with_a_disturbance_expression(capsys):
     assert code == 0 and out.splitlines()[0] == "t,v,z"
 
 
+def test_simulate_twisting_ends_at_the_origin_at_the_derived_time(capsys):
+    code, out, _ = run(capsys, "simulate", "double-integrator/twisting/finite-time", "--param", "k1=3", "--param",
+                       "k2=1", "--x0", "x1=0", "--x0", "x2=1", "--samples", "1001")
+    rows = [(float(r["t"]), float(r["x1"]), float(r["x2"])) for r in csv.DictReader(io.StringIO(out))]
+    q = math.sqrt(2 / 4)
+    T = (1 / 4 + q / 2) / (1 - q)
+    assert code == 0 and rows[-1][0] == 10.0
+    assert all(x == 0 and y == 0 for t, x, y in rows if t > T + 1e-6)
+    assert max(abs(x) + abs(y) for t, x, y in rows if t < T - 0.05) > 1e-4
+
+
+def test_figures_command(capsys, tmp_path, close_figures):
+    code, out, _ = run(capsys, "figures", "double-integrator/relay", "--out", str(tmp_path))
+    assert code == 0 and out.count("\n") == 2
+    assert (tmp_path / "double-integrator--relay.svg").exists()
+
+
 BAD = [
     (["check", "first-order/px"], "unknown claim id 'first-order/px'; did you mean"),
     (["derive", "nothing/here"], "unknown claim id"),
@@ -127,6 +144,7 @@ BAD = [
     (["simulate", "first-order/high-gain", "--param", "tau=0"], "tau must be positive"),
     (["simulate", "first-order/p", "--t-end", "-1"], "--t-end"),
     (["simulate", "first-order/p", "--samples", "1"], "--samples"),
+    (["figures", "nothing/here"], "no figure matches"),
     (["frobnicate"], "invalid choice"),
     ([], "required"),
 ]

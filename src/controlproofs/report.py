@@ -119,11 +119,6 @@ def _check_one(job) -> tuple:
     return verdict_dict(check_claim(claim, seed, draws, fixed, mine)), used, set(mine)
 
 
-def _check_topic(job) -> list:
-    ids, *rest = job
-    return [_check_one((cid, *rest)) for cid in ids]
-
-
 def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                  fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
                  jobs: int = 1) -> dict:
@@ -141,19 +136,15 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     """
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
-    topics = {}
-    for c in selected:
-        topics.setdefault(c.rsplit("/", 1)[0] if c.count("/") > 1 else c, []).append(c)
-    work = [(ids_, seed, draws, fixed, answers) for ids_ in topics.values()]
+    work = [(c, seed, draws, fixed, answers) for c in selected]
     jobs = max(1, min(jobs, len(work)))
     if jobs == 1:
-        done = [_check_topic(w) for w in work]
+        results = [_check_one(w) for w in work]
     else:
-        # whole topics go to one worker, so the loops a topic shares are derived once
+        # one claim a job, the later sections first: their switching and stiff sweeps cost most,
+        # so the workers finish together; results come back in lecture order
         with multiprocessing.get_context("fork").Pool(jobs) as pool:
-            done = pool.map(_check_topic, sorted(work, key=lambda w: -len(w[0])), chunksize=1)
-    by_id = {r[0]["id"]: r for batch in done for r in batch}
-    results = [by_id[c] for c in selected]
+            results = pool.map(_check_one, work[::-1], chunksize=1)[::-1]
     used_params = set().union(*(r[1] for r in results))
     used_answers = set().union(*(r[2] for r in results))
     for name in fixed:

@@ -145,14 +145,15 @@ def derive_convergence_time(half_turn: Result, v0: sp.Symbol, region: sp.Basic =
         raise DerivationError(f"q = {q} could not be shown below 1")
     n = sp.Symbol("n", integer=True, nonnegative=True)
     Q = sp.Symbol("q", positive=True)
-    series = sp.Sum(tau * v0 * Q ** n, (n, 0, sp.oo))
-    summed = sp.piecewise_fold(series.doit())
+    geometric = sp.Sum(Q ** n, (n, 0, sp.oo))
+    summed = sp.piecewise_fold(geometric.doit())
     if isinstance(summed, sp.Piecewise):
         # the branch of the convergent series: its condition holds for q = 1/2
         summed = next(e for e, c in summed.args if c.subs(Q, sp.Rational(1, 2)) is sp.true)
     steps = [Step("q^2 < 1, so the speeds v0 q^n on the x2-axis form a convergent geometric series:", sp.Lt(q, 1)),
-             Step("The n-th half-turn takes half_time v0 q^n; the time to the origin is", sp.Eq(series, summed))]
-    T = sp.simplify(summed.subs(Q, q))
+             Step("The n-th half-turn takes half_time v0 q^n; the time to the origin is half_time v0 times",
+                  sp.Eq(geometric, summed))]
+    T = sp.factor_terms(tau * v0 * summed.subs(Q, q))
     steps.append(Step("with this q:", T))
     steps.append(Step("The crossings of both axes accumulate at T: infinitely many zero crossings in finite time."))
     return Result({"T": T}, tuple(steps))

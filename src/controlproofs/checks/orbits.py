@@ -25,7 +25,7 @@ def _has_sign(loop: ClosedLoop) -> bool:
 def _trajectory(loop, params, x0, t_end, samples=2001):
     if _has_sign(loop):
         return simulate_switching(loop, params, x0, 0, t_end, samples=samples)
-    return simulate(loop, params, x0, 0.0, t_end, samples=samples, rtol=1e-12, atol=1e-14)
+    return simulate(loop, params, x0, 0.0, t_end, samples=samples, rtol=1e-12, atol=1e-14, method="DOP853")
 
 
 def _along(expr, loop, params, traj):
@@ -40,7 +40,7 @@ class RateAlongFlow(NumericCheck):
     """The candidate rate of ``F`` along the flow: ``F(x(t)) - F(x(0))`` against ``int_0^t rate``.
 
     The loop (``d = 0``) is integrated over ``20/rho`` (``rho``: the spectral radius, several
-    periods of an oscillation) with ``rtol = 1e-12``, augmented by ``q' = candidate(x)``, so the
+    periods of an oscillation) by ``DOP853`` with ``rtol = 1e-12``, augmented by ``q' = candidate(x)``, so the
     integral is as exact as the trajectory. An angle is unwrapped. Error relative to the largest
     of ``|F|`` and its change.
     """
@@ -57,7 +57,7 @@ class RateAlongFlow(NumericCheck):
                                loop.law, name=loop.name)
         x0 = _states(loop, rng, params) | {q.name: 0.0}
         T = 20.0 / fastest_rate(loop, params)
-        traj = simulate(augmented, params, x0, 0.0, T, samples=4001, rtol=1e-12, atol=1e-14)
+        traj = simulate(augmented, params, x0, 0.0, T, samples=1001, rtol=1e-12, atol=1e-14, method="DOP853")
         F = _along(self.F, loop, params, traj).real
         if self.angle:
             F = np.unwrap(F)
@@ -104,7 +104,8 @@ class Period(NumericCheck):
             return x[i]
         up.terminal, up.direction = False, 1
         T = 40.0 / fastest_rate(loop, params)
-        traj = simulate(loop, params, _states(loop, rng, params), 0.0, T, events=[up], rtol=1e-12, atol=1e-14)
+        traj = simulate(loop, params, _states(loop, rng, params), 0.0, T, events=[up], rtol=1e-12, atol=1e-14,
+                        method="DOP853")
         times = traj.events[0]
         if len(times) < 3:
             return Measurement(math.inf, f"only {len(times)} upward crossings of {self.state} in [0, {T:.3g}]")
@@ -127,7 +128,8 @@ class ModalCoordinate(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         T = 3.0 / fastest_rate(loop, params)
-        traj = simulate(loop, params, _states(loop, rng, params), 0.0, T, samples=301, rtol=1e-12, atol=1e-14)
+        traj = simulate(loop, params, _states(loop, rng, params), 0.0, T, samples=301, rtol=1e-12, atol=1e-14,
+                        method="DOP853")
         args = [t, *loop.states, *loop.parameters]
         fn = compile_expression(sp.sympify(candidate), args, vectorized=True)
         p = [complex(params[q.name]) for q in loop.parameters]
@@ -164,7 +166,7 @@ class DifferentiatedNoise(NumericCheck):
         h = 1e-3 / w
         ts = np.linspace(0, 4 * math.pi / w, 801)
         traj = simulate(loop, params, _states(loop, rng, params), 0.0, float(ts[-1] + 3 * h), dense=True,
-                        rtol=1e-12, atol=1e-14)[1]
+                        rtol=1e-12, atol=1e-14, method="DOP853")[1]
         i, j = loop.states.index(self.measured), loop.states.index(self.rate_of)
         noise = compile_expression(self.noise, [t] + [sp.Symbol(n) for n in params], vectorized=True)
         nval = lambda tt: noise(tt, *params.values())  # noqa: E731

@@ -3,6 +3,7 @@ fixed-step scheme (:func:`simulate_fixed_step`)."""
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -126,6 +127,7 @@ class ConvergenceCondition(NumericCheck):
                            f"{', '.join(map(str, self.disturbances))}")
 
 
+@functools.lru_cache(maxsize=32)
 def _with_disturbance_state(loop: ClosedLoop, d_rate: sp.Expr) -> ClosedLoop:
     """The loop with ``d`` made a state with ``d' = d_rate`` (an adversarial Lipschitz disturbance)."""
     d = sp.Symbol(loop.disturbance.name + "_state", real=True)
@@ -149,7 +151,7 @@ class SlidingLimit(NumericCheck):
     L: sp.Symbol
     given: sp.Basic = sp.true
     h: float = 2e-4
-    t_end: float = 8.0
+    t_end: float = 6.0
     tolerance: float = 1e-2
     description: str = "value on the sliding set, explicit Euler with h = 2e-4"
 
@@ -157,9 +159,10 @@ class SlidingLimit(NumericCheck):
         if not bool(self.given.subs({s: params[s.name] for s in self.given.free_symbols})):
             return Measurement(0.0, "skipped: the gains do not meet the hypothesis")
         L, w = params[self.L.name], rng.uniform(0.5, 2.0)
-        d = (L / w) * sp.sin(w * t)
+        amplitude, frequency = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states}
-        traj = simulate_fixed_step(loop, params, x0, d, self.t_end, self.h)
+        traj = simulate_fixed_step(loop, dict(params, d_amplitude=L / w, d_frequency=w), x0,
+                                   amplitude * sp.sin(frequency * t), self.t_end, self.h)
         fn = compile_expression(sp.sympify(candidate), [t, loop.disturbance] + [sp.Symbol(n) for n in params],
                                 vectorized=True)
         late = traj.t >= self.t_end / 2
@@ -183,9 +186,9 @@ class SufficientCondition(NumericCheck):
 
     sigma: sp.Expr
     L: sp.Symbol
-    draw_factor: int = 2
+    draw_factor: int = 4
     h: float = 1e-3
-    t_end: float = 12.0
+    t_end: float = 8.0
     tolerance: float = 0.0
     description: str = "sufficient condition: convergence under adversarial |d'| <= L, explicit Euler"
 

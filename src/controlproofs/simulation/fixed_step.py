@@ -9,6 +9,7 @@ accumulate, and the solution then slides with no first-order equivalent control.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Mapping
 
@@ -20,6 +21,17 @@ from ..model import ClosedLoop, t
 from .smooth import Trajectory, _initial_state, _values, compile_expression
 
 
+@functools.lru_cache(maxsize=64)
+def _compiled_step(loop: ClosedLoop, disturbance: sp.Expr):
+    """``x + h f(t, x)`` as one compiled call; symbols of the disturbance become parameters."""
+    rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
+    extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
+    params = list(loop.parameters) + sorted(extra, key=str)
+    H = sp.Symbol("h_step")
+    step = compile_expression(sp.Tuple(*[x + H * f for x, f in zip(loop.states, rhs)]), [t, *loop.states, *params, H])
+    return step, [q.name for q in params]
+
+
 def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
                         disturbance: sp.Expr = sp.Integer(0), t_end: float = 10.0, h: float = 1e-4,
                         every: int = 10) -> Trajectory:
@@ -29,22 +41,15 @@ def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mappi
     """
     if not (h > 0 and math.isfinite(h)) or not (t_end > 0 and math.isfinite(t_end)):
         raise ModelError(f"h and t_end must be positive numbers, not {h}, {t_end}")
-    rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
-    symbols = {p.name: p for p in loop.parameters}
-    extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
-    rhs = [f.subs({s: params[s.name] for s in extra if s.name in params}) for f in rhs]
-    f = compile_expression(sp.Tuple(*rhs), [t, *loop.states, *loop.parameters])
-    p = _values(list(symbols), params, loop.name)
-    x = list(_initial_state(loop.states, params, x0))
+    step, names = _compiled_step(loop, sp.sympify(disturbance))
+    p = _values(names, params, loop.name)
+    x = tuple(_initial_state(loop.states, params, x0))
     steps = int(round(t_end / h))
-    out_t, out_y = [0.0], [list(x)]
-    n = len(x)
+    out_t, out_y = [0.0], [x]
     for k in range(steps):
-        tk = k * h
-        dx = f(tk, *x, *p)
-        x = [x[i] + h * dx[i] for i in range(n)]
+        x = step(k * h, *x, *p, h)
         if (k + 1) % every == 0 or k + 1 == steps:
             out_t.append((k + 1) * h)
-            out_y.append(list(x))
+            out_y.append(x)
     return Trajectory(np.array(out_t), tuple(s.name for s in loop.states), np.array(out_y).T,
                       f"explicit Euler, h = {h:g}", 0.0, 0.0, steps)

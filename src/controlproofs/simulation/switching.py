@@ -29,6 +29,7 @@ arcs, not millions of steps.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 from typing import Mapping
 
@@ -124,26 +125,38 @@ def _polynomial_arc(A: np.ndarray, b: np.ndarray, x0: np.ndarray):
     return np.array(coeffs)  # (n + 1, n)
 
 
+def _real_roots(c: np.ndarray) -> list:
+    """Real roots of ``sum_k c[k] t^k``: closed form up to degree 2 (stable quadratic formula)."""
+    while len(c) and c[-1] == 0.0:
+        c = c[:-1]
+    if len(c) <= 1:
+        return []
+    if len(c) == 2:
+        return [-c[0] / c[1]]
+    if len(c) == 3:
+        a, b, c0 = c[2], c[1], c[0]
+        disc = b * b - 4 * a * c0
+        if disc < 0:
+            return []
+        q = -0.5 * (b + math.copysign(math.sqrt(disc), b))
+        return [r for r in ((q / a) if a else None, (c0 / q) if q else None) if r is not None]
+    return [r.real for r in np.roots(c[::-1]) if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real))]
+
+
 def _first_crossing(poly: np.ndarray, side: float, on_surface: bool):
     """The first ``t > 0`` at which ``sum_k poly[k] t^k`` crosses to the side opposite ``side``."""
-    p = poly.copy()
+    p = np.array(poly, dtype=float)
     if on_surface:
         p[0] = 0.0
-    coeffs = np.trim_zeros(p[::-1], "f")  # highest power first
-    if coeffs.size <= 1:
-        return None
-    while on_surface and coeffs.size > 1 and coeffs[-1] == 0.0:
-        coeffs = coeffs[:-1]  # divide out the root t = 0 where the arc starts
-    roots = np.roots(coeffs) if coeffs.size > 1 else []
+        # divide out the root t = 0 where the arc starts
+        while len(p) > 1 and p[0] == 0.0:
+            p = p[1:]
     best = None
-    for r in roots:
-        if abs(r.imag) > 1e-12 * max(1.0, abs(r.real)) or r.real <= 0:
+    for tr in _real_roots(p):
+        if tr <= 0:
             continue
-        tr = r.real
-        # the value just after the root must be on the other side
-        after = np.polyval(coeffs, tr * (1 + 1e-9) + 1e-300)
-        before = np.polyval(coeffs, tr * (1 - 1e-9))
-        if side * after < 0 or side * before > 0 and side * after <= 0:
+        after = np.polyval(p[::-1], tr * (1 + 1e-9))
+        if side * after < 0:
             best = tr if best is None else min(best, tr)
     return best
 
