@@ -14,4 +14,7 @@ TOPICS = (
     "double_integrator.twisting",
     "double_integrator.relay",
     "double_integrator.super_twisting",
+    "high_gain.double_integrator",
+    "high_gain.sliding_mode",
+    "high_gain.actuator",
 )

@@ -373,7 +373,7 @@ def _setup(claim: Claim, seed: int, draws: int, fixed) -> _Setup:
 
 
 def _judge(claim: Claim, q: Quantity, name: str, given: str, expr, setup: _Setup, seed: int) -> AnswerVerdict:
-    decision = decide(expr, q.derived, q.comparison, setup.points, claim.positive, laplace_s)
+    decision = decide(expr, q.derived, q.comparison, setup.points, claim.positive, laplace_s, claim.loop.states)
     numeric = _run_numeric(claim, q, expr, setup.sample, setup.rng, seed)
     right = decision.status is not Symbolic.REFUTED and numeric.status is not Numeric.FAILED
     reasons = [f"symbolically {decision.status.value}: {decision.reason}"]

@@ -102,12 +102,15 @@ class Law:
         Each ``(z, e)`` makes ``z`` a new state with ``z' = e`` (``z`` is the integral of ``e``).
     name : str
         A short description used in the proof steps.
+    delays : tuple of (Symbol, Symbol, Symbol)
+        Each ``(y, x, h)`` makes ``y`` stand for ``x(t - h)`` in the law (see :func:`delayed`).
     """
 
     control: sp.Expr
     parameters: tuple = ()
     integrals: tuple = ()
     name: str = "control law"
+    delays: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -130,9 +133,10 @@ class ClosedLoop:
     solvable: sp.Basic = sp.true
     steps: tuple = field(default=(), compare=False)
     name: str = "closed loop"
+    delays: tuple = ()
 
     def __post_init__(self):
-        declared = set(self.states) | {self.disturbance} | set(self.parameters)
+        declared = set(self.states) | {self.disturbance} | set(self.parameters) | {y for y, _, _ in self.delays}
         _check_declared(self.name, self.rhs + (self.control,), declared)
 
     def rate(self, x: sp.Symbol) -> sp.Expr:
@@ -149,7 +153,18 @@ class ClosedLoop:
         """The same loop with the right-hand side of one state replaced (to test a candidate)."""
         new = tuple(rhs if x == state else f for x, f in zip(self.states, self.rhs))
         return ClosedLoop(self.states, new, self.disturbance, self.parameters, self.control,
-                          self.plant, self.law, self.solvable, self.steps, self.name)
+                          self.plant, self.law, self.solvable, self.steps, self.name, self.delays)
+
+
+def delayed(x: sp.Symbol, h: sp.Symbol) -> tuple:
+    """The symbol standing for ``x(t - h)`` and the ``Law.delays`` entry that declares it.
+
+    >>> v, h = sp.symbols("v h", real=True)
+    >>> delayed(v, h)
+    (v_delayed, (v_delayed, v, h))
+    """
+    y = sp.Symbol(f"{x.name}_delayed", real=True)
+    return y, (y, x, h)
 
 
 def _solvability(det: sp.Expr, parameters) -> sp.Basic:
@@ -190,12 +205,15 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
     states = tuple(plant.states) + integral_states
     rates = {rate(x): x for x in states}
     declared = set(states) | set(rates) | set(law.parameters) | set(plant.parameters) | {plant.disturbance}
+    declared |= {y for y, _, _ in law.delays}
     _check_declared(law.name, (law.control,) + tuple(e for _, e in law.integrals), declared)
 
     steps = [Step(f"The {plant.name}:", eq) for eq in plant.equations()]
     steps.append(Step(f"The {law.name}:", sp.Eq(plant.input, law.control)))
     for z, e in law.integrals:
         steps.append(Step(f"The integral {z} becomes a state:", sp.Eq(rate(z), e)))
+    for y, x, h in law.delays:
+        steps.append(Step(f"{y} is {x} delayed by {h}:", sp.Eq(y, sp.Function(x.name)(t - h))))
 
     rhs = [sp.sympify(f).subs(plant.input, law.control) for f in plant.rhs] + [e for _, e in law.integrals]
     equations = [sp.Eq(rate(x), f) for x, f in zip(states, rhs)]
@@ -225,8 +243,9 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
             steps.append(Step(f"Solve for {r}:", sp.Eq(r, solved[r])))
     control = law.control.subs({rate(x): f for x, f in zip(states, rhs)})
     parameters = tuple(dict.fromkeys(tuple(plant.parameters) + tuple(law.parameters)))
-    used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control]))
+    used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control])) | {h for _, _, h in law.delays}
+    delayed_symbols = {y for y, _, _ in law.delays}
     parameters = tuple(p for p in parameters if p in used) + tuple(
-        sorted(used - set(parameters) - set(states) - {plant.disturbance, t}, key=str))
+        sorted(used - set(parameters) - set(states) - delayed_symbols - {plant.disturbance, t}, key=str))
     return ClosedLoop(tuple(states), tuple(rhs), plant.disturbance, parameters, control, plant, law,
-                      solvable, tuple(steps), name or f"{plant.name} under the {law.name}")
+                      solvable, tuple(steps), name or f"{plant.name} under the {law.name}", tuple(law.delays))

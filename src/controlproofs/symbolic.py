@@ -33,6 +33,7 @@ class Comparison(enum.Enum):
     POLYNOMIAL = "polynomials equal up to a non-zero factor"
     MULTISET = "equal as multisets"
     CONDITION = "equivalent conditions in the admissible region"
+    PROPORTIONAL = "equal up to a non-zero factor (a manifold, a surface)"
 
 
 @dataclass(frozen=True)
@@ -89,7 +90,7 @@ def _show(z: complex) -> str:
 
 
 def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, points: Sequence[dict],
-           positive: Sequence[sp.Expr] = (), var: sp.Symbol | None = None) -> Decision:
+           positive: Sequence[sp.Expr] = (), var: sp.Symbol | None = None, variables: Sequence[sp.Symbol] = ()) -> Decision:
     """Decide whether ``candidate`` is ``derived``.
 
     Parameters
@@ -103,6 +104,8 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         Expressions positive in the admissible region (see ``analysis.conditions``).
     var : Symbol
         The polynomial variable, for ``POLYNOMIAL``.
+    variables : sequence of Symbol
+        The states, for ``PROPORTIONAL``: the factor must be free of them.
 
     Examples
     --------
@@ -113,7 +116,10 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
     'differs from D/k: at D=1, k=1 it is 0.5, not 1'
     """
     handler = {Comparison.EXPRESSION: _decide_expression, Comparison.POLYNOMIAL: _decide_polynomial,
-               Comparison.MULTISET: _decide_multiset, Comparison.CONDITION: _decide_condition}[comparison]
+               Comparison.MULTISET: _decide_multiset, Comparison.CONDITION: _decide_condition,
+               Comparison.PROPORTIONAL: _decide_proportional}[comparison]
+    if comparison is Comparison.PROPORTIONAL:
+        return _decide_proportional(sp.sympify(candidate), sp.sympify(derived), points, tuple(variables))
     return handler(sp.sympify(candidate), sp.sympify(derived), points, tuple(positive), var)
 
 
@@ -137,6 +143,18 @@ def _decide_polynomial(a, b, points, positive, var):
     if var is not None and ratio.has(var):
         return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} depends on {var}")
     return _decide_expression(a, b, points, positive, var)
+
+
+def _decide_proportional(a, b, points, variables):
+    """``a = c b`` with ``c`` non-zero and free of the ``variables`` (the states)."""
+    ratio = sp.cancel(sp.together(a / b))
+    if ratio != 0 and not ratio.free_symbols & set(variables):
+        return Decision(Symbolic.PROVED, f"equals the derived {b} times the non-zero factor {ratio}")
+    values = [_value(ratio, p) for p in _restrict(points, ratio)]
+    values = [v for v in values if v is not None]
+    if len({round(v.real, 9) for v in values}) > 1 or any(abs(v) < 1e-12 for v in values):
+        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} varies")
+    return Decision(Symbolic.UNPROVED, f"SymPy could not show {a} proportional to {b}")
 
 
 def _decide_multiset(a, b, points, positive, var):

@@ -146,3 +146,36 @@ def classify_stability(eigenvalues) -> Result:
         verdict, text = None, "The signs of the real parts depend on the parameters."
     steps = (Step("The real parts of the eigenvalues:", sp.Tuple(*parts)), Step(text))
     return Result({"asymptotically_stable": verdict} if verdict is not None else {}, steps)
+
+
+def derive_eigenvalue_series(char_poly: sp.Expr, epsilon: sp.Symbol, var: sp.Symbol = s) -> Result:
+    """The roots of ``char_poly`` as series in the small parameter ``epsilon``.
+
+    A root that stays finite as ``epsilon -> 0`` is slow and is expanded to ``O(epsilon^2)``; a root
+    that grows like ``1/epsilon`` is fast, and ``epsilon * root`` is expanded, giving it to
+    ``O(epsilon)``.
+
+    Returns
+    -------
+    Result
+        ``slow`` and ``fast`` (one of each for a quadratic), and ``roots`` (exact).
+    """
+    roots = derive_eigenvalues(char_poly, var)["eigenvalues"]
+    steps = [Step("The exact roots:", roots)]
+    slow, fast = [], []
+    for r in roots:
+        at_zero = sp.limit(r, epsilon, 0, "+")
+        if at_zero.is_finite:
+            series = sp.series(r, epsilon, 0, 2).removeO()
+            slow.append(sp.expand(series))
+            steps.append(Step(f"A root with a finite limit as {epsilon} -> 0 (slow); to O({epsilon}^2):", slow[-1]))
+        else:
+            series = sp.series(sp.expand(epsilon * r), epsilon, 0, 2).removeO()
+            fast.append(sp.expand(series / epsilon))
+            steps.append(Step(f"A root that grows like 1/{epsilon} (fast); {epsilon} times it to O({epsilon}^2) gives, "
+                              f"to O({epsilon}):", fast[-1]))
+    if not slow or not fast:
+        raise DerivationError(f"{char_poly}: no slow and fast branches in {epsilon}")
+    out = {"roots": roots, "slow": slow[0] if len(slow) == 1 else sp.Tuple(*slow),
+           "fast": fast[0] if len(fast) == 1 else sp.Tuple(*fast)}
+    return Result(out, tuple(steps))

@@ -109,6 +109,19 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
     quantities = {f"{x.name}_reduced": reduced[x] for x in loop.states}
     quantities["manifold"] = algebraic[0] if len(algebraic) == 1 else sp.Tuple(*algebraic)
     quantities["order"] = sp.Integer(len(slow))
+    if len(fast) == 1 and slow:
+        # the boundary layer: g in fast time t/epsilon, with the slow states frozen
+        g, G = algebraic[0], sp.Symbol("g", real=True)
+        g_rate = sp.expand(epsilon * sum(sp.diff(g, x) * f for x, f in zip(loop.states, loop.rhs)))
+        (fast_of_g,) = sp.solve(sp.Eq(g, G), fast[0])
+        layer = sp.factor(sp.limit(sp.expand(g_rate.subs(fast[0], fast_of_g)), epsilon, 0))
+        steps.append(Step(f"In fast time t/{epsilon}, the manifold variable g = {g} obeys, at {epsilon} = 0 "
+                          "(the boundary layer):", sp.Eq(sp.Symbol("g_dot_fast"), layer)))
+        decay = -sp.diff(layer, G)
+        if decay.is_positive and not sp.expand(layer + decay * G).has(G):
+            steps.append(Step(f"It decays at rate {decay} in fast time, that is within a time O({epsilon}): "
+                              "the boundary layer is exponentially stable (Tikhonov's condition)."))
+        quantities["boundary_layer"] = layer
     return Result(quantities, tuple(steps), references=("Khalil, Nonlinear Systems, ch. 11",
                                                         "Kokotovic, Khalil, O'Reilly, ch. 1"))
 
@@ -124,17 +137,22 @@ def derive_free_response(loop: ClosedLoop) -> Result:
     return Result({x.name: e for x, e in zip(loop.states, solution)}, steps)
 
 
-def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u") -> Result:
+def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u", initial_only: bool = False) -> Result:
     """The value at ``t = 0`` and the peak of ``|signal|`` along the free response (``d = 0``).
 
     The peak is ``|signal(0)|`` when ``signal(t)^2`` is non-increasing for ``t >= 0`` (shown by
-    the sign of its derivative); otherwise only the initial value is returned.
+    the sign of its derivative); otherwise only the initial value is returned. With
+    ``initial_only`` the free response is not solved (a symbolic matrix exponential is costly):
+    the signal is evaluated at the initial state.
 
     Returns
     -------
     Result
         ``initial`` and, when it could be shown, ``peak``.
     """
+    if initial_only:
+        initial = sp.factor_terms(signal.subs(loop.disturbance, 0).subs({x: initial_value(x) for x in loop.states}))
+        return Result({"initial": initial}, (Step(f"At t = 0, with x = x_0 and d = 0, {name} =", initial),))
     response = derive_free_response(loop)
     along = signal.subs(loop.disturbance, 0).subs({x: response[x.name] for x in loop.states})
     steps = list(response.steps) + [Step(f"Along it, {name}(t) =", sp.simplify(along))]
@@ -148,3 +166,29 @@ def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u") -> Result:
                           sp.Abs(initial)))
         quantities["peak"] = sp.Abs(initial)
     return Result(quantities, tuple(steps))
+
+
+def derive_error_order(slow_eigenvalue: sp.Expr, reduced_solution: sp.Expr, epsilon: sp.Symbol,
+                       state: sp.Symbol) -> Result:
+    """The order in ``epsilon`` of the error between the full and the reduced solution.
+
+    The reduced solution decays at ``rate = (x_r)'/x_r``; the slow eigenvalue's series differs from
+    it first at some power of ``epsilon``. After the boundary layer the full solution is the slow
+    mode, so the error is of that order (Khalil, Theorem 11.1).
+
+    Returns
+    -------
+    Result
+        ``error_order``.
+    """
+    reduced_rate = sp.simplify(sp.diff(reduced_solution, t) / reduced_solution)
+    steps = [Step(f"The reduced {state} decays at the rate", reduced_rate)]
+    gap = sp.expand(slow_eigenvalue - reduced_rate)
+    if gap == 0:
+        raise DerivationError("the slow eigenvalue equals the reduced rate; no error order to derive")
+    order = min(sp.Poly(gap, epsilon).monoms())[0]
+    steps.append(Step(f"The slow eigenvalue differs from it by {gap}, of order {epsilon}^", sp.Integer(order)))
+    steps.append(Step(f"After the boundary layer the full solution is the slow mode, so it is within O({epsilon}^{order}) "
+                      "of the reduced one (Tikhonov)."))
+    return Result({"error_order": sp.Integer(order)}, tuple(steps), references=("Khalil, Nonlinear Systems, "
+                                                                               "Theorem 11.1",))

@@ -58,3 +58,62 @@ def cite_condition(condition: sp.Basic, reference: str, remark: str = "") -> Res
     if remark:
         steps.append(Step(remark))
     return Result({"condition": condition}, tuple(steps), references=(reference,))
+
+
+def derive_equivalent_control(loop: ClosedLoop, sigma: sp.Expr, control: sp.Symbol) -> Result:
+    """The equivalent control: the ``u`` that keeps ``sigma' = 0`` on ``sigma = 0`` (Utkin).
+
+    ``sigma'`` is computed along the *plant* with ``u`` left free, and solved for ``u``.
+
+    Returns
+    -------
+    Result
+        ``u_eq``.
+    """
+    plant = loop.plant
+    sigma_dot = sp.expand(sum(sp.diff(sigma, x) * f for x, f in zip(plant.states, plant.rhs)))
+    steps = [Step(f"Along the plant, with {plant.input} free, sigma' =", sigma_dot)]
+    (u_eq,) = sp.solve(sp.Eq(sigma_dot, 0), plant.input)
+    steps.append(Step("On sigma = 0, sigma' = 0 gives the equivalent (average) control:", sp.Eq(sp.Symbol("u_eq"), u_eq)))
+    return Result({"u_eq": u_eq}, tuple(steps), references=("Utkin, Sliding Modes in Control and Optimization, 1992",))
+
+
+def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symbol, gain: sp.Symbol) -> Result:
+    """The reaching condition ``sigma sigma' <= -eta |sigma|`` and the reaching-time bound.
+
+    ``sigma'`` along the loop is ``a - gain sign(sigma) + d`` with ``a = 0`` for the law that
+    cancels the rest. With ``|d| <= D`` and ``gain = D + eta``: ``sigma sigma' <= -(gain - D)|sigma|
+    = -eta |sigma|``, so ``d|sigma|/dt <= -eta`` and ``sigma = 0`` is reached by ``|sigma(0)|/eta``.
+
+    Returns
+    -------
+    Result
+        ``sigma_dot``, ``reach_time_bound`` (in the initial states ``x_0``), ``u_bound`` and the
+        sliding dynamics ``sliding`` (the remaining state's rate on ``sigma = 0``).
+    """
+    from .reduction import initial_value
+
+    sigma_dot = sp.expand(rate_along(loop, sigma))
+    steps = [Step("Along the loop, sigma' =", sigma_dot)]
+    w = sp.Symbol("w", real=True)
+    affine = sigma_dot.subs(sp.sign(sigma), w)
+    rest = sp.simplify(affine.subs(w, 0) - loop.disturbance)
+    if rest != 0 or affine.has(*loop.states):
+        raise DerivationError(f"sigma' = {sigma_dot} is not -K sign(sigma) + d")
+    K = -sp.diff(affine, w)
+    steps.append(Step("so sigma sigma' = -K |sigma| + sigma d <= -(K - D) |sigma| with K =", K))
+    margin = sp.simplify(K - D)
+    steps.append(Step("With K = D + eta the margin is", margin))
+    if sp.simplify(margin - eta) != 0:
+        raise DerivationError(f"the gain {K} is not D + eta")
+    steps.append(Step("Hence d|sigma|/dt <= -eta: sigma reaches 0 by |sigma(0)|/eta, with a bounded control."))
+    sigma0 = sigma.subs({x: initial_value(x) for x in loop.states})
+    bound = sp.Abs(sigma0) / eta
+    steps.append(Step("The reaching-time bound:", sp.Eq(sp.Symbol("t_r"), bound)))
+    u = loop.law.control.subs(sp.sign(sigma), w)
+    terms = sp.Add.make_args(sp.expand(u))
+    u_bound = sum(sp.Abs(term).subs(sp.Abs(w), 1) for term in terms)
+    u_bound = sp.simplify(u_bound.subs(w, 1)) if u_bound.has(w) else sp.simplify(u_bound)
+    steps.append(Step("|u| is at most the sum of the magnitudes of its terms, with |sign| <= 1:", u_bound))
+    return Result({"sigma_dot": sigma_dot, "reach_time_bound": bound, "u_bound": u_bound}, tuple(steps),
+                  references=("Utkin (1992); Shtessel et al. (2014), ch. 2",))

@@ -4,13 +4,16 @@
 :mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws.
 """
 
+from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
+from .asymptotic import EigenvalueSeries, InitialControl, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, ReducedSolution, StabilityCondition, SteadyAmplitude, UltimateBound)
 from .switching import ConvergenceCondition, ConvergenceTime, CrossingRatio, SlidingLimit, SufficientCondition
 
-__all__ = ["CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
+__all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentControl", "InitialControl",
+           "LayerInvariance", "ReachTime", "TikhonovSlope", "VanishingAfterLayer", "CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
            "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "LyapunovRadius", "MatchesTrajectory",
            "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
            "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition",

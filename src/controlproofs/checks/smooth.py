@@ -251,7 +251,7 @@ class ReducedSolution(NumericCheck):
 
     For ``small`` in ``factors`` times the drawn value the full loop is integrated (stiff
     solver) under ``disturbance``; the error is the largest ``|state - candidate(t)|`` after
-    the boundary layer (``t >= 20 small``). The check passes when the log-log slope of the error
+    the boundary layer (``t >= 20 small``, for the largest ``small``, the same window for all). The check passes when the log-log slope of the error
     against ``small`` is ``order`` within ``tolerance`` (a wrong reduced model leaves an error
     that does not vanish: slope near 0). The integration tolerance is ``rtol = 1e-8``,
     ``atol = 1e-11``: far below the errors measured (of order ``small``).
@@ -268,14 +268,15 @@ class ReducedSolution(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
-        names = sorted(params)
+        names = sorted(set(params) | {f"{k}_0" for k in x0})
         fn = compile_expression(candidate, [t] + [sp.Symbol(n) for n in names], vectorized=True)
         smalls, errors = [], []
+        t_start = 20 * params[self.small.name] * max(self.factors)
         for factor in self.factors:
             p = dict(params, **{self.small.name: params[self.small.name] * factor})
             p.update({f"{k}_0": v for k, v in x0.items()})
             eps = p[self.small.name]
-            ts = np.linspace(20 * eps, self.t_end, 200)
+            ts = np.linspace(t_start, self.t_end, 200)
             traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts, rtol=1e-8, atol=1e-11)
             ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
             smalls.append(eps)

@@ -1,0 +1,143 @@
+"""Checks of claims about ``tau -> 0``, as trends measured over a sweep of ``tau``."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..model import t
+from ..simulation import compile_expression, control_along, loop_jacobian, simulate
+from .base import Measurement, NumericCheck, candidate_value, rel_error
+
+#: The decade of the Tikhonov check: tau from 1e-2 down to 1e-3.
+TAU_DECADE = (1e-2, 3e-3, 1e-3)
+
+
+def _slope(xs, ys) -> float:
+    return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
+
+
+@dataclass(frozen=True)
+class EigenvalueSeries(NumericCheck):
+    """A series in ``small`` for one branch of eigenvalues, against ``numpy.linalg.eigvals``.
+
+    For ``small`` at the drawn value times ``(1, 1/3, 1/10)``, the numeric eigenvalue of the branch
+    (``"slow"``: the smallest magnitude, ``"fast"``: the largest) is compared with the candidate.
+    A series correct to ``O(small^order)`` leaves an error of slope ``order`` in ``small``; a wrong
+    term leaves a smaller slope. Error: ``|slope - order|``.
+    """
+
+    small: sp.Symbol
+    branch: str
+    order: int
+    tolerance: float = 0.2
+    description: str = "truncation error of the series against numeric eigenvalues over a sweep"
+
+    def measure(self, loop, candidate, params, rng):
+        smalls, errors = [], []
+        for factor in (1.0, 1 / 3, 1 / 10):
+            p = dict(params, **{self.small.name: params[self.small.name] * factor})
+            eig = np.linalg.eigvals(loop_jacobian(loop, p))
+            exact = min(eig, key=abs) if self.branch == "slow" else max(eig, key=abs)
+            smalls.append(p[self.small.name])
+            errors.append(max(abs(exact - candidate_value(candidate, p)), 1e-300))
+        slope = _slope(smalls, errors)
+        return Measurement(abs(slope - self.order), f"errors {[f'{e:.3g}' for e in errors]} at {self.small} = "
+                           f"{[f'{s:.3g}' for s in smalls]}: slope {slope:.3f} (expected {self.order})")
+
+
+@dataclass(frozen=True)
+class VanishingAfterLayer(NumericCheck):
+    """After the boundary layer, ``|candidate(x(t))|`` is ``O(small)``: slope 1 over the tau decade.
+
+    The loop is integrated (LSODA, stiff as ``tau -> 0``) under ``disturbance`` from a random state;
+    ``max |g(x(t))|`` over ``t >= 20 tau`` is measured at each ``tau`` in :data:`TAU_DECADE`, scaled by
+    the drawn value, over the same window ``t >= 20 max(tau)`` for every ``tau``. Error: ``|slope - 1|``.
+    """
+
+    small: sp.Symbol
+    disturbance: sp.Expr = sp.Integer(0)
+    t_end: float = 3.0
+    tolerance: float = 0.15
+    description: str = "the candidate manifold vanishes like tau after the boundary layer"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {x.name: rng.uniform(0.5, 1.5) * rng.choice([-1, 1]) for x in loop.states}
+        smalls, values = [], []
+        for eps in TAU_DECADE:
+            p = dict(params, **{self.small.name: eps})
+            ts = np.linspace(20 * max(TAU_DECADE), self.t_end, 300)
+            traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts)
+            g = control_along(loop, p, traj, self.disturbance, expr=sp.sympify(candidate))
+            smalls.append(eps)
+            values.append(max(float(np.max(np.abs(g))), 1e-300))
+        slope = _slope(smalls, values)
+        return Measurement(abs(slope - 1), f"max |g| after the layer {[f'{v:.3g}' for v in values]} at tau = "
+                           f"{list(TAU_DECADE)}: slope {slope:.3f}")
+
+
+@dataclass(frozen=True)
+class TikhonovSlope(NumericCheck):
+    """The maximum error of the full solution against the reduced one, after the boundary layer.
+
+    For ``tau`` in :data:`TAU_DECADE` the full loop is integrated (LSODA, ``rtol = 1e-10``) from a
+    random state under ``disturbance``; the error is ``max |state(t) - reduced(t)|`` over the
+    window after the boundary layer, ``t >= 20 max(tau)``, the same for every ``tau``. The candidate is the order of the error: the fitted log-log slope is compared
+    with it (Khalil, Theorem 11.1).
+    """
+
+    state: sp.Symbol
+    small: sp.Symbol
+    reduced: sp.Expr
+    disturbance: sp.Expr = sp.Integer(0)
+    t_end: float = 4.0
+    tolerance: float = 0.1
+    description: str = "log-log slope of the error against the reduced solution over tau 1e-2 to 1e-3"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {x.name: rng.uniform(0.5, 1.5) * rng.choice([-1, 1]) for x in loop.states}
+        names = sorted(set(params) | {f"{k}_0" for k in x0})
+        fn = compile_expression(self.reduced, [t] + [sp.Symbol(n) for n in names], vectorized=True)
+        errors = []
+        for eps in TAU_DECADE:
+            p = dict(params, **{self.small.name: eps}, **{f"{k}_0": v for k, v in x0.items()})
+            ts = np.linspace(20 * max(TAU_DECADE), self.t_end, 400)
+            traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts)
+            ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
+            errors.append(float(np.max(np.abs(traj[self.state.name] - ref))))
+        slope = _slope(TAU_DECADE, errors)
+        claimed = candidate_value(candidate, params).real
+        return Measurement(abs(slope - claimed), f"max error {[f'{e:.3g}' for e in errors]} at tau = "
+                           f"{list(TAU_DECADE)}: fitted slope {slope:.3f}, candidate order {claimed:g}")
+
+
+@dataclass(frozen=True)
+class InitialControl(NumericCheck):
+    """The control at ``t = 0`` from the drawn initial state, and its peak staying ``|u_0| + O(1)``.
+
+    The loop is simulated (d = 0) at the drawn ``tau`` and a tenth of it; the control is evaluated
+    along each trajectory. Error: the relative difference between the candidate and ``u(0)``
+    (at both ``tau``), plus a failure if ``peak - |u(0)|`` grows like ``1/tau``.
+    """
+
+    small: sp.Symbol
+    tolerance: float = 1e-9
+    description: str = "control at t = 0 along the simulated trajectory, and the peak beyond it"
+
+    def measure(self, loop, candidate, params, rng):
+        errs, excess = [], []
+        for factor in (1.0, 0.1):
+            p = dict(params, **{self.small.name: params[self.small.name] * factor})
+            x0 = {x.name: p[f"{x.name}_0"] for x in loop.states}
+            ts = np.concatenate([[0.0], np.geomspace(1e-7, 5.0, 3000)])
+            traj = simulate(loop, p, x0, 0.0, 5.0, t_eval=ts)
+            u = control_along(loop, p, traj)
+            errs.append(rel_error(u[0], candidate_value(candidate, p).real))
+            excess.append(float(np.max(np.abs(u)) - abs(u[0])))
+        grows = excess[1] > 5 * max(excess[0], 1e-9) and excess[1] > 1.0
+        err = max(errs) + (1.0 if grows else 0.0)
+        return Measurement(err, f"u(0) matches to {max(errs):.2g}; peak - |u(0)| = {excess[0]:.4g} and {excess[1]:.4g} "
+                           f"at tau and tau/10 (bounded)")

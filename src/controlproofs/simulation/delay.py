@@ -1,0 +1,60 @@
+"""Delay differential equations by the method of steps.
+
+On each interval ``[k h, (k + 1) h]`` the delayed states ``x(t - h)`` are known from the previous
+interval's dense output (the constant history before ``t = 0``), so the equation is an ordinary
+one, integrated by ``DOP853`` at ``rtol = 1e-10``, ``atol = 1e-12``. One delay per loop.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+from scipy.integrate import solve_ivp
+
+from ..errors import ModelError, SimulationError
+from ..model import ClosedLoop, t
+from .smooth import Trajectory, _initial_state, _values, compile_expression, compile_signal
+
+
+def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
+                   disturbance=0.0, t_end: float = 10.0, samples: int = 201) -> Trajectory:
+    """Integrate a loop with ``delays`` from the constant history ``x(t) = x0`` for ``t <= 0``."""
+    if len(loop.delays) != 1:
+        raise ModelError(f"{loop.name}: the method of steps here takes exactly one delay, not {len(loop.delays)}")
+    (y, x_of, lag), = loop.delays
+    h = float(params[lag.name])
+    if not h > 0:
+        raise ModelError(f"the delay {lag} must be positive, not {h}")
+    names = [p.name for p in loop.parameters]
+    f = compile_expression(sp.Tuple(*loop.rhs), [t, *loop.states, y, loop.disturbance, *loop.parameters])
+    p = _values(names, params, loop.name)
+    d = compile_signal(disturbance, params)
+    i = loop.states.index(x_of)
+    x = _initial_state(loop.states, params, x0)
+    history = lambda s: x[i]  # noqa: E731  the constant history before t = 0
+    pieces, start, nfev = [], 0.0, 0
+    previous = history
+    state = x.copy()
+    while start < t_end:
+        stop = min(start + h, t_end)
+        past = previous
+
+        def rhs(tm, z, past=past):
+            return f(tm, *z, past(tm - h), d(tm), *p)
+
+        sol = solve_ivp(rhs, (start, stop), state, method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+        if sol.status < 0:
+            raise SimulationError(f"{loop.name}: the method of steps failed at t = {start:.6g}: {sol.message}")
+        nfev += sol.nfev
+        pieces.append((start, stop, sol.sol))
+        previous = (lambda tm, s=sol.sol, a=start, prev=past: s(tm)[i] if tm >= a else prev(tm))
+        state, start = sol.y[:, -1], stop
+    ts = np.linspace(0.0, t_end, samples)
+    Y = np.zeros((len(loop.states), samples))
+    for a, b, interp in pieces:
+        inside = (ts >= a) & (ts <= b)
+        if inside.any():
+            Y[:, inside] = interp(ts[inside])
+    return Trajectory(ts, tuple(s.name for s in loop.states), Y, "method of steps, DOP853", 1e-10, 1e-12, nfev)
