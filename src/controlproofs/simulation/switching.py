@@ -4,11 +4,13 @@ The closed loop's ``sign(sigma_i(x))`` terms (and ``Abs(sigma_i)``, written ``si
 make the right-hand side piecewise smooth. The method:
 
 1. In a *mode* every ``sign(sigma_i)`` is a constant ``s_i`` in ``{-1, +1}``, so the arcs are
-   smooth (for twisting and relay, constant accelerations: parabolas). They are integrated with
-   ``DOP853`` at ``rtol=1e-12``, ``atol=1e-20`` (far below the stopping radius), which is exact
-   to rounding on polynomial arcs.
-2. Each ``sigma_i = 0`` is a terminal event, located by ``solve_ivp``'s root finder on the dense
-   output (to about 4 machine epsilons in time).
+   smooth. Where the mode is affine, ``x' = A x + b`` with ``A`` nilpotent, and the surfaces are
+   linear (twisting and relay: constant accelerations, parabolas), the arc is the exact
+   polynomial ``sum_k (A^k x0 + A^(k-1) b) t^k/k!`` and the next switching instant is a root of
+   a polynomial (closed form up to degree 2). Other arcs are integrated with ``DOP853`` at
+   ``rtol=1e-12``, ``atol=1e-13``.
+2. On integrated arcs each ``sigma_i = 0`` is a terminal event, located by ``solve_ivp``'s root
+   finder on the dense output (to about 4 machine epsilons in time).
 3. At an event the rates ``sigma_i'`` under ``s_i = +1`` and ``s_i = -1`` decide what follows
    (Filippov, *Differential Equations with Discontinuous Righthand Sides*, 1988): a crossing
    when both point the same way; *sliding* when both point into the surface. The law is affine
@@ -41,7 +43,7 @@ from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
 from .smooth import Trajectory, _initial_state, _values, compile_expression
 
-RTOL, ATOL = 1e-12, 1e-20
+RTOL, ATOL = 1e-12, 1e-13
 
 
 @dataclass(frozen=True)
@@ -334,7 +336,7 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
             inside = (T >= a) & (T <= b)
             if inside.any():
                 Y[:, inside] = interpolant(T[inside])
-    return SwitchingTrajectory(T, tuple(x.name for x in loop.states), Y, "events+DOP853", RTOL, ATOL, nfev,
+    return SwitchingTrajectory(T, tuple(x.name for x in loop.states), Y, "exact arcs and events", RTOL, ATOL, nfev,
                                stopped, (), (), tuple(switches), tuple(str(s) for s in modes.sigmas),
                                stopped, t_stop)
 
