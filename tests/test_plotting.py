@@ -15,3 +15,16 @@ def test_portrait_is_drawn_and_saved(tmp_path, close_figures):
     assert len(fig.axes[0].lines) >= 2 * len(portrait.trajectories)
     png, svg = save_figure(fig, tmp_path / "twisting")
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and b"<svg" in svg.read_bytes()[:400]
+
+
+def test_section_c_and_d_figures(tmp_path, close_figures):
+    from controlproofs.plotting import plot_figure
+
+    sweep = cp.get_figure("high-gain/tikhonov")
+    assert abs(sweep.slope - 1) < 0.1 and list(sweep.errors) == sorted(sweep.errors, reverse=True)
+    locus = cp.get_figure("actuator/poles")
+    assert all(max(p.real for p in poles) < 0 for poles in locus.poles)  # k_d > T_a k_p: stable for every tau
+    assert max(abs(p.imag) for p in locus.poles[-1]) > 10 * max(abs(p.imag) for p in locus.poles[0])
+    for name in ("high-gain/tau-sweep", "high-gain/tikhonov", "sliding-mode/phase-plane", "actuator/poles"):
+        png, svg = save_figure(plot_figure(cp.get_figure(name)), tmp_path / name.replace("/", "--"))
+        assert png.stat().st_size > 1000 and svg.stat().st_size > 1000

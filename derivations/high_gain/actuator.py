@@ -7,9 +7,10 @@ caps the gain at pi/(2 h).
 
 import functools
 
+import numpy as np
 import sympy as sp
 
-from controlproofs import (CharacteristicPolynomial, Comparison, DelayStability, LayerInvariance, Law, Parameter, Plant,
+from controlproofs import (figure, pole_locus, CharacteristicPolynomial, Comparison, DelayStability, LayerInvariance, Law, Parameter, Plant,
                            SecondOrderParameter, StabilityCondition, claim, close_loop, delayed, derive_characteristic_polynomial,
                            derive_delay_limit, derive_hurwitz, derive_saturated_high_gain, derive_second_order_form,
                            make_claim, s, saturate)
@@ -59,11 +60,16 @@ def bandwidth_first_order():
                     ("zeta", form["zeta"], "sqrt(tau/T_a)/2", SecondOrderParameter("zeta"))])
 
 
+@functools.cache
+def lagged_double_integrator():
+    plant = Plant((x1, x2, ua), (x2, ua + d, (-ua + u) / T_a), u, d, (T_a,), name="double integrator with actuator lag")
+    return close_loop(plant, Law(-(k_p * x1 + k_d * x2) / tau, (k_p, k_d, tau), name="high-gain PD law"))
+
+
 @claim("actuator/bandwidth-double-integrator")
 def bandwidth_double_integrator():
-    plant = Plant((x1, x2, ua), (x2, ua + d, (-ua + u) / T_a), u, d, (T_a,), name="double integrator with actuator lag")
-    kd = sp.Symbol("k_d", positive=True)
-    loop = close_loop(plant, Law(-(k_p * x1 + kd * x2) / tau, (k_p, kd, tau), name="high-gain PD law"))
+    kd = k_d
+    loop = lagged_double_integrator()
     poly = derive_characteristic_polynomial(loop)
     hurwitz = derive_hurwitz(poly["char_poly"])
     return make_claim(
@@ -85,3 +91,11 @@ def delay():
         "actuator/delay", "v' = -v(t - h)/tau is stable iff h/tau < pi/2: a delay caps the usable gain at pi/(2 h)",
         loop, results=[limit], parameters=[Parameter(h, 0.05, 0.5), Parameter(tau, 0.1, 1.0)],
         quantities=[("gain_limit", limit["gain_limit"], "pi/(2*h)", DelayStability(tau, h))])
+
+
+@figure("actuator/poles")
+def poles():
+    return pole_locus("actuator/poles", "poles of the high-gain PD loop with an actuator lag (k_p = 1, k_d = 1, "
+                      "T_a = 0.5) as tau falls from 1 to 1e-3: the fast pair's frequency grows, the damping vanishes",
+                      lagged_double_integrator(), {"k_p": 1.0, "k_d": 1.0, "T_a": 0.5}, "tau",
+                      tuple(float(v) for v in np.geomspace(1.0, 1e-3, 40)))

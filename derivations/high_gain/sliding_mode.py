@@ -9,7 +9,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (ControlBound, EquivalentControl, Law, Parameter, ReachTime, claim, close_loop,
+from controlproofs import (figure, phase_portrait, t, ControlBound, EquivalentControl, Law, Parameter, ReachTime, claim, close_loop,
                            derive_equivalent_control, derive_reaching, initial_value, make_claim)
 
 from ..double_integrator.plant import double_integrator, u, x1, x2
@@ -47,3 +47,13 @@ def equivalent_control():
         "sliding-mode/equivalent-control", "on sigma = 0 the average control is the equivalent control -c x2 - d", loop,
         results=[eq], parameters=PARAMS,
         quantities=[("u_eq", eq["u_eq"], "-c*x2 - d", EquivalentControl(sigma, D, K))])
+
+
+@figure("sliding-mode/phase-plane")
+def phase_plane():
+    d = sp.Symbol("D", positive=True) * sp.sin(2 * t)
+    return phase_portrait("sliding-mode/phase-plane", "sliding mode with finite gain (c = 1, D = 0.5, eta = 0.5), "
+                          "d = D sin(2t): reach sigma = 0, then slide to the origin", sliding_loop(),
+                          {"c": 1.0, "D": 0.5, "eta": 0.5}, [{"x1": 1.0, "x2": 1.0}, {"x1": -1.5, "x2": 0.5},
+                                                           {"x1": 0.5, "x2": -1.5}], t_end=8.0, disturbance=d,
+                          curves=[("sigma = x2 + c x1 = 0", "-c*x1", (-1.5, 1.5))])

@@ -33,7 +33,8 @@ from .claims import Claim, Numeric, Parameter, Verdict, check_answer, check_clai
 from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
 from .expressions import parse_expression
 from .model import ClosedLoop, Law, Plant, Step, close_loop, delayed, rate, t
-from .portraits import PhasePortrait, figure, figure_names, get_figure, phase_portrait
+from .portraits import (ErrorSweep, PhasePortrait, PoleLocus, TimeResponses, error_sweep, figure, figure_names,
+                        get_figure, phase_portrait, pole_locus, time_responses)
 from .registry import all_claims, claim, claim_ids, find_claims, get_claim
 from .simulation import Trajectory, simulate, simulate_fixed_step, simulate_switching, simulate_unsolved
 from .symbolic import Comparison, Symbolic

@@ -85,7 +85,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="an initial state (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
-    fi = sub.add_parser("figures", help="write the phase portraits as PNG and SVG")
+    fi = sub.add_parser("figures", help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
     fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
     fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
     fi.add_argument("--list", action="store_true", help="only list the figure names")
@@ -102,10 +102,10 @@ def _cmd_figures(args) -> int:
     if args.list:
         print("\n".join(chosen))
         return 0
-    from .plotting import plot_phase_portrait, save_figure
+    from .plotting import plot_figure, save_figure
 
     for name in chosen:
-        for path in save_figure(plot_phase_portrait(get_figure(name)), f"{args.out}/{name.replace('/', '--')}"):
+        for path in save_figure(plot_figure(get_figure(name)), f"{args.out}/{name.replace('/', '--')}"):
             print(path)
     return 0
 

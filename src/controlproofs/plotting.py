@@ -7,11 +7,13 @@ Figures are made with ``matplotlib.figure.Figure`` directly (no pyplot state), a
 from __future__ import annotations
 
 import textwrap
+
+import numpy as np
 from pathlib import Path
 
 from matplotlib.figure import Figure
 
-from .portraits import PhasePortrait
+from .portraits import ErrorSweep, PhasePortrait, PoleLocus, TimeResponses
 
 
 def plot_phase_portrait(portrait: PhasePortrait) -> Figure:
@@ -32,6 +34,52 @@ def plot_phase_portrait(portrait: PhasePortrait) -> Figure:
     if portrait.curves:
         ax.legend(fontsize=8, loc="upper right")
     return fig
+
+
+def plot_time_responses(data: TimeResponses) -> Figure:
+    fig = Figure(figsize=(5.6, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    for k, (value, ts, ys) in enumerate(data.curves):
+        ax.plot(ts, ys, lw=1.1, color=f"C{k % 10}", label=f"{data.parameter} = {value:g}")
+    ax.axhline(0, color="0.8", lw=0.6, zorder=0)
+    ax.set_xlabel("t")
+    ax.set_ylabel(data.state)
+    ax.set_title(textwrap.fill(data.title, 62), fontsize=9)
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_error_sweep(data: ErrorSweep) -> Figure:
+    fig = Figure(figsize=(4.8, 3.8), layout="constrained")
+    ax = fig.add_subplot()
+    ax.loglog(data.values, data.errors, "o-", label=f"fitted slope {data.slope:.3f}")
+    ax.set_xlabel(data.parameter)
+    ax.set_ylabel("max error after the boundary layer")
+    ax.set_title(textwrap.fill(data.title, 58), fontsize=9)
+    ax.legend(fontsize=8)
+    ax.grid(True, which="both", color="0.9")
+    return fig
+
+
+def plot_pole_locus(data: PoleLocus) -> Figure:
+    fig = Figure(figsize=(5.0, 4.0), layout="constrained")
+    ax = fig.add_subplot()
+    colours = np.log10(np.repeat(np.array(data.values), [len(p) for p in data.poles]))
+    poles = np.concatenate([np.array(p) for p in data.poles])
+    scatter = ax.scatter(poles.real, poles.imag, c=colours, cmap="viridis", s=10)
+    fig.colorbar(scatter, ax=ax, label=f"log10 {data.parameter}")
+    ax.axvline(0, color="0.6", lw=0.8)
+    ax.set_xlabel("Re")
+    ax.set_ylabel("Im")
+    ax.set_title(textwrap.fill(data.title, 58), fontsize=9)
+    return fig
+
+
+def plot_figure(data) -> Figure:
+    """Draw any figure data by its type."""
+    drawers = {PhasePortrait: plot_phase_portrait, TimeResponses: plot_time_responses, ErrorSweep: plot_error_sweep,
+               PoleLocus: plot_pole_locus}
+    return drawers[type(data)](data)
 
 
 def save_figure(fig: Figure, stem: str | Path) -> tuple:

@@ -13,7 +13,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from .model import ClosedLoop
+from .model import ClosedLoop, t
 from .simulation import compile_expression, simulate_loop
 
 _FIGURES: dict = {}
@@ -70,3 +70,76 @@ def figure_names() -> tuple:
 def get_figure(name: str) -> PhasePortrait:
     figure_names()
     return _FIGURES[name]()
+
+
+@dataclass(frozen=True)
+class TimeResponses:
+    """One state against time for a sweep of a parameter (the lecture's "slowly decreasing tau")."""
+
+    name: str
+    title: str
+    state: str
+    parameter: str
+    curves: tuple  # (value, t, y)
+    caption: str = ""
+
+
+@dataclass(frozen=True)
+class ErrorSweep:
+    """An error against a small parameter on log-log axes, with the fitted slope."""
+
+    name: str
+    title: str
+    parameter: str
+    values: tuple
+    errors: tuple
+    slope: float
+    caption: str = ""
+
+
+@dataclass(frozen=True)
+class PoleLocus:
+    """Eigenvalues of the numeric Jacobian as a parameter sweeps (complex plane)."""
+
+    name: str
+    title: str
+    parameter: str
+    values: tuple
+    poles: tuple  # one tuple of complex eigenvalues per value
+    caption: str = ""
+
+
+def time_responses(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
+                   values: Sequence[float], state: str, x0: dict, disturbance=0.0, t_end: float = 10.0) -> TimeResponses:
+    curves = []
+    for value in values:
+        traj = simulate_loop(loop, dict(params, **{parameter: value}), x0, disturbance, t_end, 1001)
+        curves.append((value, traj.t, traj[state]))
+    return TimeResponses(name, title, state, parameter, tuple(curves))
+
+
+def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
+                values: Sequence[float], state: str, reduced: sp.Expr, x0: dict, t_start: float,
+                t_end: float = 4.0) -> ErrorSweep:
+    """``max |state - reduced(t)|`` over ``[t_start, t_end]`` for each value, and the log-log slope."""
+    from .simulation import simulate
+
+    names = list(dict.fromkeys([*params, parameter])) + [f"{k}_0" for k in x0]
+    fn = compile_expression(reduced, [t] + [sp.Symbol(n) for n in names], vectorized=True)
+    errors = []
+    for value in values:
+        p = dict(params, **{parameter: value}, **{f"{k}_0": v for k, v in x0.items()})
+        ts = np.linspace(t_start, t_end, 400)
+        traj = simulate(loop, p, x0, 0.0, t_end, t_eval=ts)
+        ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
+        errors.append(float(np.max(np.abs(traj[state] - ref))))
+    slope = float(np.polyfit(np.log(values), np.log(errors), 1)[0])
+    return ErrorSweep(name, title, parameter, tuple(values), tuple(errors), slope)
+
+
+def pole_locus(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
+               values: Sequence[float]) -> PoleLocus:
+    from .simulation import loop_jacobian
+
+    poles = tuple(tuple(np.linalg.eigvals(loop_jacobian(loop, dict(params, **{parameter: v})))) for v in values)
+    return PoleLocus(name, title, parameter, tuple(values), poles)
