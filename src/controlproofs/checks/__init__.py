@@ -5,11 +5,11 @@
 """
 
 from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
-from .asymptotic import EigenvalueSeries, InitialControl, TikhonovSlope, VanishingAfterLayer
+from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
-                     Peak, ReducedSolution, StabilityCondition, SteadyAmplitude, UltimateBound)
+                     Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
 from .switching import ConvergenceCondition, ConvergenceTime, CrossingRatio, SlidingLimit, SufficientCondition
 
 __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentControl", "InitialControl",

@@ -20,6 +20,51 @@ def _slope(xs, ys) -> float:
     return float(np.polyfit(np.log(xs), np.log(ys), 1)[0])
 
 
+def _errors_against(loop, params, small, smalls, state, reduced, x0, disturbance, t_start, t_end, **tolerances):
+    """``max |state(t) - reduced(t)|`` over ``[t_start, t_end]`` for each value of ``small``."""
+    names = sorted(set(params) | {small.name} | {f"{k}_0" for k in x0})
+    fn = compile_expression(sp.sympify(reduced), [t] + [sp.Symbol(n) for n in names], vectorized=True)
+    ts = np.linspace(t_start, t_end, 300)
+    errors = []
+    for eps in smalls:
+        p = dict(params, **{small.name: eps}, **{f"{k}_0": v for k, v in x0.items()})
+        traj = simulate(loop, p, x0, disturbance, t_end, t_eval=ts, **tolerances)
+        ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
+        errors.append(max(float(np.max(np.abs(traj[state.name] - ref))), 1e-300))
+    return errors
+
+
+@dataclass(frozen=True)
+class ReducedSolution(NumericCheck):
+    """The candidate reduced solution of ``state`` against the full loop as ``small -> 0``.
+
+    For ``small`` in ``factors`` times the drawn value the full loop is integrated (LSODA, stiff
+    as ``small -> 0``, ``rtol = 1e-8``: far below the errors measured, of order ``small``) under
+    ``disturbance``; the error is the largest ``|state - candidate(t)|`` after the boundary layer
+    (``t >= 20 small`` for the largest ``small``, the same window for all). The check passes when
+    the log-log slope of the error against ``small`` is ``order`` within ``tolerance``: a wrong
+    reduced model leaves an error that does not vanish (slope near 0).
+    """
+
+    state: sp.Symbol
+    small: sp.Symbol
+    disturbance: sp.Expr = sp.Integer(0)
+    order: float = 1.0
+    factors: tuple = (1.0, 0.3, 0.1)
+    t_end: float = 4.0
+    tolerance: float = 0.15
+    description: str = "error after the boundary layer, slope against the small parameter"
+
+    def measure(self, loop, candidate, params, rng):
+        x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
+        smalls = [params[self.small.name] * f for f in self.factors]
+        errors = _errors_against(loop, params, self.small, smalls, self.state, candidate, x0, self.disturbance,
+                                 20 * max(smalls), self.t_end, rtol=1e-8, atol=1e-11)
+        slope = _slope(smalls, errors)
+        return Measurement(abs(slope - self.order), f"errors {[f'{e:.3g}' for e in errors]} at "
+                           f"{self.small} = {[f'{e:.3g}' for e in smalls]}: log-log slope {slope:.3f}")
+
+
 @dataclass(frozen=True)
 class EigenvalueSeries(NumericCheck):
     """A series in ``small`` for one branch of eigenvalues, against ``numpy.linalg.eigvals``.
@@ -99,15 +144,8 @@ class TikhonovSlope(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 1.5) * rng.choice([-1, 1]) for x in loop.states}
-        names = sorted(set(params) | {f"{k}_0" for k in x0})
-        fn = compile_expression(self.reduced, [t] + [sp.Symbol(n) for n in names], vectorized=True)
-        errors = []
-        for eps in TAU_DECADE:
-            p = dict(params, **{self.small.name: eps}, **{f"{k}_0": v for k, v in x0.items()})
-            ts = np.linspace(20 * max(TAU_DECADE), self.t_end, 400)
-            traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts)
-            ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
-            errors.append(float(np.max(np.abs(traj[self.state.name] - ref))))
+        errors = _errors_against(loop, params, self.small, TAU_DECADE, self.state, self.reduced, x0, self.disturbance,
+                                 20 * max(TAU_DECADE), self.t_end)
         slope = _slope(TAU_DECADE, errors)
         claimed = candidate_value(candidate, params).real
         return Measurement(abs(slope - claimed), f"max error {[f'{e:.3g}' for e in errors]} at tau = "

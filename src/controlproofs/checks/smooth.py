@@ -1,4 +1,4 @@
-"""Checks of smooth loops: trajectories, final values, amplitudes, bounds, eigenvalues, reduction."""
+"""Checks of smooth loops: trajectories, final values, amplitudes, bounds, eigenvalues, peaks."""
 
 from __future__ import annotations
 
@@ -243,47 +243,6 @@ class StabilityCondition(NumericCheck):
             raise ModelError(f"the condition {candidate} has no truth value at this draw")
         agree = bool(holds) == stable
         return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, max Re(eig) {np.max(eig.real):.6g}")
-
-
-@dataclass(frozen=True)
-class ReducedSolution(NumericCheck):
-    """The candidate reduced solution of ``state`` against the full loop as ``small -> 0``.
-
-    For ``small`` in ``factors`` times the drawn value the full loop is integrated (stiff
-    solver) under ``disturbance``; the error is the largest ``|state - candidate(t)|`` after
-    the boundary layer (``t >= 20 small``, for the largest ``small``, the same window for all). The check passes when the log-log slope of the error
-    against ``small`` is ``order`` within ``tolerance`` (a wrong reduced model leaves an error
-    that does not vanish: slope near 0). The integration tolerance is ``rtol = 1e-8``,
-    ``atol = 1e-11``: far below the errors measured (of order ``small``).
-    """
-
-    state: sp.Symbol
-    small: sp.Symbol
-    disturbance: sp.Expr = sp.Integer(0)
-    order: float = 1.0
-    factors: tuple = (1.0, 0.3, 0.1)
-    t_end: float = 4.0
-    tolerance: float = 0.15
-    description: str = "error after the boundary layer, slope against the small parameter"
-
-    def measure(self, loop, candidate, params, rng):
-        x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
-        names = sorted(set(params) | {f"{k}_0" for k in x0})
-        fn = compile_expression(candidate, [t] + [sp.Symbol(n) for n in names], vectorized=True)
-        smalls, errors = [], []
-        t_start = 20 * params[self.small.name] * max(self.factors)
-        for factor in self.factors:
-            p = dict(params, **{self.small.name: params[self.small.name] * factor})
-            p.update({f"{k}_0": v for k, v in x0.items()})
-            eps = p[self.small.name]
-            ts = np.linspace(t_start, self.t_end, 200)
-            traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts, rtol=1e-8, atol=1e-11)
-            ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
-            smalls.append(eps)
-            errors.append(max(float(np.max(np.abs(traj[self.state.name] - ref))), 1e-300))
-        slope = float(np.polyfit(np.log(smalls), np.log(errors), 1)[0])
-        return Measurement(abs(slope - self.order), f"errors {[f'{e:.3g}' for e in errors]} at "
-                           f"{self.small} = {[f'{e:.3g}' for e in smalls]}: log-log slope {slope:.3f}")
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
-from .smooth import Trajectory, _initial_state, _values, compile_expression, compile_signal
+from .smooth import Trajectory, _initial_state, _values, compile_expression, compile_signal, sample_arcs
 
 
 def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
@@ -52,9 +52,5 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
         previous = (lambda tm, s=sol.sol, a=start, prev=past: s(tm)[i] if tm >= a else prev(tm))
         state, start = sol.y[:, -1], stop
     ts = np.linspace(0.0, t_end, samples)
-    Y = np.zeros((len(loop.states), samples))
-    for a, b, interp in pieces:
-        inside = (ts >= a) & (ts <= b)
-        if inside.any():
-            Y[:, inside] = interp(ts[inside])
+    Y = sample_arcs(pieces, ts, len(loop.states))
     return Trajectory(ts, tuple(s.name for s in loop.states), Y, "method of steps, DOP853", 1e-10, 1e-12, nfev)

@@ -66,6 +66,16 @@ class Trajectory:
         return "\n".join(rows) + "\n"
 
 
+def sample_arcs(arcs, ts: np.ndarray, n_states: int) -> np.ndarray:
+    """States at times ``ts`` from ``(start, stop, interpolant)`` arcs (zero outside them)."""
+    Y = np.zeros((n_states, len(ts)))
+    for a, b, interpolant in arcs:
+        inside = (ts >= a) & (ts <= b)
+        if inside.any():
+            Y[:, inside] = interpolant(ts[inside])
+    return Y
+
+
 def _values(names, params: Mapping[str, float], what: str) -> list:
     missing = [n for n in names if n not in params]
     if missing:

@@ -41,7 +41,7 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
-from .smooth import Trajectory, _initial_state, _values, compile_expression
+from .smooth import Trajectory, _initial_state, _values, compile_expression, sample_arcs
 
 RTOL, ATOL = 1e-12, 1e-13
 
@@ -331,11 +331,7 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
     Y = np.array(states).T
     if samples is not None:
         T = np.linspace(0.0, t_end, samples)
-        Y = np.zeros((len(loop.states), samples))
-        for a, b, interpolant in arcs:
-            inside = (T >= a) & (T <= b)
-            if inside.any():
-                Y[:, inside] = interpolant(T[inside])
+        Y = sample_arcs(arcs, T, len(loop.states))
     return SwitchingTrajectory(T, tuple(x.name for x in loop.states), Y, "exact arcs and events", RTOL, ATOL, nfev,
                                stopped, (), (), tuple(switches), tuple(str(s) for s in modes.sigmas),
                                stopped, t_stop)
