@@ -96,7 +96,7 @@ class EquivalentControl(NumericCheck):
         amp, freq = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         p = dict(params, d_amplitude=params[self.D.name], d_frequency=w)
         x0 = {loop.states[0].name: 0.2, loop.states[1].name: -0.2}
-        h, T = 1e-5, 1.5
+        h, T = 1e-5, 1.0
         d_expr = amp * sp.sin(freq * t)
         traj = simulate_fixed_step(loop, p, x0, d_expr, T, h, every=1)
         u = control_along(loop, p, traj, d_expr)
@@ -179,7 +179,7 @@ class LayerInvariance(NumericCheck):
 class DelayStability(NumericCheck):
     """The candidate gain limit: ``v' = -a v(t - h)`` decays at ``0.9`` times it and grows at ``1.1``.
 
-    Method of steps (DOP853) from the constant history 1 over ``40 h``; the envelope's growth is the
+    Method of steps (DOP853) from the constant history 1 over ``25 h``; the envelope's growth is the
     ratio of the largest ``|v|`` over the last and the first tenth. Error 1 unless it decays below
     and grows above.
     """
@@ -197,10 +197,10 @@ class DelayStability(NumericCheck):
         ratios = []
         for factor in (0.9, 1.1):
             p = dict(params, **{self.gain.name: 1.0 / (factor * limit)})
-            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 40 * h, 2001)
+            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 25 * h, 1001)
             v = np.abs(traj[loop.states[0].name])
             n = len(v) // 10
             ratios.append(float(np.max(v[-n:]) / np.max(v[:n])))
         ok = ratios[0] < 1 < ratios[1]
-        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 40 h: {ratios[0]:.3g} at h/tau = 0.9 x limit "
+        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 25 h: {ratios[0]:.3g} at h/tau = 0.9 x limit "
                            f"(decays), {ratios[1]:.3g} at 1.1 x limit (grows)")

@@ -221,15 +221,22 @@ def simulate(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, flo
 
 def control_along(loop: ClosedLoop, params: Mapping[str, float], traj: Trajectory, disturbance=0.0,
                   expr: sp.Expr | None = None) -> np.ndarray:
-    """``u`` (or another expression of the states and ``d``) along a trajectory."""
-    if expr is None:
-        f = _LoopFunction(loop, params, disturbance)
-        return np.array([f.control(tj, traj.y[:, j]) for j, tj in enumerate(traj.t)])
+    """``u`` (or another expression of the states and ``d``) along a trajectory, vectorised over time."""
     args = [t, *loop.states, loop.disturbance, *loop.parameters]
-    g = compile_expression(expr, args)
-    d = compile_signal(disturbance, params)
-    p = _values([p.name for p in loop.parameters], params, loop.name)
-    return np.array([g(tj, *traj.y[:, j], d(tj), *p) for j, tj in enumerate(traj.t)])
+    g = _compile_vectorized(loop.control if expr is None else sp.sympify(expr), tuple(args))
+    if callable(disturbance) and not isinstance(disturbance, sp.Basic):
+        d = np.array([disturbance(tj) for tj in traj.t])
+    else:
+        signal = sp.sympify(disturbance)
+        values = {s_: (t if s_.name == "t" else params[s_.name]) for s_ in signal.free_symbols}
+        d = np.broadcast_to(_compile_vectorized(signal.subs(values), (t,))(traj.t), traj.t.shape)
+    p = _values([q.name for q in loop.parameters], params, loop.name)
+    return np.broadcast_to(g(traj.t, *traj.y[:len(loop.states)], d, *p), traj.t.shape).astype(float)
+
+
+@functools.lru_cache(maxsize=256)
+def _compile_vectorized(expr: sp.Expr, args: tuple):
+    return compile_expression(expr, list(args), vectorized=True)
 
 
 @functools.lru_cache(maxsize=64)
