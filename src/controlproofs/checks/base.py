@@ -14,6 +14,7 @@ most ``tolerance``. A subclass must:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -23,7 +24,7 @@ import sympy as sp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop
-from ..simulation import loop_jacobian
+from ..simulation import compile_expression, loop_jacobian
 
 #: Transients are integrated for SETTLE / (slowest decay rate): exp(-20) ~ 2e-9 of them is left.
 SETTLE = 20.0
@@ -81,3 +82,24 @@ def candidate_value(expr, params) -> complex:
     if value.free_symbols:
         raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
     return complex(value)
+
+
+@functools.lru_cache(maxsize=256)
+def _compiled_condition(condition: sp.Basic, names: tuple):
+    return compile_expression(condition, [sp.Symbol(n) for n in names], vectorized=True)
+
+
+def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -> bool | None:
+    """The truth of a condition at a draw (and ``extra`` values, such as states), compiled once.
+
+    ``None`` when a symbol of the condition has no value.
+    """
+    condition = sp.sympify(condition)
+    if condition in (sp.true, sp.false):
+        return bool(condition)
+    values = dict(params, **(extra or {}))
+    names = tuple(sorted(s.name for s in condition.free_symbols))
+    if any(n not in values for n in names):
+        return None
+    renamed = condition.subs({s: sp.Symbol(s.name) for s in condition.free_symbols})
+    return bool(_compiled_condition(renamed, names)(*[values[n] for n in names]))

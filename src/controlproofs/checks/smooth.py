@@ -10,7 +10,8 @@ import sympy as sp
 
 from ..model import t
 from ..simulation import compile_expression, loop_jacobian, simulate, simulate_unsolved
-from .base import SETTLE, Measurement, NumericCheck, candidate_value, fastest_rate, rel_error, slowest_rate
+from .base import (SETTLE, Measurement, NumericCheck, candidate_value, condition_at, fastest_rate, rel_error,
+                   slowest_rate)
 
 
 @dataclass(frozen=True)
@@ -238,11 +239,11 @@ class StabilityCondition(NumericCheck):
     def measure(self, loop, candidate, params, rng):
         eig = np.linalg.eigvals(loop_jacobian(loop, params))
         stable = bool(np.max(eig.real) < 0)
-        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
-        if holds not in (sp.true, sp.false):
-            raise ModelError(f"the condition {candidate} has no truth value at this draw")
-        agree = bool(holds) == stable
-        return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, max Re(eig) {np.max(eig.real):.6g}")
+        holds = condition_at(candidate, params)
+        if holds is None:
+            return Measurement(math.inf, f"the condition {candidate} has no truth value at this draw")
+        agree = holds == stable
+        return Measurement(0.0 if agree else 1.0, f"condition {holds}, max Re(eig) {np.max(eig.real):.6g}")
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ import sympy as sp
 
 from ..model import ClosedLoop, t
 from ..simulation import compile_expression, simulate_fixed_step, simulate_switching
-from .base import Measurement, NumericCheck, candidate_value, rel_error
+from .base import Measurement, NumericCheck, candidate_value, condition_at, rel_error
 
 #: Stopping radii at which the zero crossings are counted, to show them growing without bound.
 COUNT_RADII = (1e-2, 1e-4, 1e-6, 1e-8, 1e-10)
@@ -117,12 +117,12 @@ class ConvergenceCondition(NumericCheck):
         return float(np.mean(np.diff(np.log(speeds)))) < math.log(0.999)
 
     def measure(self, loop, candidate, params, rng):
-        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
-        if holds not in (sp.true, sp.false):
+        holds = condition_at(candidate, params)
+        if holds is None:
             return Measurement(math.inf, f"the condition {candidate} has no truth value here")
         converges = all(self._converges(loop, params, d) for d in self.disturbances)
-        agree = bool(holds) == converges
-        return Measurement(0.0 if agree else 1.0, f"condition {bool(holds)}, simulation "
+        agree = holds == converges
+        return Measurement(0.0 if agree else 1.0, f"condition {holds}, simulation "
                            f"{'converges' if converges else 'does not converge'} under "
                            f"{', '.join(map(str, self.disturbances))}")
 
@@ -156,7 +156,7 @@ class SlidingLimit(NumericCheck):
     description: str = "value on the sliding set, explicit Euler with h = 2e-4"
 
     def measure(self, loop, candidate, params, rng):
-        if not bool(self.given.subs({s: params[s.name] for s in self.given.free_symbols})):
+        if not condition_at(self.given, params):
             return Measurement(0.0, "skipped: the gains do not meet the hypothesis")
         L, w = params[self.L.name], rng.uniform(0.5, 2.0)
         amplitude, frequency = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
@@ -193,10 +193,10 @@ class SufficientCondition(NumericCheck):
     description: str = "sufficient condition: convergence under adversarial |d'| <= L, explicit Euler"
 
     def measure(self, loop, candidate, params, rng):
-        holds = candidate.subs({s: params[s.name] for s in candidate.free_symbols if s.name in params})
-        if holds not in (sp.true, sp.false):
+        holds = condition_at(candidate, params)
+        if holds is None:
             return Measurement(math.inf, f"the condition {candidate} has no truth value here")
-        if not bool(holds):
+        if not holds:
             return Measurement(0.0, "condition false: nothing is claimed")
         adversarial = _with_disturbance_state(loop, self.L * sp.sign(self.sigma))
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states} | {adversarial.states[-1].name: 0.0}
