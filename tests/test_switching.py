@@ -92,3 +92,16 @@ def test_fixed_step_is_first_order():
     errors = [abs(simulate_fixed_step(loop, {"k1": 2.0, "k2": 1.0}, {"x1": 1.0}, 0, 2.0, h)["x1"][-1] - exact)
               for h in (1e-2, 1e-3)]
     assert 8 < errors[0] / errors[1] < 12
+
+
+def test_popular_super_twisting_tuning_converges_in_simulation_only():
+    """k1 = 1.5 sqrt(L), k2 = 1.1 L lies outside Levant's condition (the audit says so), yet it converges here."""
+    claim = cp.get_claim("double-integrator/super-twisting")
+    (audit,) = claim.audit
+    assert audit.holds is False
+    L = 1.0
+    params = {"c": 1.0, "k1": 1.5 * math.sqrt(L), "k2": 1.1 * L, "L": L}
+    traj = simulate_fixed_step(claim.loop, params, {"x1": 1.0, "x2": 0.0}, L * sp.sin(cp.t), 15.0, 2e-4)
+    late = traj.t > 10.0
+    assert np.max(np.abs(traj["x2"][late] + traj["x1"][late])) < 1e-4  # sigma = 0
+    assert np.max(np.abs(traj["phi"][late] + L * np.sin(traj.t[late]))) < 1e-2  # phi = -d

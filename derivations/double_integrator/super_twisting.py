@@ -51,7 +51,8 @@ def super_twisting():
                      SufficientCondition(sigma, L), Comparison.CONDITION)],
         audit=[popular],
         notes=["The popular tuning k1 = 1.5 sqrt(L), k2 = 1.1 L needs k1^2 >= 84 L to meet the condition at "
-               "k2 = 1.1 L; it converges in simulation (the tests show it) but is not covered by the proof.",
+               "k2 = 1.1 L; it converges in simulation (tests/test_switching.py and the figure) but is not "
+               "covered by the proof.",
                "On sigma = 0, x1' = -c x1: x1 and x2 tend to 0 at rate c."])
 
 
