@@ -13,7 +13,6 @@ dependency: ``pip install control`` to include it.
 from __future__ import annotations
 
 import argparse
-import math
 import statistics
 import time
 

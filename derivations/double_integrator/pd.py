@@ -5,7 +5,6 @@ coordinates xi1 = x2 - lambda2 x1, xi2 = x2 - lambda1 x1 each coordinate obeys x
 which exists only when the eigenvalues differ (k2^2 != 4 k1).
 """
 
-import functools
 
 import sympy as sp
 

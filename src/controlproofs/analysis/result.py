@@ -8,7 +8,6 @@ from typing import Mapping
 
 import sympy as sp
 
-from ..model import Step
 
 
 @dataclass(frozen=True)
@@ -35,7 +34,3 @@ class Result:
         lines = [f"- {s.text} ${sp.latex(s.expr)}$" if s.expr is not None else f"- {s.text}" for s in self.steps]
         lines += [f"- **{k}** = ${sp.latex(v)}$" for k, v in self.quantities.items()]
         return "\n".join(lines)
-
-
-def step(text: str, expr: sp.Basic | None = None) -> Step:
-    return Step(text, expr)

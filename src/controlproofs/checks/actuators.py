@@ -11,7 +11,7 @@ import sympy as sp
 from ..model import t
 from ..simulation import compile_expression, control_along, simulate, simulate_delay, simulate_fixed_step, \
     simulate_switching
-from .base import Measurement, NumericCheck, candidate_value, rel_error
+from .base import Measurement, NumericCheck, candidate_value
 
 
 def _sigma_fn(sigma, loop):

@@ -86,7 +86,7 @@ class SteadyAmplitude(NumericCheck):
     description: str = "first Fourier coefficient of the steady response to D sin(omega t)"
 
     def measure(self, loop, candidate, params, rng):
-        D, omega = params["D"], params["omega"]
+        omega = params["omega"]
         traj, ts, period = _steady_window(loop, params, sp.Symbol("D") * sp.sin(sp.Symbol("omega") * t), omega)
         x = traj[self.state.name][:-1]
         tt = ts[:-1]
