@@ -138,6 +138,8 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     fixed, answers = dict(fixed or {}), dict(answers or {})
     work = [(c, seed, draws, fixed, answers) for c in selected]
     jobs = max(1, min(jobs, len(work)))
+    if "fork" not in multiprocessing.get_all_start_methods():
+        jobs = 1  # workers inherit the imported derivations by fork; without it, check in this process
     if jobs == 1:
         results = [_check_one(w) for w in work]
     else:
