@@ -179,3 +179,14 @@ def test_unknown_quantity_in_answer():
 def test_answer_with_unknown_symbol_is_an_input_error():
     with pytest.raises(InputError, match="unknown name 'K'"):
         cp.check_answer(cp.get_claim("first-order/p/ultimate-bound"), "bound", "D/K")
+
+
+def test_a_check_whose_every_draw_is_skipped_fails():
+    """A sufficient-condition check that tests nothing must not pass."""
+    claim = cp.get_claim("double-integrator/super-twisting")
+    phi_inf = claim.quantity("phi_inf")
+    never = type(phi_inf.check)(phi_inf.check.state, phi_inf.check.sigma, phi_inf.check.L, given=sp.false)
+    draws = draw_parameters(claim, claim_rng(claim, 0), 3)
+    import numpy as np
+    out = never.run(claim.loop, phi_inf.claimed, draws, [np.random.default_rng(i) for i in range(3)])
+    assert all(m.skipped for m in out[:3]) and max(m.error for m in out) == math.inf

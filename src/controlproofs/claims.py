@@ -130,19 +130,7 @@ class Claim:
         ModelError
             When two different symbols of the claim share a name (their assumptions differ).
         """
-        table = {x.name: x for x in (initial_value(y) for y in self.loop.states)}
-        found = {t, laplace_s, *self.loop.states, self.loop.disturbance}
-        for q in self.quantities:
-            found |= sp.sympify(q.derived).free_symbols
-        found |= {p.symbol for p in self.parameters}
-        named = {}
-        for x in found:
-            if x.name in named and named[x.name] != x:
-                raise ModelError(f"{self.id}: two symbols are named {x.name} ({named[x.name].assumptions0} and "
-                                 f"{x.assumptions0}); use one")
-            named[x.name] = x
-        table.update(named)
-        return dict(sorted(table.items()))
+        return symbol_table(self.id, self.loop, [q.derived for q in self.quantities], self.parameters)
 
     def parse(self, text: str, what: str) -> sp.Basic:
         return parse_expression(text, self.symbols, what)
@@ -152,6 +140,30 @@ class Claim:
         lines += [f"1. {s.text} ${sp.latex(s.expr)}$" if s.expr is not None else f"1. {s.text}" for s in self.steps]
         lines += [f"- `{q.name}` = ${sp.latex(q.derived)}$" for q in self.quantities]
         return "\n".join(lines)
+
+
+def symbol_table(cid: str, loop: ClosedLoop, derived: Sequence[sp.Basic], parameters: Sequence[Parameter]) -> dict:
+    """Name -> symbol for a claim: ``t``, ``s``, the loop's states and their initial values, the
+    symbols of the derived quantities and the parameters (which take precedence over an initial
+    value of the same name).
+
+    Raises
+    ------
+    ModelError
+        When two different symbols share a name (their assumptions differ).
+    """
+    table = {x.name: x for x in (initial_value(y) for y in loop.states)}
+    found = {t, laplace_s, *loop.states, loop.disturbance, *(p.symbol for p in parameters)}
+    for e in derived:
+        found |= sp.sympify(e).free_symbols
+    named = {}
+    for x in found:
+        if x.name in named and named[x.name] != x:
+            raise ModelError(f"{cid}: two symbols are named {x.name} ({named[x.name].assumptions0} and "
+                             f"{x.assumptions0}); use one")
+        named[x.name] = x
+    table.update(named)
+    return dict(sorted(table.items()))
 
 
 def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Result] = (),
@@ -164,14 +176,14 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     """
     steps = tuple(loop.steps) + tuple(s for r in results for s in r.steps)
     references = tuple(dict.fromkeys(ref for r in results for ref in r.references))
-    draft = Claim(id, statement, loop, tuple(parameters), tuple(
-        Quantity(q[0], q[1], q[1], q[3] if len(q) > 3 else None) for q in quantities), steps, region)
+    symbols = symbol_table(id, loop, [q[1] for q in quantities], parameters)
     made = []
     for q in quantities:
         name, derived, claimed = q[0], q[1], q[2]
         check = q[3] if len(q) > 3 else None
         comparison = q[4] if len(q) > 4 else Comparison.EXPRESSION
-        made.append(Quantity(name, derived, draft.parse(claimed, f"{id}: claimed {name}"), check, comparison))
+        made.append(Quantity(name, derived, parse_expression(claimed, symbols, f"{id}: claimed {name}"), check,
+                             comparison))
     return Claim(id, statement, loop, tuple(parameters), tuple(made), steps, region, tuple(audit),
                  tuple(notes), references)
 

@@ -170,7 +170,7 @@ class LayerInvariance(NumericCheck):
             tested += 1
             disagree += int(stays != claimed)
         if not tested:
-            return Measurement(0.0, "no point away from the boundary")
+            return Measurement(0.0, "no point away from the boundary", skipped=True)
         return Measurement(disagree / tested, f"{disagree} of {tested} points on the surface disagree with the "
                            f"simulated layer at tau = {tau:g}")
 

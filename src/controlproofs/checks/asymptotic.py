@@ -98,8 +98,8 @@ class VanishingAfterLayer(NumericCheck):
     """After the boundary layer, ``|candidate(x(t))|`` is ``O(small)``: slope 1 over the tau decade.
 
     The loop is integrated (LSODA, stiff as ``tau -> 0``) under ``disturbance`` from a random state;
-    ``max |g(x(t))|`` over ``t >= 20 tau`` is measured at each ``tau`` in :data:`TAU_DECADE`, scaled by
-    the drawn value, over the same window ``t >= 20 max(tau)`` for every ``tau``. Error: ``|slope - 1|``.
+    ``max |g(x(t))|`` is measured at each ``tau`` in :data:`TAU_DECADE` over the same window after the
+    boundary layer, ``t >= 20 max(tau)``. Error: ``|slope - 1|``.
     """
 
     small: sp.Symbol

@@ -14,7 +14,6 @@ most ``tolerance``. A subclass must:
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -32,9 +31,13 @@ SETTLE = 20.0
 
 @dataclass(frozen=True)
 class Measurement:
+    """One draw's error and what was measured; ``skipped`` when the draw lies outside the
+    check's hypothesis (a sufficient condition that does not hold there)."""
+
     error: float
     detail: str
     params: tuple = ()
+    skipped: bool = False
 
 
 class NumericCheck:
@@ -54,6 +57,9 @@ class NumericCheck:
                 out.append(self.measure(loop, candidate, params, rng))
             except (ModelError, SimulationError, TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
                 out.append(Measurement(math.inf, f"could not be measured: {err}"))
+        if out and all(m.skipped for m in out):
+            # a check that tested nothing must not pass
+            out.append(Measurement(math.inf, f"every one of the {len(out)} draws was skipped: nothing was checked"))
         return out
 
     def measure(self, loop, candidate, params, rng) -> Measurement:  # pragma: no cover - abstract
@@ -84,13 +90,8 @@ def candidate_value(expr, params) -> complex:
     return complex(value)
 
 
-@functools.lru_cache(maxsize=256)
-def _compiled_condition(condition: sp.Basic, names: tuple):
-    return compile_expression(condition, [sp.Symbol(n) for n in names], vectorized=True)
-
-
 def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -> bool | None:
-    """The truth of a condition at a draw (and ``extra`` values, such as states), compiled once.
+    """The truth of a condition at a draw (and ``extra`` values, such as states), compiled.
 
     ``None`` when a symbol of the condition has no value.
     """
@@ -102,4 +103,5 @@ def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -
     if any(n not in values for n in names):
         return None
     renamed = condition.subs({s: sp.Symbol(s.name) for s in condition.free_symbols})
-    return bool(_compiled_condition(renamed, names)(*[values[n] for n in names]))
+    compiled = compile_expression(renamed, [sp.Symbol(n) for n in names], vectorized=True)
+    return bool(compiled(*[values[n] for n in names]))

@@ -157,7 +157,7 @@ class SlidingLimit(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         if not condition_at(self.given, params):
-            return Measurement(0.0, "skipped: the gains do not meet the hypothesis")
+            return Measurement(0.0, "skipped: the gains do not meet the hypothesis", skipped=True)
         L, w = params[self.L.name], rng.uniform(0.5, 2.0)
         amplitude, frequency = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states}
@@ -197,7 +197,7 @@ class SufficientCondition(NumericCheck):
         if holds is None:
             return Measurement(math.inf, f"the condition {candidate} has no truth value here")
         if not holds:
-            return Measurement(0.0, "condition false: nothing is claimed")
+            return Measurement(0.0, "condition false: nothing is claimed", skipped=True)
         adversarial = _with_disturbance_state(loop, self.L * sp.sign(self.sigma))
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states} | {adversarial.states[-1].name: 0.0}
         traj = simulate_fixed_step(adversarial, params, x0, 0, self.t_end, self.h)

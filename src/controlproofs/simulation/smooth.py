@@ -84,7 +84,15 @@ def _values(names, params: Mapping[str, float], what: str) -> list:
 
 
 def compile_expression(expr: sp.Basic, symbols, vectorized: bool = False) -> Callable:
-    """``expr`` as a Python function of ``symbols`` (scalar ``math`` code unless ``vectorized``)."""
+    """``expr`` as a Python function of ``symbols`` (scalar ``math`` code unless ``vectorized``).
+
+    Compiled once per expression and argument list: checks call this at every draw.
+    """
+    return _lambdify(sp.sympify(expr), tuple(symbols), vectorized)
+
+
+@functools.lru_cache(maxsize=1024)
+def _lambdify(expr: sp.Basic, symbols: tuple, vectorized: bool) -> Callable:
     return sp.lambdify(list(symbols), expr, modules=_ARRAY if vectorized else _SCALAR)
 
 
@@ -223,20 +231,15 @@ def control_along(loop: ClosedLoop, params: Mapping[str, float], traj: Trajector
                   expr: sp.Expr | None = None) -> np.ndarray:
     """``u`` (or another expression of the states and ``d``) along a trajectory, vectorised over time."""
     args = [t, *loop.states, loop.disturbance, *loop.parameters]
-    g = _compile_vectorized(loop.control if expr is None else sp.sympify(expr), tuple(args))
+    g = compile_expression(loop.control if expr is None else expr, args, vectorized=True)
     if callable(disturbance) and not isinstance(disturbance, sp.Basic):
         d = np.array([disturbance(tj) for tj in traj.t])
     else:
         signal = sp.sympify(disturbance)
         values = {s_: (t if s_.name == "t" else params[s_.name]) for s_ in signal.free_symbols}
-        d = np.broadcast_to(_compile_vectorized(signal.subs(values), (t,))(traj.t), traj.t.shape)
+        d = np.broadcast_to(compile_expression(signal.subs(values), [t], vectorized=True)(traj.t), traj.t.shape)
     p = _values([q.name for q in loop.parameters], params, loop.name)
     return np.broadcast_to(g(traj.t, *traj.y[:len(loop.states)], d, *p), traj.t.shape).astype(float)
-
-
-@functools.lru_cache(maxsize=256)
-def _compile_vectorized(expr: sp.Expr, args: tuple):
-    return compile_expression(expr, list(args), vectorized=True)
 
 
 @functools.lru_cache(maxsize=64)
