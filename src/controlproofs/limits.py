@@ -1,0 +1,79 @@
+"""Bounds on work that can run away: a wall-clock limit for a block of SymPy or simulation work.
+
+User text can ask for work without end (``simplify`` of a large answer, an integration that never
+finishes). Such work runs under :func:`time_limit`, which raises :class:`LimitError` (an input
+error: the input asked for too much) naming what was being done. The limit uses ``SIGALRM`` and so
+applies in the main thread of a process (the CLI and its worker processes); elsewhere (a thread of
+a user's program) the block runs unbounded.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+import time
+
+from .errors import InputError
+
+#: Seconds a symbolic decision of one answer may take.
+DECISION_SECONDS = 8.0
+#: Seconds one ``simulate`` command may take.
+SIMULATION_SECONDS = 20.0
+
+
+class LimitError(InputError):
+    """Work stopped at a size or time limit; the message names the limit and what hit it."""
+
+
+class _Alarm(BaseException):
+    """Raised inside the limited block; a BaseException so that no ``except Exception`` swallows it."""
+
+
+_active: list = []
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float, what: str):
+    """Run the block for at most ``seconds`` of wall-clock time, else raise :class:`LimitError`.
+
+    Nested limits keep the earlier deadline.
+
+    >>> with time_limit(5, "a quick sum"):
+    ...     1 + 1
+    2
+    """
+    usable = threading.current_thread() is threading.main_thread() and hasattr(signal, "setitimer")
+    if not usable:
+        yield
+        return
+    deadline = time.monotonic() + seconds
+    outer = _active[-1] if _active else None
+    if outer is not None and outer[0] <= deadline:
+        _active.append(outer)
+        try:
+            yield
+        finally:
+            _active.pop()
+        return
+    token = object()
+
+    def _fire(_signum, _frame):
+        raise _Alarm(token)
+
+    previous = signal.signal(signal.SIGALRM, _fire)
+    _active.append((deadline, token))
+    signal.setitimer(signal.ITIMER_REAL, max(seconds, 1e-3))
+    try:
+        yield
+    except _Alarm as alarm:
+        if alarm.args and alarm.args[0] is token:
+            raise LimitError(f"{what} took longer than {seconds:g} s; stopped") from None
+        raise
+    finally:
+        _active.pop()
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+        if _active:
+            remaining = _active[-1][0] - time.monotonic()
+            signal.setitimer(signal.ITIMER_REAL, max(remaining, 1e-3))
