@@ -25,8 +25,8 @@ from .analysis.linear import s as laplace_s
 from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .checks import Measurement, NumericCheck
-from .errors import InputError, ModelError
-from .expressions import parse_expression
+from .errors import ExpressionError, InputError, ModelError
+from .expressions import is_condition, parse_expression
 from .model import ClosedLoop, t
 from .symbolic import Comparison, Decision, Symbolic, decide
 
@@ -60,15 +60,52 @@ class Parameter:
         return self.symbol.name
 
 
+class Kind(enum.Enum):
+    """What a quantity's value is; an answer must be of the same kind."""
+
+    SCALAR = "an expression"
+    LIST = "a list such as [a, b]"
+    CONDITION = "a condition such as (k_p > 0) & (k_i > 0)"
+
+
+def kind_of(value: sp.Basic) -> Kind:
+    if isinstance(value, sp.Tuple):
+        return Kind.LIST
+    return Kind.CONDITION if is_condition(value) else Kind.SCALAR
+
+
 @dataclass(frozen=True)
 class Quantity:
-    """A named result: the derived value, the claimed one, and how both are checked."""
+    """A named result: the derived value, the claimed one, and how both are checked.
+
+    ``given`` is a hypothesis of this quantity alone, added to the claim's region where it is
+    decided and drawn (``omega_n = sqrt(k1)`` needs ``k1 > 0``; the claim's stability condition
+    does not). ``small`` and ``order`` make a series: the value is stated to ``O(small**order)``.
+    """
 
     name: str
     derived: sp.Basic
     claimed: sp.Basic
     check: NumericCheck | None = None
     comparison: Comparison = Comparison.EXPRESSION
+    given: sp.Basic = sp.true
+    small: sp.Symbol | None = None
+    order: int | None = None
+
+    @property
+    def kind(self) -> Kind:
+        return kind_of(self.derived)
+
+
+def quantity(name: str, derived: sp.Basic, claimed: str, check: NumericCheck | None = None,
+             comparison: Comparison = Comparison.EXPRESSION, given: sp.Basic = sp.true,
+             series: tuple | None = None) -> dict:
+    """A quantity for :func:`make_claim`, by keyword; ``series=(tau, 2)`` states it to ``O(tau**2)``."""
+    small, order = series if series else (None, None)
+    if series:
+        comparison = Comparison.SERIES
+    return dict(name=name, derived=derived, claimed=claimed, check=check, comparison=comparison, given=given,
+                small=small, order=order)
 
 
 @dataclass(frozen=True)
@@ -102,6 +139,7 @@ class Claim:
     audit: tuple = ()
     notes: tuple = ()
     references: tuple = ()
+    definitions: tuple = ()
 
     @property
     def topic(self) -> str:
@@ -132,8 +170,24 @@ class Claim:
         """
         return symbol_table(self.id, self.loop, [q.derived for q in self.quantities], self.parameters)
 
-    def parse(self, text: str, what: str) -> sp.Basic:
-        return parse_expression(text, self.symbols, what)
+    def parse(self, text: str, what: str, kind: "Kind | None" = None) -> sp.Basic:
+        """Parse ``text`` with the claim's symbols and definitions (``K`` stands for ``D + eta``).
+
+        Raises
+        ------
+        ExpressionError
+            On malformed or unsafe text, or a value of another ``kind`` than the quantity's.
+        """
+        names = dict(self.symbols)
+        names.update(dict(self.definitions))
+        expr = parse_expression(text, names, what)
+        if kind is not None and kind_of(expr) is not kind:
+            raise ExpressionError(f"{what}: expected {kind.value}, not {kind_of(expr).value}")
+        if kind is Kind.SCALAR and expr.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
+            raise ExpressionError(f"{what}: {expr} is not finite")
+        if kind is Kind.LIST and any(kind_of(e) is not Kind.SCALAR for e in expr):
+            raise ExpressionError(f"{what}: a list of expressions is expected")
+        return expr
 
     def _repr_markdown_(self) -> str:
         lines = [f"**{self.id}**: {self.statement}", ""]
@@ -167,89 +221,149 @@ def symbol_table(cid: str, loop: ClosedLoop, derived: Sequence[sp.Basic], parame
 
 
 def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Result] = (),
-               parameters: Sequence[Parameter] = (), quantities: Sequence[tuple] = (),
-               region: sp.Basic = sp.true, audit: Sequence[AuditEntry] = (), notes: Sequence[str] = ()) -> Claim:
-    """Build a claim from a loop, the analyses' results and ``(name, derived, claimed, check[, comparison])``.
+               parameters: Sequence[Parameter] = (), quantities: Sequence = (),
+               region: sp.Basic = sp.true, audit: Sequence[AuditEntry] = (), notes: Sequence[str] = (),
+               definitions: Mapping[str, sp.Expr] | None = None) -> Claim:
+    """Build a claim from a loop, the analyses' results and its quantities.
 
-    ``claimed`` is text in SymPy syntax (the lecture's statement), parsed with the claim's own
-    symbols by the safe parser. The steps are the loop's followed by every result's.
+    Each quantity is :func:`quantity` (by keyword) or a tuple ``(name, derived, claimed, check[,
+    comparison])``. ``claimed`` is text in SymPy syntax (the lecture's statement), parsed with the
+    claim's own symbols by the safe parser. ``definitions`` are names the lecture defines in the
+    claim's setting (``K = D + eta``): an answer may use them. The steps are the loop's followed by
+    every result's.
     """
     steps = tuple(loop.steps) + tuple(s for r in results for s in r.steps)
     references = tuple(dict.fromkeys(ref for r in results for ref in r.references))
-    symbols = symbol_table(id, loop, [q[1] for q in quantities], parameters)
+    specs = [q if isinstance(q, dict) else quantity(*q[:4], **({"comparison": q[4]} if len(q) > 4 else {}))
+             for q in quantities]
+    symbols = symbol_table(id, loop, [q["derived"] for q in specs], parameters)
+    symbols.update(definitions or {})
     made = []
-    for q in quantities:
-        name, derived, claimed = q[0], q[1], q[2]
-        check = q[3] if len(q) > 3 else None
-        comparison = q[4] if len(q) > 4 else Comparison.EXPRESSION
-        made.append(Quantity(name, derived, parse_expression(claimed, symbols, f"{id}: claimed {name}"), check,
-                             comparison))
+    for q in specs:
+        claimed = parse_expression(q["claimed"], symbols, f"{id}: claimed {q['name']}")
+        made.append(Quantity(**dict(q, claimed=claimed)))
     return Claim(id, statement, loop, tuple(parameters), tuple(made), steps, region, tuple(audit),
-                 tuple(notes), references)
+                 tuple(notes), references, tuple(sorted((definitions or {}).items())))
 
 
 # --- parameter draws ----------------------------------------------------------------------------
 
+#: Magnitudes of a fixed parameter that the numeric checks support: beyond them time scales span
+#: more than the integrators' tolerances can follow.
+NUMERIC_RANGE = (1e-6, 1e6)
+#: How close to the boundary of the admissible region a fixed value may lie (relative).
+BOUNDARY_MARGIN = 1e-6
 
-def _admissible(claim: Claim, values: Mapping[str, float]) -> bool:
+
+def _condition(claim: Claim, given: sp.Basic = sp.true) -> sp.Basic:
+    return sp.And(claim.region, given)
+
+
+def _admissible(claim: Claim, values: Mapping[str, float], given: sp.Basic = sp.true) -> bool:
+    condition = _condition(claim, given)
+    if condition is sp.true:
+        return True
     point = {p.symbol: values[p.name] for p in claim.parameters if p.name in values}
-    region = claim.region.subs(point) if claim.region is not sp.true else sp.true
+    region = condition.subs(point)
     return bool(region) if region in (sp.true, sp.false) else True
 
 
-def validate_fixed(claim: Claim, fixed: Mapping[str, float]) -> dict:
+def validate_fixed(claim: Claim, fixed: Mapping[str, float], strict: bool = False) -> dict:
     """The fixed values that apply to ``claim``, each checked against its admissible range.
+
+    Parameters
+    ----------
+    strict : bool
+        Refuse a name that is not a parameter of ``claim`` (else it is ignored: ``check`` applies
+        one ``--param`` to every selected claim that has it).
 
     Raises
     ------
     InputError
-        When a value is not finite, breaks the symbol's assumptions, or lies outside ``region``.
+        When a value is not a finite number, breaks the symbol's assumptions, lies outside
+        ``region`` or too close to its boundary, or outside :data:`NUMERIC_RANGE` in magnitude.
     """
+    if not isinstance(fixed, Mapping):
+        raise TypeError(f"fixed must be a mapping of parameter names to numbers, not {type(fixed).__name__}")
     names = {p.name: p for p in claim.parameters}
     out = {}
     for name, value in fixed.items():
         if name not in names:
+            if strict:
+                raise InputError(f"{claim.id} has no parameter {name!r} (parameters: {', '.join(names) or 'none'})")
             continue
-        if not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise InputError(f"--param {name}={value}: not a finite number")
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise InputError(f"--param {name}={value!r}: not a finite number")
+        value = float(value)
         sym = names[name].symbol
         for assumption, test in (("positive", value > 0), ("nonnegative", value >= 0), ("negative", value < 0)):
             if getattr(sym, f"is_{assumption}") and not test:
                 raise InputError(f"--param {name}={value:g} is outside the admissible range of {claim.id}: "
                                  f"{name} must be {assumption}")
-        out[name] = float(value)
+        low, high = NUMERIC_RANGE
+        if value != 0 and not low <= abs(value) <= high:
+            raise InputError(f"--param {name}={value:g}: the numeric checks support magnitudes from {low:g} to "
+                             f"{high:g} (time scales would span more than the integrators can follow)")
+        out[name] = value
     atoms = claim.region.args if isinstance(claim.region, sp.And) else (claim.region,)
     for atom in atoms:
         if atom is sp.true or not {x.name for x in atom.free_symbols} <= set(out):
             continue
-        if not bool(atom.subs({names[n].symbol: v for n, v in out.items()})):
-            given = ", ".join(f"{n}={out[n]:g}" for n in sorted(out) if names[n].symbol in atom.free_symbols)
+        point = {names[n].symbol: v for n, v in out.items()}
+        given = ", ".join(f"{n}={out[n]:g}" for n in sorted(out) if names[n].symbol in atom.free_symbols)
+        if not bool(atom.subs(point)):
             raise InputError(f"--param {given} is outside the admissible range of {claim.id}: needs {describe(atom)}")
+        if isinstance(atom, (sp.StrictGreaterThan, sp.StrictLessThan, sp.Unequality)):
+            gap = abs(float(atom.lhs.subs(point) - atom.rhs.subs(point)))
+            scale = 1.0 + abs(float(atom.rhs.subs(point)))
+            if gap < BOUNDARY_MARGIN * scale:
+                raise InputError(f"--param {given} is within {BOUNDARY_MARGIN:g} of the boundary {describe(atom)} of "
+                                 f"{claim.id}, where the loop is singular; the numeric checks cannot follow it there")
     return out
 
 
-def claim_rng(claim: Claim, seed: int) -> np.random.Generator:
-    """The claim's own generator: independent of which other claims run."""
-    return np.random.default_rng([seed, zlib.crc32(claim.id.encode())])
+def claim_rng(claim: Claim, seed: int, *salt: str) -> np.random.Generator:
+    """The claim's own generator: independent of which other claims run (``salt``: a quantity)."""
+    return np.random.default_rng([seed, zlib.crc32(claim.id.encode()), *(zlib.crc32(x.encode()) for x in salt)])
 
 
-def draw_parameters(claim: Claim, rng: np.random.Generator, count: int, fixed: Mapping[str, float] = ()) -> list:
-    """``count`` admissible draws: uniform in each parameter's box, rejected outside the region."""
+def draw_parameters(claim: Claim, rng: np.random.Generator, count: int, fixed: Mapping[str, float] = (),
+                    given: sp.Basic = sp.true) -> list:
+    """``count`` admissible draws: uniform in each parameter's box, rejected outside the region
+    (and outside ``given``); fixed parameters keep their value in every draw."""
     fixed = dict(fixed)
     draws = []
     for _ in range(count):
         for _attempt in range(1000):
             values = {p.name: fixed.get(p.name, float(rng.uniform(p.low, p.high))) for p in claim.parameters}
-            if _admissible(claim, values):
+            if _admissible(claim, values, given):
                 draws.append(values)
                 break
         else:
-            raise InputError(f"{claim.id}: no admissible parameter draw with {fixed}; relax --param")
+            shown = ", ".join(f"{k}={v:g}" for k, v in sorted(fixed.items())) or "no fixed parameter"
+            raise InputError(f"{claim.id}: no admissible parameter draw with {shown}; relax --param")
     return draws
 
 
-def _exact_points(claim: Claim, rng: np.random.Generator, count: int = 12) -> list:
-    """Rational points of the admissible region, for symbolic counterexamples."""
+def _exact_point_ok(claim: Claim, point: Mapping, given: sp.Basic = sp.true) -> bool:
+    """Whether an exact point respects every symbol's assumptions and the region."""
+    for x, v in point.items():
+        if (x.is_positive and not v > 0) or (x.is_nonnegative and not v >= 0) or (x.is_negative and not v < 0):
+            return False
+    try:
+        region = _condition(claim, given).subs(point)
+    except (TypeError, ValueError):
+        return False
+    if region in (sp.true, sp.false):
+        return bool(region)
+    try:
+        return bool(region)
+    except TypeError:
+        return False
+
+
+def _exact_points(claim: Claim, rng: np.random.Generator, count: int = 24, given: sp.Basic = sp.true) -> list:
+    """Rational points of the admissible region, for symbolic counterexamples (``t >= 0``)."""
     by_name = {p.name: p for p in claim.parameters}
     symbols = [x for x in claim.symbols.values()]
     points = []
@@ -259,17 +373,24 @@ def _exact_points(claim: Claim, rng: np.random.Generator, count: int = 12) -> li
         point = {}
         for x in symbols:
             p = by_name.get(x.name)
-            lo, hi = (p.low, p.high) if p else ((0.1, 3.0) if x.is_positive else (-2.0, 2.0))
+            lo, hi = (p.low, p.high) if p else ((0.1, 3.0) if x.is_positive or x == t else (-2.0, 2.0))
             point[x] = sp.Rational(int(rng.integers(int(lo * 16), int(hi * 16) + 1)), 16)
-            if x.is_positive and point[x] <= 0:
+            if (x.is_positive or x == t) and point[x] <= 0:
                 point[x] = sp.Rational(1, 16)
-        region = claim.region.subs(point)
-        if region is sp.true or (region is not sp.false and bool(region)):
+        if _exact_point_ok(claim, point, given):
             points.append(point)
     return points
 
 
 # --- verdicts -----------------------------------------------------------------------------------
+
+
+class Grade(enum.Enum):
+    """The verdict on an answer; the value is what reports and JSON print."""
+
+    RIGHT = "right"
+    WRONG = "wrong"
+    UNPROVED = "unproved"
 
 
 @dataclass(frozen=True)
@@ -294,14 +415,23 @@ class QuantityVerdict:
 
 @dataclass(frozen=True)
 class AnswerVerdict:
-    """A user's answer for one quantity: right or wrong, and why (both checks' evidence)."""
+    """A user's answer for one quantity: right, wrong or unproved, and why (both checks' evidence).
+
+    ``given`` is the answer as the toolkit read it (the parsed expression), never the raw text.
+    ``right`` holds only when SymPy proved the answer and simulation did not contradict it; an
+    answer SymPy could neither prove nor refute is ``UNPROVED``, never right.
+    """
 
     name: str
     given: str
-    right: bool
+    grade: Grade
     reason: str
     symbolic: Decision | None = None
     numeric: NumericVerdict | None = None
+
+    @property
+    def right(self) -> bool:
+        return self.grade is Grade.RIGHT
 
 
 @dataclass(frozen=True)
@@ -343,9 +473,14 @@ class Verdict:
     def _repr_markdown_(self) -> str:
         n = self.numeric
         lines = [f"**{self.claim.id}**: {'passed' if self.passed else 'FAILED'} (symbolic {self.symbolic.value}, "
-                 f"numeric {n.status.value}, max error {n.max_error}, tolerance {n.tolerance}, seed {self.seed})"]
-        lines += [f"- answer `{a.name} = {a.given}`: {'right' if a.right else 'wrong'}, {a.reason}" for a in self.answers]
+                 f"numeric {n.status.value}, max error {_sig(n.max_error)}, tolerance {_sig(n.tolerance)}, "
+                 f"seed {self.seed})"]
+        lines += [f"- answer `{a.name} = {a.given}`: {a.grade.value}, {a.reason}" for a in self.answers]
         return "\n".join(lines)
+
+
+def _sig(x) -> str:
+    return "n/a" if x is None else f"{x:.2g}"
 
 
 def _ratio(n: NumericVerdict) -> float:
@@ -354,61 +489,155 @@ def _ratio(n: NumericVerdict) -> float:
     return n.max_error / n.tolerance if n.tolerance else (math.inf if n.max_error else 0.0)
 
 
-def _run_numeric(claim: Claim, q: Quantity, candidate, draws, rng, seed) -> NumericVerdict:
+@dataclass(frozen=True)
+class _Sample:
+    """The draws and exact points for one hypothesis (the claim's region and a quantity's ``given``)."""
+
+    draws: list
+    points: list
+    given: sp.Basic
+
+
+class _Setup:
+    """Draws and exact points, made once per hypothesis; the same for a claim's statement and answers."""
+
+    def __init__(self, claim: Claim, seed: int, draws: int, fixed: Mapping[str, float]):
+        self.claim, self.seed, self.count, self.fixed = claim, seed, draws, fixed
+        self._samples: dict = {}
+
+    def sample(self, given: sp.Basic) -> _Sample:
+        if given not in self._samples:
+            rng = claim_rng(self.claim, self.seed) if given is sp.true else claim_rng(self.claim, self.seed, str(given))
+            draws = draw_parameters(self.claim, rng, self.count, self.fixed, given)
+            self._samples[given] = _Sample(draws, _exact_points(self.claim, rng, given=given), given)
+        return self._samples[given]
+
+    def extra_draws(self, q: Quantity, count: int) -> list:
+        rng = claim_rng(self.claim, self.seed, q.name, "extra")
+        return draw_parameters(self.claim, rng, count, self.fixed, q.given)
+
+
+def _run_numeric(setup: _Setup, q: Quantity, candidate) -> NumericVerdict:
+    claim, seed = setup.claim, setup.seed
     if q.check is None:
         return NumericVerdict(Numeric.SKIPPED, seed=seed)
-    extra = draw_parameters(claim, rng, len(draws) * (q.check.draw_factor - 1)) if q.check.draw_factor > 1 else []
+    draws = setup.sample(q.given).draws
+    extra = setup.extra_draws(q, len(draws) * (q.check.draw_factor - 1)) if q.check.draw_factor > 1 else []
     samples = list(draws) + extra
     rngs = [np.random.default_rng([seed, zlib.crc32(claim.id.encode()), i]) for i in range(len(samples))]
     measurements: list[Measurement] = q.check.run(claim.loop, candidate, samples, rngs)
     j = int(np.argmax([m.error for m in measurements]))
     worst = measurements[j]
     status = Numeric.PASSED if all(m.error <= q.check.tolerance for m in measurements) else Numeric.FAILED
-    return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail, samples[j])
+    return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail,
+                          samples[min(j, len(samples) - 1)])
 
 
-@dataclass(frozen=True)
-class _Setup:
-    fixed: dict
-    sample: list
-    points: list
-    rng: np.random.Generator
+def _decide(setup: _Setup, q: Quantity, expr) -> Decision:
+    claim = setup.claim
+    sample = setup.sample(q.given)
+    condition = _condition(claim, q.given)
+    return decide(expr, q.derived, q.comparison, sample.points, positives_of(condition), laplace_s, claim.loop.states,
+                  admissible=lambda point: _exact_point_ok(claim, point, q.given), small=q.small, order=q.order)
 
 
-def _setup(claim: Claim, seed: int, draws: int, fixed) -> _Setup:
-    if draws < 1:
-        raise InputError(f"--draws must be at least 1, not {draws}")
-    fixed = validate_fixed(claim, dict(fixed or {}))
-    rng = claim_rng(claim, seed)
-    sample = draw_parameters(claim, rng, draws, fixed)
-    return _Setup(fixed, sample, _exact_points(claim, rng), rng)
+def _refuse_complex(setup: _Setup, q: Quantity, expr, what: str) -> None:
+    """A scalar answer to a real quantity that is complex at an admissible point is refused."""
+    if q.kind is not Kind.SCALAR:
+        return
+    for point in setup.sample(q.given).points[:6]:
+        try:
+            derived = complex(sp.N(q.derived.subs(point)))
+            value = complex(sp.N(expr.subs(point)))
+        except (TypeError, ValueError, ZeroDivisionError, AttributeError):
+            continue
+        if abs(derived.imag) <= 1e-12 * (1 + abs(derived)) and abs(value.imag) > 1e-9 * (1 + abs(value)):
+            used = {k: v for k, v in point.items() if k in expr.free_symbols}
+            where = ", ".join(f"{k}={v}" for k, v in sorted(used.items(), key=lambda kv: str(kv[0])))
+            raise ExpressionError(f"{what}: {expr} is complex{' at ' + where if where else ''}, and {q.name} is real")
 
 
-def _judge(claim: Claim, q: Quantity, name: str, given: str, expr, setup: _Setup, seed: int) -> AnswerVerdict:
-    decision = decide(expr, q.derived, q.comparison, setup.points, claim.positive, laplace_s, claim.loop.states)
-    numeric = _run_numeric(claim, q, expr, setup.sample, setup.rng, seed)
-    right = decision.status is not Symbolic.REFUTED and numeric.status is not Numeric.FAILED
+def _judge(setup: _Setup, q: Quantity, expr) -> AnswerVerdict:
+    decision = _decide(setup, q, expr)
+    numeric = _run_numeric(setup, q, expr)
+    if decision.status is Symbolic.REFUTED or numeric.status is Numeric.FAILED:
+        grade = Grade.WRONG
+    elif decision.status is Symbolic.PROVED:
+        grade = Grade.RIGHT
+    else:
+        grade = Grade.UNPROVED
     reasons = [f"symbolically {decision.status.value}: {decision.reason}"]
+    if grade is Grade.UNPROVED:
+        reasons[0] += (" (consistent with simulation, not proved)" if numeric.status is Numeric.PASSED
+                       else " (not proved, and not checked by simulation)")
     if numeric.status is not Numeric.SKIPPED:
         where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
         reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
-                       f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:g})")
-    return AnswerVerdict(name, given, right, "; ".join(reasons), decision, numeric)
+                       f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:.3g})")
+    return AnswerVerdict(q.name, str(expr), grade, "; ".join(reasons), decision, numeric)
+
+
+def _validate_run(seed, draws) -> None:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"seed must be a whole number, not {type(seed).__name__} {seed!r}")
+    if not 0 <= seed < 2 ** 63:
+        raise InputError(f"--seed {seed}: must be a whole number from 0 to 2**63 - 1")
+    if isinstance(draws, bool) or not isinstance(draws, (int, np.integer)):
+        raise TypeError(f"draws must be a whole number, not {type(draws).__name__} {draws!r}")
+    if not 1 <= draws <= MAX_DRAWS:
+        raise InputError(f"--draws {draws}: must be from 1 to {MAX_DRAWS}")
+
+
+#: The most draws one check may ask for (a condition check multiplies them by its draw factor).
+MAX_DRAWS = 200
+
+
+def _answer_text(claim: Claim, name, given) -> None:
+    if not isinstance(name, str):
+        raise TypeError(f"the quantity name must be text, not {type(name).__name__}")
+    if not isinstance(given, str):
+        raise TypeError(f"the answer for {name} must be text, not {type(given).__name__}")
+
+
+def _prepare(claim, seed, draws, fixed) -> _Setup:
+    if not isinstance(claim, Claim):
+        raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
+    _validate_run(seed, draws)
+    return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
+
+
+def _parse_answer(setup: _Setup, name: str, given: str):
+    claim = setup.claim
+    _answer_text(claim, name, given)
+    q = claim.quantity(name)
+    what = f"answer {name}"
+    expr = claim.parse(given, what, q.kind)
+    _refuse_complex(setup, q, expr, what)
+    return q, expr
 
 
 def check_answer(claim: Claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                  fixed: Mapping[str, float] | None = None) -> AnswerVerdict:
     """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.
 
+    Raises
+    ------
+    InputError
+        On an unknown quantity, a malformed, unsafe or meaningless expression (of another kind
+        than the quantity, not finite, complex where the quantity is real), a bad ``seed``,
+        ``draws`` or ``fixed``.
+    TypeError
+        When an argument is not of the documented type.
+
     Examples
     --------
     >>> from controlproofs.registry import get_claim
-    >>> check_answer(get_claim("first-order/p/ultimate-bound"), "bound", "D/(2*k_p)", draws=2).right
-    False
+    >>> check_answer(get_claim("first-order/p/ultimate-bound"), "bound", "D/(2*k_p)", draws=2).grade.value
+    'wrong'
     """
-    q = claim.quantity(name)
-    expr = claim.parse(given, f"answer {name}")
-    return _judge(claim, q, name, given, expr, _setup(claim, seed, draws, fixed), seed)
+    setup = _prepare(claim, seed, draws, fixed)
+    q, expr = _parse_answer(setup, name, given)
+    return _judge(setup, q, expr)
 
 
 def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -418,24 +647,25 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     Parameters
     ----------
     seed : int
-        Seeds the random admissible parameter draws (reported in the verdict).
+        Seeds the random admissible parameter draws (reported in the verdict), from 0.
     draws : int
-        Number of draws for the numeric checks.
+        Number of draws for the numeric checks (1 to :data:`MAX_DRAWS`).
     fixed : mapping of str to float
-        Parameters fixed instead of drawn (validated against the admissible range).
+        Parameters fixed instead of drawn, in every draw (validated against the admissible range).
     answers : mapping of quantity name to text
         A user's expressions, parsed safely and checked like the claim's own.
 
     Raises
     ------
     InputError
-        On a fixed value outside the admissible range, an unknown quantity or a bad expression.
+        On a fixed value outside the admissible range or of an unknown name, an unknown quantity
+        or a bad expression; all of them before any work is done.
     """
-    setup = _setup(claim, seed, draws, fixed)
-    parsed = {name: (claim.quantity(name), claim.parse(text, f"answer {name}")) for name, text in (answers or {}).items()}
+    setup = _prepare(claim, seed, draws, fixed)
+    parsed = [(_parse_answer(setup, name, text)) for name, text in (answers or {}).items()]
     results = []
     for q in claim.quantities:
-        judged = _judge(claim, q, q.name, str(q.claimed), q.claimed, setup, seed)
+        judged = _judge(setup, q, q.claimed)
         results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
-    verdicts = tuple(_judge(claim, q, name, answers[name], expr, setup, seed) for name, (q, expr) in parsed.items())
-    return Verdict(claim, tuple(results), verdicts, seed, draws, tuple(sorted(setup.fixed.items())))
+    verdicts = tuple(_judge(setup, q, expr) for q, expr in parsed)
+    return Verdict(claim, tuple(results), verdicts, setup.seed, setup.count, tuple(sorted(setup.fixed.items())))

@@ -97,7 +97,7 @@ def verdict_dict(verdict: Verdict) -> dict:
         "symbolic": verdict.symbolic.value,
         "numeric": {"status": n.status.value, "max_error": _number(n.max_error), "tolerance": n.tolerance,
                     "draws": n.draws, "seed": n.seed},
-        "answers": {a.name: {"given": a.given, "verdict": "right" if a.right else "wrong", "reason": a.reason}
+        "answers": {a.name: {"given": a.given, "verdict": a.grade.value, "reason": a.reason}
                     for a in verdict.answers},
         "passed": verdict.passed,
         "details": [{"name": q.name, "claimed": str(q.claimed), "symbolic": q.symbolic.status.value,

@@ -1,10 +1,11 @@
 """Symbolic decisions: is a candidate (a claim's statement, a user's answer) the derived result?
 
-Three-valued, as SymPy's own predicates are: ``proved`` when SymPy shows the two equal (up to
-a non-zero factor for polynomials, as multisets for eigenvalue lists, as equivalent conditions
-inside the admissible region), ``refuted`` when they differ at an exact rational point of the
-admissible region (the point is reported), ``unproved`` when neither could be shown. "Could
-not decide" is never reported as "false".
+Three-valued, as SymPy's own predicates are: ``proved`` when SymPy shows the two equal on the
+whole admissible region, boundaries included (up to a factor shown non-zero there for
+polynomials and surfaces, as multisets for eigenvalue lists, as equivalent conditions, to the
+stated order for series), ``refuted`` when they differ at an exact point of the admissible region
+(the point is reported; for conditions the points include each boundary), ``unproved`` when
+neither could be shown. "Could not decide" is never reported as "false", nor as "true".
 """
 
 from __future__ import annotations
@@ -15,7 +16,9 @@ from typing import Sequence
 
 import sympy as sp
 
-from .analysis.conditions import normalize_condition, region_substitution, simplify_given
+from .analysis.conditions import (clauses_imply, condition_clauses, expand_min_max, is_positive_given,
+                                  region_substitution, relational_atoms, simplify_given)
+from .limits import DECISION_SECONDS, LimitError, time_limit
 
 
 class Symbolic(enum.Enum):
@@ -34,6 +37,7 @@ class Comparison(enum.Enum):
     MULTISET = "equal as multisets"
     CONDITION = "equivalent conditions in the admissible region"
     PROPORTIONAL = "equal up to a non-zero factor (a manifold, a surface)"
+    SERIES = "equal as series to the stated order"
 
 
 @dataclass(frozen=True)
@@ -47,24 +51,36 @@ def _fmt_point(point) -> str:
     return ", ".join(f"{k}={v}" for k, v in sorted(((str(k), v) for k, v in point.items())))
 
 
+def _at(point) -> str:
+    """``"at k=1, D=2 "`` or nothing when the point names no symbol (two constants differ)."""
+    return f"at {_fmt_point(point)} " if point else ""
+
+
 def _value(expr, point):
     try:
-        return complex(sp.N(expr.subs(point), 30))
-    except (TypeError, ValueError, ZeroDivisionError):
+        value = complex(sp.N(sp.sympify(expr).subs(point), 30))
+    except (TypeError, ValueError, ZeroDivisionError, AttributeError):
         return None
+    return value if value == value and abs(value) != float("inf") else None
 
 
 def _is_zero(expr, positive) -> bool:
     """SymPy shows ``expr == 0``: by ``cancel``, by ``simplify`` inside the admissible region, or by
     ``Expr.equals`` (which ``simplify`` alone does not always settle for nested radicals)."""
+    expr = sp.sympify(expr)
     if sp.cancel(sp.together(expr)) == 0:
         return True
     try:
         if simplify_given(expr, positive) == 0:
             return True
         inside, _ = region_substitution(positive)
-        return bool(sp.sympify(expr).subs(inside).equals(0))
-    except (ValueError, TypeError, NotImplementedError):
+        inner = expr.subs(inside)
+        # sqrt(x**2) is Abs(x), radicals denested, denominators rationalised
+        for form in (sp.radsimp(sp.powdenest(inner, force=False)), sp.sqrtdenest(inner)):
+            if sp.simplify(form) == 0:
+                return True
+        return bool(inner.equals(0))
+    except (ValueError, TypeError, NotImplementedError, AttributeError, sp.PolynomialError):
         return False
 
 
@@ -89,8 +105,14 @@ def _show(z: complex) -> str:
     return f"{z.real:.6g}" if abs(z.imag) < 1e-14 * (1 + abs(z)) else f"{z:.6g}"
 
 
+def _refuted(text: str, point) -> Decision:
+    return Decision(Symbolic.REFUTED, text, tuple((str(k), str(v)) for k, v in point.items()))
+
+
 def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, points: Sequence[dict],
-           positive: Sequence[sp.Expr] = (), var: sp.Symbol | None = None, variables: Sequence[sp.Symbol] = ()) -> Decision:
+           positive: Sequence[sp.Expr] = (), var: sp.Symbol | None = None, variables: Sequence[sp.Symbol] = (),
+           admissible=None, small: sp.Symbol | None = None, order: int | None = None,
+           seconds: float = DECISION_SECONDS) -> Decision:
     """Decide whether ``candidate`` is ``derived``.
 
     Parameters
@@ -106,6 +128,13 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         The polynomial variable, for ``POLYNOMIAL``.
     variables : sequence of Symbol
         The states, for ``PROPORTIONAL``: the factor must be free of them.
+    admissible : callable, optional
+        ``admissible(point) -> bool``: whether an exact point lies in the admissible region (for
+        the boundary points of conditions and the zeros of a factor).
+    small, order : Symbol, int
+        For ``SERIES``: the candidate must equal ``derived`` up to ``O(small**order)``.
+    seconds : float
+        SymPy gets this long; after it the decision is ``unproved``.
 
     Examples
     --------
@@ -115,15 +144,26 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
     >>> decide(D/(2*k), D/k, Comparison.EXPRESSION, [{k: 1, D: 1}]).reason
     'differs from D/k: at D=1, k=1 it is 0.5, not 1'
     """
-    handler = {Comparison.EXPRESSION: _decide_expression, Comparison.POLYNOMIAL: _decide_polynomial,
-               Comparison.MULTISET: _decide_multiset, Comparison.CONDITION: _decide_condition,
-               Comparison.PROPORTIONAL: _decide_proportional}[comparison]
-    if comparison is Comparison.PROPORTIONAL:
-        return _decide_proportional(sp.sympify(candidate), sp.sympify(derived), points, tuple(variables))
-    return handler(sp.sympify(candidate), sp.sympify(derived), points, tuple(positive), var)
+    admissible = admissible or (lambda point: True)
+    candidate, derived = sp.sympify(candidate), sp.sympify(derived)
+    try:
+        with time_limit(seconds, "the symbolic decision"):
+            if comparison is Comparison.PROPORTIONAL:
+                return _decide_proportional(candidate, derived, points, tuple(variables), tuple(positive), admissible)
+            if comparison is Comparison.POLYNOMIAL:
+                return _decide_polynomial(candidate, derived, points, tuple(positive), var, admissible)
+            if comparison is Comparison.MULTISET:
+                return _decide_multiset(candidate, derived, points, tuple(positive))
+            if comparison is Comparison.CONDITION:
+                return _decide_condition(candidate, derived, points, tuple(positive), admissible)
+            if comparison is Comparison.SERIES:
+                return _decide_series(candidate, derived, points, tuple(positive), small, order)
+            return _decide_expression(candidate, derived, points, tuple(positive))
+    except LimitError:
+        return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {seconds:g} s")
 
 
-def _decide_expression(a, b, points, positive, _var):
+def _decide_expression(a, b, points, positive):
     if isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         return Decision(Symbolic.REFUTED, f"expected {'a list' if isinstance(b, sp.Tuple) else 'one expression'}")
     if _is_zero(a - b, positive):
@@ -131,33 +171,68 @@ def _decide_expression(a, b, points, positive, _var):
     found = _differ_at(a, b, points)
     if found:
         point, va, vb = found
-        return Decision(Symbolic.REFUTED, f"differs from {b}: at {_fmt_point(point)} it is {_show(va)}, not {_show(vb)}",
-                        tuple((str(k), str(v)) for k, v in point.items()))
+        return _refuted(f"differs from {b}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
     return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {b}, and no sample point tells them apart")
 
 
-def _decide_polynomial(a, b, points, positive, var):
+def _zero_of(factor, points, admissible) -> dict | None:
+    """An admissible exact point where ``factor`` vanishes (solving for one symbol at a time)."""
+    for base in points[:4]:
+        for x in sorted(factor.free_symbols, key=str):
+            rest = {k: v for k, v in base.items() if k != x}
+            try:
+                roots = sp.solve(sp.Eq(factor.subs(rest), 0), x)
+            except (NotImplementedError, ValueError, TypeError):
+                continue
+            for r in roots:
+                if r.is_real and r.free_symbols == set():
+                    point = {**base, x: r}
+                    if admissible(point):
+                        return point
+    return None
+
+
+def _nonzero_factor(ratio, derived, points, positive, admissible, free_of) -> Decision:
+    """``candidate = ratio * derived``: proved when ``ratio`` is shown non-zero in the region."""
+    if ratio == 0:
+        return Decision(Symbolic.REFUTED, "is identically zero")
+    if ratio.is_number or is_positive_given(ratio, positive) or is_positive_given(-ratio, positive) \
+            or ratio.is_nonzero:
+        return Decision(Symbolic.PROVED, f"equals the derived {derived} times the factor {ratio}, non-zero in "
+                        "the admissible region")
+    zero = _zero_of(ratio, points, admissible)
+    if zero is not None:
+        zero = {k: v for k, v in zero.items() if k in ratio.free_symbols}
+        return _refuted(f"equals the derived {derived} times {ratio}, which vanishes {_at(zero)}(the candidate is "
+                        f"then 0{free_of})", zero)
+    return Decision(Symbolic.UNPROVED, f"equals the derived {derived} times {ratio}, which SymPy could not show "
+                    "non-zero in the admissible region")
+
+
+def _decide_polynomial(a, b, points, positive, var, admissible):
+    if a.has(sp.Tuple) or b.has(sp.Tuple):
+        return Decision(Symbolic.REFUTED, "expected one polynomial, not a list")
     ratio = sp.cancel(sp.together(a / b))
-    if var is not None and not ratio.has(var) and ratio != 0:
-        return Decision(Symbolic.PROVED, f"equals the derived {b} times the non-zero factor {ratio}")
     if var is not None and ratio.has(var):
         return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} depends on {var}")
-    return _decide_expression(a, b, points, positive, var)
+    if var is not None:
+        return _nonzero_factor(ratio, b, points, positive, admissible, "")
+    return _decide_expression(a, b, points, positive)
 
 
-def _decide_proportional(a, b, points, variables):
+def _decide_proportional(a, b, points, variables, positive, admissible):
     """``a = c b`` with ``c`` non-zero and free of the ``variables`` (the states)."""
     ratio = sp.cancel(sp.together(a / b))
-    if ratio != 0 and not ratio.free_symbols & set(variables):
-        return Decision(Symbolic.PROVED, f"equals the derived {b} times the non-zero factor {ratio}")
+    if not ratio.free_symbols & set(variables):
+        return _nonzero_factor(ratio, b, points, positive, admissible, " everywhere")
     values = [_value(ratio, p) for p in _restrict(points, ratio)]
     values = [v for v in values if v is not None]
     if len({round(v.real, 9) for v in values}) > 1 or any(abs(v) < 1e-12 for v in values):
-        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} varies")
+        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} varies with the state")
     return Decision(Symbolic.UNPROVED, f"SymPy could not show {a} proportional to {b}")
 
 
-def _decide_multiset(a, b, points, positive, var):
+def _decide_multiset(a, b, points, positive):
     a_items = list(a) if isinstance(a, sp.Tuple) else [a]
     b_items = list(b) if isinstance(b, sp.Tuple) else [b]
     if len(a_items) != len(b_items):
@@ -178,31 +253,91 @@ def _decide_multiset(a, b, points, positive, var):
         va.sort(key=lambda z: (round(z.real, 9), z.imag))
         vb.sort(key=lambda z: (round(z.real, 9), z.imag))
         if max(abs(p - q) for p, q in zip(va, vb)) > 1e-12 * (1 + max(abs(q) for q in vb)):
-            return Decision(Symbolic.REFUTED, f"differs from {b}: at {_fmt_point(point)} the values are "
-                            f"[{', '.join(map(_show, va))}], not [{', '.join(map(_show, vb))}]",
-                            tuple((str(k), str(v)) for k, v in point.items()))
+            return _refuted(f"differs from {b}: {_at(point)}the values are [{', '.join(map(_show, va))}], not "
+                            f"[{', '.join(map(_show, vb))}]", point)
     return Decision(Symbolic.UNPROVED, f"SymPy could not match it with {b}, and no sample point tells them apart")
 
 
+def _decide_series(a, b, points, positive, small, order):
+    """``a - b = O(small**order)``: every term of lower order in the expansion of ``a - b`` vanishes."""
+    diff = sp.sympify(a - b)
+    expansion = sp.expand(sp.series(diff, small, 0, order).removeO())
+    terms = sp.collect(expansion, small, evaluate=False) if expansion != 0 else {}
+    wrong = []
+    for power, coeff in terms.items():
+        if _is_zero(coeff, positive):
+            continue
+        wrong.append((power, coeff))
+    if not wrong:
+        return Decision(Symbolic.PROVED, f"agrees with the derived {b} to O({small}**{order})")
+    power, coeff = min(wrong, key=lambda pc: sp.degree(pc[0], small) if pc[0] != 1 else 0)
+    term = sp.Mul(power, coeff)
+    for point in _restrict(points, coeff):
+        value = _value(coeff, point)
+        if value is not None and abs(value) > 1e-12:
+            return _refuted(f"differs from {b} below O({small}**{order}): by {term}, which {_at(point)}is "
+                            f"{_show(value)} times {power}", point)
+    return Decision(Symbolic.UNPROVED, f"differs from {b} by {term} below O({small}**{order}), which SymPy could "
+                    "not show to be zero or not")
+
+
 def _truth(cond, point):
+    """The truth of ``cond`` at an exact point, or None when it cannot be decided."""
     value = cond.subs(point)
     if value in (sp.true, sp.false):
         return bool(value)
     try:
-        return bool(sp.simplify(value))
-    except TypeError:
+        decided = {}
+        for rel in relational_atoms(value):
+            g = sp.simplify(rel.lhs - rel.rhs)
+            decided[rel] = type(rel)(0 if g == 0 else sp.N(g, 50), 0)
+        value = value.subs(decided)
+        return bool(value) if value in (sp.true, sp.false) else None
+    except (TypeError, ValueError, AttributeError):
         return None
 
 
-def _decide_condition(a, b, points, positive, _var):
+def boundary_points(conditions, points, admissible, limit: int = 24) -> list:
+    """Exact points on the boundary of each relational in ``conditions``.
+
+    For each relational ``g op h``, at the first base points, ``g = h`` is solved for each of its
+    symbols in turn with the others at the base point's rational values; admissible real roots give
+    points where a strict and a non-strict inequality differ.
+    """
+    out = []
+    for rel in dict.fromkeys(r for c in conditions for r in relational_atoms(c)):
+        g = rel.lhs - rel.rhs
+        for base in points[:3]:
+            for x in sorted(g.free_symbols, key=str):
+                rest = {k: v for k, v in base.items() if k != x}
+                try:
+                    roots = sp.solve(sp.Eq(g.subs(rest), 0), x)
+                except (NotImplementedError, ValueError, TypeError):
+                    continue
+                for r in roots:
+                    if getattr(r, "is_real", False) and not r.free_symbols:
+                        point = {**base, x: r}
+                        if admissible(point):
+                            out.append(point)
+                            if len(out) >= limit:
+                                return out
+    return out
+
+
+def _decide_condition(a, b, points, positive, admissible):
     try:
-        if normalize_condition(a, positive) == normalize_condition(b, positive):
+        ca, cb = condition_clauses(a, positive), condition_clauses(b, positive)
+        if ca == cb:
             return Decision(Symbolic.PROVED, f"has the same normal form as the derived {b}")
-    except (ValueError, TypeError, sp.PolynomialError):
+        if clauses_imply(ca, cb) and clauses_imply(cb, ca):
+            return Decision(Symbolic.PROVED, f"implies the derived {b} and is implied by it (SymPy)")
+    except (ValueError, TypeError, AttributeError, NotImplementedError, sp.PolynomialError):
         pass
-    for point in _restrict(points, a, b):
-        ta, tb = _truth(a, point), _truth(b, point)
+    a_, b_ = expand_min_max(a), expand_min_max(b)
+    candidates = list(points) + boundary_points([a_, b_], list(points), admissible)
+    for point in _restrict(candidates, a, b):
+        ta, tb = _truth(a_, point), _truth(b_, point)
         if ta is not None and tb is not None and ta != tb:
-            return Decision(Symbolic.REFUTED, f"differs from {b}: at {_fmt_point(point)} it is {ta}, the derived "
-                            f"condition is {tb}", tuple((str(k), str(v)) for k, v in point.items()))
-    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equivalent to {b}, and no sample point tells them apart")
+            return _refuted(f"differs from {b}: {_at(point)}it is {ta}, the derived condition is {tb}", point)
+    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equivalent to {b}, and no point tried (boundaries "
+                    "included) tells them apart")

@@ -181,3 +181,86 @@ def describe(cond: sp.Basic) -> str:
         joiner = " & " if isinstance(cond, sp.And) else " | "
         return joiner.join(f"({describe(a)})" for a in cond.args)
     return str(cond)
+
+
+# --- deciding conditions exactly ------------------------------------------------------------------
+
+_REL = (sp.StrictGreaterThan, sp.GreaterThan, sp.StrictLessThan, sp.LessThan)
+
+
+def expand_min_max(cond: sp.Basic) -> sp.Basic:
+    """Comparisons of ``Min``/``Max`` as conditions on their arguments.
+
+    ``Min(a, b) > c`` is ``(a > c) & (b > c)``, ``Max(a, b) > c`` is ``(a > c) | (b > c)``, and so
+    on for the other relations and for ``Min``/``Max`` on the right.
+
+    >>> a, b = sp.symbols("a b", real=True)
+    >>> expand_min_max(sp.Min(a, b) > 0)
+    (a > 0) & (b > 0)
+    """
+    if isinstance(cond, (sp.And, sp.Or, sp.Not)):
+        return cond.func(*(expand_min_max(a) for a in cond.args))
+    if not isinstance(cond, _REL):
+        return cond
+    lhs, rhs, rel = cond.lhs, cond.rhs, type(cond)
+    if isinstance(rhs, (sp.Min, sp.Max)) and not isinstance(lhs, (sp.Min, sp.Max)):
+        lhs, rhs, rel = rhs, lhs, {sp.StrictGreaterThan: sp.StrictLessThan, sp.GreaterThan: sp.LessThan,
+                                   sp.StrictLessThan: sp.StrictGreaterThan, sp.LessThan: sp.GreaterThan}[rel]
+    if not isinstance(lhs, (sp.Min, sp.Max)) or rhs.has(sp.Min, sp.Max):
+        return cond
+    above = rel in (sp.StrictGreaterThan, sp.GreaterThan)
+    join = sp.And if (isinstance(lhs, sp.Min) == above) else sp.Or
+    return join(*(expand_min_max(rel(a, rhs)) for a in lhs.args))
+
+
+def condition_clauses(cond: sp.Basic, positive: Iterable[sp.Expr] = ()) -> frozenset:
+    """``cond`` in disjunctive normal form: a set of clauses, each a set of normalised atoms.
+
+    Equal sets mean equivalent conditions. Raises ``ValueError`` for what is not a condition.
+    """
+    positive = tuple(positive)
+    cond = expand_min_max(sp.sympify(cond))
+    if cond.has(sp.Or):
+        cond = sp.to_dnf(cond)
+    clauses = cond.args if isinstance(cond, sp.Or) else (cond,)
+    return frozenset(normalize_condition(c, positive) for c in clauses)
+
+
+def implies(premises: Iterable, atom: tuple) -> bool:
+    """Whether the atoms ``premises`` (``(g, op)``: ``g op 0``) imply ``atom``, shown by SymPy.
+
+    Each premise ``g > 0`` (``>= 0``) linear in a symbol is solved for it with a fresh positive
+    (non-negative) symbol, simplest premises first; ``atom`` is implied when its ``g`` is then
+    positive (non-negative) by SymPy's assumptions. ``False`` means "not shown", not "false".
+    """
+    g, op = atom
+    if (g, op) in set(premises) or (op == ">=" and (g, ">") in set(premises)):
+        return True
+    if op not in (">", ">="):
+        return False
+    forward = {}
+    ordered = sorted((p for p in premises if p[1] in (">", ">=")),
+                     key=lambda p: (len(p[0].free_symbols), sp.count_ops(p[0])))
+    for h, hop in ordered:
+        h = sp.expand(h.subs(forward))
+        for x in sorted(h.free_symbols, key=str):
+            if x in forward or isinstance(x, sp.Dummy) or not h.is_polynomial(x) or sp.degree(h, x) != 1:
+                continue
+            fresh = sp.Dummy(f"p_{x.name}", positive=True) if hop == ">" else sp.Dummy(f"n_{x.name}", nonnegative=True)
+            solved = sp.solve(sp.Eq(h, fresh), x)
+            if len(solved) == 1:
+                forward[x] = solved[0]
+                break
+    inside = sp.factor(sp.cancel(g.subs(forward)))
+    return bool(inside.is_positive) if op == ">" else bool(inside.is_nonnegative)
+
+
+def clauses_imply(a: frozenset, b: frozenset) -> bool:
+    """Every clause of ``a`` implies some clause of ``b`` (atom by atom), as shown by :func:`implies`."""
+    return all(any(all(implies(ca, atom) for atom in cb) for cb in b) for ca in a)
+
+
+def relational_atoms(cond: sp.Basic) -> list:
+    """The relationals inside a condition (after :func:`expand_min_max`)."""
+    cond = expand_min_max(sp.sympify(cond))
+    return [r for r in sp.preorder_traversal(cond) if isinstance(r, sp.core.relational.Relational)]
