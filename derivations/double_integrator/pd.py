@@ -11,7 +11,8 @@ import sympy as sp
 from controlproofs import (CharacteristicPolynomial, Comparison, Eigenvalues, FinalValue, Law, ModalCoordinate,
                            Parameter, SecondOrderParameter, StabilityCondition, claim, close_loop,
                            derive_characteristic_polynomial, derive_eigenvalues, derive_equilibrium, derive_hurwitz,
-                           derive_modal_coordinates, derive_second_order_form, figure, make_claim, phase_portrait)
+                           derive_modal_coordinates, derive_second_order_form, figure, make_claim, phase_portrait,
+                           quantity)
 
 from .plant import d, double_integrator, x1, x2
 
@@ -34,17 +35,17 @@ def eigenvalues():
     return make_claim(
         "double-integrator/pd/eigenvalues", "PD places both eigenvalues in the left half-plane iff k1 > 0 and k2 > 0: "
         "(x1, x2) -> 0", loop, results=[poly, eig, form, hurwitz],
-        parameters=[Parameter(r1, -2.0, 4.0), Parameter(r2, -2.0, 4.0)], region=r1 > 0,
+        parameters=[Parameter(r1, -2.0, 4.0), Parameter(r2, -2.0, 4.0)],
         quantities=[
-            ("char_poly", poly["char_poly"], "s**2 + k2*s + k1", CharacteristicPolynomial(sp.Symbol("s")),
-             Comparison.POLYNOMIAL),
-            ("eigenvalues", eig["eigenvalues"], "[(-k2 + sqrt(k2**2 - 4*k1))/2, (-k2 - sqrt(k2**2 - 4*k1))/2]",
-             Eigenvalues(), Comparison.MULTISET),
-            ("omega_n", form["omega_n"], "sqrt(k1)", SecondOrderParameter("omega_n")),
-            ("zeta", form["zeta"], "k2/(2*sqrt(k1))", SecondOrderParameter("zeta")),
-            ("hurwitz", hurwitz["hurwitz"], "(k1 > 0) & (k2 > 0)", StabilityCondition(), Comparison.CONDITION)],
-        notes=["omega_n and zeta are those of s^2 + 2 zeta omega_n s + omega_n^2, so k1 > 0 is assumed for them "
-               "(the draws keep k1 > 0; k2 takes both signs)."])
+            quantity("char_poly", poly["char_poly"], "s**2 + k2*s + k1", CharacteristicPolynomial(sp.Symbol("s")),
+                     Comparison.POLYNOMIAL),
+            quantity("eigenvalues", eig["eigenvalues"], "[(-k2 + sqrt(k2**2 - 4*k1))/2, (-k2 - sqrt(k2**2 - 4*k1))/2]",
+                     Eigenvalues(), Comparison.MULTISET),
+            quantity("omega_n", form["omega_n"], "sqrt(k1)", SecondOrderParameter("omega_n"), given=r1 > 0),
+            quantity("zeta", form["zeta"], "k2/(2*sqrt(k1))", SecondOrderParameter("zeta"), given=r1 > 0),
+            quantity("hurwitz", hurwitz["hurwitz"], "(k1 > 0) & (k2 > 0)", StabilityCondition(), Comparison.CONDITION)],
+        notes=["The stability condition is decided and checked with both gains of either sign. omega_n and zeta are "
+               "those of s^2 + 2 zeta omega_n s + omega_n^2, so they alone assume k1 > 0."])
 
 
 @claim("double-integrator/pd/decoupling")
@@ -55,8 +56,9 @@ def decoupling():
         "double-integrator/pd/decoupling", "in xi1 = x2 - lambda2 x1 and xi2 = x2 - lambda1 x1 the loop decouples, "
         "xi' = lambda xi, when k2^2 != 4 k1; a repeated root is a Jordan block", loop, results=[modal],
         parameters=GAINS, region=sp.Ne(k2 ** 2, 4 * k1),
-        quantities=[("xi1", modal["xi1"], "x2 - (-k2 - sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate()),
-                    ("xi2", modal["xi2"], "x2 - (-k2 + sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate())],
+        definitions={"lambda1": modal["lambda1"], "lambda2": modal["lambda2"]},
+        quantities=[("xi1", modal["xi1"], "x2 - (-k2 - sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate(x1, x2, "upper")),
+                    ("xi2", modal["xi2"], "x2 - (-k2 + sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate(x1, x2, "lower"))],
         notes=list(modal.notes))
 
 

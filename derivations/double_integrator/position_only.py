@@ -30,7 +30,7 @@ def polar():
     return make_claim(
         "double-integrator/position-only/polar",
         "r = sqrt(k x1^2 + x2^2) is constant and theta turns at -sqrt(k): harmonic motion that never reaches the origin",
-        loop, results=[p], parameters=GAIN,
+        loop, results=[p], parameters=GAIN, definitions={"r": p["r"]},
         quantities=[("r_dot", p["r_dot"], "0", RateAlongFlow(p["r"])),
                     ("theta_dot", p["theta_dot"], "-sqrt(k)", RateAlongFlow(p["theta"], angle=True)),
                     ("period", p["period"], "2*pi/sqrt(k)", Period(x1))])

@@ -17,7 +17,7 @@ def relay():
     return make_claim(
         "double-integrator/relay", "energy x2^2/2 + k|x1| is conserved: periodic orbits, infinitely many crossings, "
         "no convergence", loop, results=[energy], parameters=[Parameter(k, 0.5, 4.0)],
-        quantities=[("energy", energy["energy"], "x2**2/2 + k*Abs(x1)", Conserved())])
+        quantities=[("energy", energy["energy"], "x2**2/2 + k*Abs(x1)", Conserved(x1, x2))])
 
 
 @figure("double-integrator/relay")

@@ -46,6 +46,7 @@ def super_twisting():
         "with |d'| <= L and gains meeting Levant's condition, sigma reaches 0 in finite time and stays, phi -> -d, "
         "then x1, x2 -> 0 at rate c", loop, results=[sliding, cited],
         parameters=[Parameter(c, 0.5, 2.0), Parameter(L, 0.2, 1.0), Parameter(k1, 1.0, 12.0), Parameter(k2, 0.1, 3.0)],
+        definitions={"sigma": sigma},
         quantities=[("phi_inf", sliding["phi_inf"], "-d", SlidingLimit(phi, sigma, L, given=LEVANT)),
                     ("condition", cited["condition"], "(k2 > L) & (k1**2 >= 4*L*(k2 + L)/(k2 - L))",
                      SufficientCondition(sigma, L), Comparison.CONDITION)],

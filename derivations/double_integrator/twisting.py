@@ -49,7 +49,7 @@ def finite_time():
     return make_claim(
         "double-integrator/twisting/finite-time",
         "the crossings accumulate: from (0, x2_0), x2_0 > 0, the origin is reached in finite time T", loop,
-        results=[half_turn(), time], parameters=GAINS + [Parameter(x2_0, 0.2, 3.0)],
+        results=[half_turn(), time], parameters=GAINS + [Parameter(x2_0, 0.2, 3.0)], definitions={"q": half_turn()["q"]},
         region=TWISTING,
         quantities=[("T", time["T"], "x2_0*(1/(k1 + k2) + sqrt((k1 - k2)/(k1 + k2))/(k1 - k2))/"
                      "(1 - sqrt((k1 - k2)/(k1 + k2)))", ConvergenceTime(x1, x2))])

@@ -61,21 +61,21 @@ def bandwidth_first_order():
 
 
 @functools.cache
-def lagged_double_integrator():
+def lagged_double_integrator(kd: sp.Symbol = k_d):
     plant = Plant((x1, x2, ua), (x2, ua + d, (-ua + u) / T_a), u, d, (T_a,), name="double integrator with actuator lag")
-    return close_loop(plant, Law(-(k_p * x1 + k_d * x2) / tau, (k_p, k_d, tau), name="high-gain PD law"))
+    return close_loop(plant, Law(-(k_p * x1 + kd * x2) / tau, (k_p, kd, tau), name="high-gain PD law"))
 
 
 @claim("actuator/bandwidth-double-integrator")
 def bandwidth_double_integrator():
-    kd = k_d
-    loop = lagged_double_integrator()
+    kd = sp.Symbol("k_d", real=True)  # the stability condition is decided with k_d of either sign
+    loop = lagged_double_integrator(kd)
     poly = derive_characteristic_polynomial(loop)
     hurwitz = derive_hurwitz(poly["char_poly"])
     return make_claim(
-        "actuator/bandwidth-double-integrator", "Routh-Hurwitz: the loop is stable for every tau iff k_d > T_a k_p, "
-        "while the fast poles' frequency grows like sqrt(k_d/(T_a tau))", loop, results=[poly, hurwitz],
-        parameters=[Parameter(k_p, 0.5, 3.0), Parameter(kd, 0.1, 3.0), Parameter(T_a, 0.1, 2.0), Parameter(tau, 0.01, 1.0)],
+        "actuator/bandwidth-double-integrator", "Routh-Hurwitz: with k_p > 0, the loop is stable for every tau iff "
+        "k_d > T_a k_p, while the fast poles' frequency grows like sqrt(k_d/(T_a tau))", loop, results=[poly, hurwitz],
+        parameters=[Parameter(k_p, 0.5, 3.0), Parameter(kd, -1.0, 3.0), Parameter(T_a, 0.1, 2.0), Parameter(tau, 0.01, 1.0)],
         quantities=[("char_poly", poly["char_poly"], "T_a*tau*s**3 + tau*s**2 + k_d*s + k_p", CharacteristicPolynomial(s),
                      Comparison.POLYNOMIAL),
                     ("hurwitz", hurwitz["hurwitz"], "k_d > T_a*k_p", StabilityCondition(), Comparison.CONDITION)])

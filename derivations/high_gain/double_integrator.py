@@ -13,7 +13,8 @@ import sympy as sp
 from controlproofs import (error_sweep, figure, time_responses, CharacteristicPolynomial, Comparison, EigenvalueSeries, FinalValue, InitialControl, Law,
                            MatchesTrajectory, Parameter, ReducedSolution, TikhonovSlope, VanishingAfterLayer, claim,
                            close_loop, derive_characteristic_polynomial, derive_error_order, derive_eigenvalue_series, derive_equilibrium,
-                           derive_hurwitz, derive_peak, initial_value, make_claim, reduce_singular_perturbation, s, t)
+                           derive_hurwitz, derive_peak, initial_value, make_claim, quantity, reduce_singular_perturbation,
+                           s, t)
 
 from ..double_integrator.plant import d, double_integrator, x1, x2
 
@@ -51,8 +52,12 @@ def eigenvalues():
         "and a fast -k_d/tau + k_p/k_d", loop, results=[poly, series], parameters=GAINS + [TAU],
         quantities=[("char_poly", poly["char_poly"], "tau*s**2 + k_d*s + k_p", CharacteristicPolynomial(s),
                      Comparison.POLYNOMIAL),
-                    ("slow", series["slow"], "-k_p/k_d - k_p**2*tau/k_d**3", EigenvalueSeries(tau, "slow", 2)),
-                    ("fast", series["fast"], "-k_d/tau + k_p/k_d", EigenvalueSeries(tau, "fast", 1))])
+                    quantity("slow", series["slow"], "-k_p/k_d - k_p**2*tau/k_d**3", EigenvalueSeries(tau, "slow", 2),
+                             series=(tau, 2)),
+                    quantity("fast", series["fast"], "-k_d/tau + k_p/k_d", EigenvalueSeries(tau, "fast", 1),
+                             series=(tau, 1))],
+        notes=["slow is stated to O(tau^2) and fast to O(tau): an answer is right when it agrees to that order "
+               "(the exact root included), wrong when a term below it differs."])
 
 
 @claim("high-gain/singular-perturbation")
@@ -63,6 +68,7 @@ def singular_perturbation():
         "high-gain/singular-perturbation",
         "in fast time t/tau sigma = k_p x1 + k_d x2 dies out in O(tau); tau = 0 leaves sigma = 0, a differential-"
         "algebraic system with reduced model x1' = -(k_p/k_d) x1", loop, results=[reduced], parameters=GAINS + [TAU],
+        definitions={"sigma": k_p * x1 + k_d * x2},
         quantities=[("manifold", reduced["manifold"], "k_p*x1 + k_d*x2", VanishingAfterLayer(tau), Comparison.PROPORTIONAL),
                     ("x1_reduced", reduced["x1_reduced"], "x1_0*exp(-k_p*t/k_d)", ReducedSolution(x1, tau))],
         notes=["The exact slow mode starts at x1_0 + tau (k_p x1_0 + k_d x2_0)/k_d^2 + O(tau^2), so the reduced "
@@ -112,6 +118,7 @@ def sliding_surface():
         "high-gain/sliding-surface", "the manifold is the sliding surface: reach it, then slide with dynamics one order "
         "lower; for finite tau, d still enters at O(tau)", loop, results=[reduced],
         parameters=GAINS + [TAU, Parameter(D, 0.1, 1.0), Parameter(omega, 0.5, 3.0)],
+        definitions={"sigma": k_p * x1 + k_d * x2},
         quantities=[("surface", reduced["manifold"], "k_p*x1 + k_d*x2",
                      VanishingAfterLayer(tau, disturbance=D * sp.sin(omega * t)), Comparison.PROPORTIONAL)],
         notes=["Under d the surface variable stays O(tau) after the layer (the numeric check uses d = D sin(omega t)); "

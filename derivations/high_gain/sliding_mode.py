@@ -34,6 +34,7 @@ def finite_gain():
         "sliding-mode/finite-gain", "sigma sigma' <= -eta |sigma|: sigma = 0 is reached by |sigma(0)|/eta with |u| <= "
         "c |x2| + K, then x1 decays at rate c, for every |d| <= D", loop, results=[reaching],
         parameters=PARAMS + [Parameter(x1_0, -2.0, 2.0), Parameter(x2_0, -2.0, 2.0)],
+        definitions={"K": K, "sigma": sigma, "sigma_0": sigma.subs({x1: x1_0, x2: x2_0})},
         quantities=[("reach_time_bound", reaching["reach_time_bound"], "Abs(x2_0 + c*x1_0)/eta", ReachTime(sigma, D)),
                     ("u_bound", reaching["u_bound"], "c*Abs(x2) + D + eta", ControlBound(D))],
         notes=["The bound is reached by the disturbance d = D sign(sigma), which opposes the law throughout."])
@@ -45,7 +46,7 @@ def equivalent_control():
     eq = derive_equivalent_control(loop, sigma, u)
     return make_claim(
         "sliding-mode/equivalent-control", "on sigma = 0 the average control is the equivalent control -c x2 - d", loop,
-        results=[eq], parameters=PARAMS,
+        results=[eq], parameters=PARAMS, definitions={"K": K, "sigma": sigma},
         quantities=[("u_eq", eq["u_eq"], "-c*x2 - d", EquivalentControl(sigma, D, K))])
 
 

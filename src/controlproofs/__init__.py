@@ -29,7 +29,7 @@ from .checks import (ControlBound, DelayStability, EigenvalueSeries, EquivalentC
                      DecayRate, DifferentiatedNoise, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      ModalCoordinate, NumericCheck, Peak, Period, RateAlongFlow, ReducedSolution, SecondOrderParameter,
                      SlidingLimit, StabilityCondition, SteadyAmplitude, SufficientCondition, UltimateBound)
-from .claims import Claim, Numeric, Parameter, Verdict, check_answer, check_claim, make_claim
+from .claims import Claim, Grade, Kind, Numeric, Parameter, Verdict, check_answer, check_claim, make_claim, quantity
 from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
 from .expressions import parse_expression
 from .model import ClosedLoop, Law, Plant, Step, close_loop, delayed, rate, t

@@ -270,7 +270,11 @@ def _decide_series(a, b, points, positive, small, order):
         wrong.append((power, coeff))
     if not wrong:
         return Decision(Symbolic.PROVED, f"agrees with the derived {b} to O({small}**{order})")
-    power, coeff = min(wrong, key=lambda pc: sp.degree(pc[0], small) if pc[0] != 1 else 0)
+    def exponent(power):
+        base, e = power.as_base_exp()
+        return e if base == small else 0
+
+    power, coeff = min(wrong, key=lambda pc: exponent(pc[0]))
     term = sp.Mul(power, coeff)
     for point in _restrict(points, coeff):
         value = _value(coeff, point)

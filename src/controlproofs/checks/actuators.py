@@ -11,6 +11,7 @@ import sympy as sp
 from ..model import t
 from ..simulation import compile_expression, control_along, simulate, simulate_delay, simulate_fixed_step, \
     simulate_switching
+from ..analysis.conditions import relational_atoms
 from .base import Measurement, NumericCheck, candidate_value
 
 
@@ -49,31 +50,33 @@ class ReachTime(NumericCheck):
 
 @dataclass(frozen=True)
 class ControlBound(NumericCheck):
-    """The candidate bound on ``|u|`` along a trajectory: never exceeded, and reached while reaching.
+    """The candidate bound on ``|u|`` along trajectories: never exceeded, and reached while reaching.
 
     Simulated by explicit Euler (``h = 1e-4``; the switching control itself, not its average) from
-    a state with ``sigma > 0`` and ``x2 > 0``, under ``d = D sin(2t)``. Error: the largest excess of
-    ``|u|`` over the bound, or the smallest gap (the bound is tight during the reaching phase),
-    relative to the bound.
+    two states, one with ``sigma > 0`` and ``x2 > 0`` and its mirror image, so that the velocity
+    takes both signs, under ``d = D sin(2t)``. Error: the largest excess of ``|u|`` over the bound,
+    or the smallest gap of either run (the bound is reached while reaching), relative to the bound.
     """
 
     D: sp.Symbol
     tolerance: float = 1e-9
-    description: str = "|u| against the bound along a simulated trajectory (explicit Euler)"
 
     def measure(self, loop, candidate, params, rng):
-        x0 = {loop.states[0].name: 0.5, loop.states[1].name: 1.0}
-        traj = simulate_fixed_step(loop, params, x0, self.D * sp.sin(2 * t), 1.0, 1e-4, every=1)
-        u = control_along(loop, params, traj, 0.0)
         args = [t, *loop.states, loop.disturbance, *loop.parameters]
         bound_fn = compile_expression(sp.sympify(candidate), args, vectorized=True)
         p = [params[q.name] for q in loop.parameters]
-        bound = np.broadcast_to(bound_fn(traj.t, *traj.y, 0.0, *p), traj.t.shape)
-        excess = float(np.max(np.abs(u) - bound))
-        gap = float(np.min(bound - np.abs(u)))
-        scale = float(np.max(np.abs(bound)))
-        err = max(excess, gap, 0.0) / scale
-        return Measurement(err, f"largest |u| - bound {excess:.3g}, smallest gap {gap:.3g} (scale {scale:.3g})")
+        excess, gap, scale = -math.inf, -math.inf, 0.0
+        for sign in (1.0, -1.0):
+            x0 = {loop.states[0].name: 0.5 * sign, loop.states[1].name: 1.0 * sign}
+            traj = simulate_fixed_step(loop, params, x0, self.D * sp.sin(2 * t), 1.0, 1e-4, every=1)
+            u = control_along(loop, params, traj, 0.0)
+            bound = np.broadcast_to(bound_fn(traj.t, *traj.y, 0.0, *p), traj.t.shape)
+            excess = max(excess, float(np.max(np.abs(u) - bound)))
+            gap = max(gap, float(np.min(bound - np.abs(u))))
+            scale = max(scale, float(np.max(np.abs(bound))))
+        err = max(excess, gap, 0.0) / max(scale, 1e-12)
+        return Measurement(err, f"largest |u| - bound {excess:.3g}, smallest gap {gap:.3g} "
+                           f"(scale {scale:.3g}; x2 of both signs)")
 
 
 @dataclass(frozen=True)
@@ -124,8 +127,8 @@ class LayerInvariance(NumericCheck):
     """Where the candidate says the saturated law slides, the layer ``|sigma| <= U tau`` holds.
 
     Points on the surface (``sigma = 0``) at ``|position|`` from 0.1 to 3 times the scale
-    ``k_d^2 U/k_p^2`` (skipping those within 5% of the candidate's boundary, where a finite ``tau``
-    cannot decide) are simulated at ``tau = 1e-3`` under the worst constant disturbance for
+    ``k_d^2 U/k_p^2`` (skipping those within 5% of the candidate's boundary, relative to the size of
+    its two sides, where a finite ``tau`` cannot decide) are simulated at ``tau = 1e-3`` under the worst constant disturbance for
     ``50 tau``; the point stays when ``max |sigma| <= 1.02 U tau``. ``mode`` says what the candidate is:
     ``"condition"`` (in the states) or ``"region"`` (the bound on ``|position|``). Error: the share
     of points where the candidate and the simulation disagree.
@@ -158,10 +161,12 @@ class LayerInvariance(NumericCheck):
                 R = candidate_value(candidate, p).real
                 claimed, margin = abs(x1) < R, abs(abs(x1) - R) / max(R, 1e-12)
             else:
-                value = candidate.subs({s: p.get(s.name, {self.position.name: x1, self.velocity.name: x2}.get(s.name))
-                                        for s in candidate.free_symbols})
-                claimed = bool(value)
-                margin = 1.0
+                point = {s: p.get(s.name, {self.position.name: x1, self.velocity.name: x2}.get(s.name))
+                         for s in candidate.free_symbols}
+                claimed = bool(candidate.subs(point))
+                margin = min((abs(float((r.lhs - r.rhs).subs(point))) /
+                              max(abs(float(r.lhs.subs(point))) + abs(float(r.rhs.subs(point))), 1e-12)
+                              for r in relational_atoms(candidate)), default=1.0)
             if margin < 0.05:
                 continue
             d = -p[self.D.name] * np.sign(x1)  # pushes sigma the way the drift along the surface does
@@ -186,8 +191,8 @@ class DelayStability(NumericCheck):
 
     gain: sp.Symbol
     h: sp.Symbol
+    factors: tuple = (0.95, 1.05)
     tolerance: float = 0.0
-    description: str = "decay at 0.9 and growth at 1.1 times the gain limit, method of steps"
 
     def measure(self, loop, candidate, params, rng):
         limit = candidate_value(candidate, params).real
@@ -195,12 +200,12 @@ class DelayStability(NumericCheck):
             return Measurement(math.inf, f"the gain limit {limit} is not positive")
         h = params[self.h.name]
         ratios = []
-        for factor in (0.9, 1.1):
+        for factor in self.factors:
             p = dict(params, **{self.gain.name: 1.0 / (factor * limit)})
-            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 25 * h, 1001)
+            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 60 * h, 2001)
             v = np.abs(traj[loop.states[0].name])
             n = len(v) // 10
             ratios.append(float(np.max(v[-n:]) / np.max(v[:n])))
         ok = ratios[0] < 1 < ratios[1]
-        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 25 h: {ratios[0]:.3g} at h/tau = 0.9 x limit "
-                           f"(decays), {ratios[1]:.3g} at 1.1 x limit (grows)")
+        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 60 h: {ratios[0]:.3g} at {self.factors[0]:g} x "
+                           f"the limit (decays), {ratios[1]:.3g} at {self.factors[1]:g} x the limit (grows)")

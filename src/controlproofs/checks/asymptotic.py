@@ -11,6 +11,9 @@ from ..model import t
 from ..simulation import compile_expression, control_along, loop_jacobian, simulate
 from .base import Measurement, NumericCheck, candidate_value, rel_error
 
+#: Errors of a numeric eigenvalue below this (relative) are round-off: the finite-difference
+#: Jacobian is accurate to about 1e-10.
+ROUND_OFF = 1e-8
 #: The decade of the Tikhonov check: tau from 1e-2 down to 1e-3.
 TAU_DECADE = (1e-2, 3e-3, 1e-3)
 
@@ -81,25 +84,31 @@ class EigenvalueSeries(NumericCheck):
     description: str = "truncation error of the series against numeric eigenvalues over a sweep"
 
     def measure(self, loop, candidate, params, rng):
-        smalls, errors = [], []
+        smalls, errors, floor = [], [], []
         for factor in (1.0, 1 / 3, 1 / 10):
             p = dict(params, **{self.small.name: params[self.small.name] * factor})
             eig = np.linalg.eigvals(loop_jacobian(loop, p))
             exact = min(eig, key=abs) if self.branch == "slow" else max(eig, key=abs)
             smalls.append(p[self.small.name])
             errors.append(max(abs(exact - candidate_value(candidate, p)), 1e-300))
+            floor.append(ROUND_OFF * (1 + abs(exact)))
+        if all(e <= f for e, f in zip(errors, floor)):
+            return Measurement(0.0, f"errors {[f'{e:.3g}' for e in errors]} at {self.small} = "
+                               f"{[f'{s:.3g}' for s in smalls]}: at round-off, more accurate than O({self.small}^"
+                               f"{self.order})")
         slope = _slope(smalls, errors)
-        return Measurement(abs(slope - self.order), f"errors {[f'{e:.3g}' for e in errors]} at {self.small} = "
-                           f"{[f'{s:.3g}' for s in smalls]}: slope {slope:.3f} (expected {self.order})")
+        return Measurement(max(self.order - slope, 0.0), f"errors {[f'{e:.3g}' for e in errors]} at {self.small} = "
+                           f"{[f'{s:.3g}' for s in smalls]}: slope {slope:.3f} (at least {self.order} expected)")
 
 
 @dataclass(frozen=True)
 class VanishingAfterLayer(NumericCheck):
-    """After the boundary layer, ``|candidate(x(t))|`` is ``O(small)``: slope 1 over the tau decade.
+    """After the boundary layer, the distance to the candidate surface ``g = 0`` is ``O(small)``.
 
     The loop is integrated (LSODA, stiff as ``tau -> 0``) under ``disturbance`` from a random state;
-    ``max |g(x(t))|`` is measured at each ``tau`` in :data:`TAU_DECADE` over the same window after the
-    boundary layer, ``t >= 20 max(tau)``. Error: ``|slope - 1|``.
+    the distance ``|g(x(t))|/|grad g(x(t))|`` (invariant to a factor of ``g`` free of the states, as
+    the symbolic comparison is) is measured at each ``tau`` in :data:`TAU_DECADE` over the same
+    window after the boundary layer, ``t >= 20 max(tau)``. Error: ``|slope - 1|``.
     """
 
     small: sp.Symbol
@@ -115,9 +124,12 @@ class VanishingAfterLayer(NumericCheck):
             p = dict(params, **{self.small.name: eps})
             ts = np.linspace(20 * max(TAU_DECADE), self.t_end, 300)
             traj = simulate(loop, p, x0, self.disturbance, self.t_end, t_eval=ts)
-            g = control_along(loop, p, traj, self.disturbance, expr=sp.sympify(candidate))
+            g = sp.sympify(candidate)
+            value = control_along(loop, p, traj, self.disturbance, expr=g)
+            grad = np.sqrt(sum(control_along(loop, p, traj, self.disturbance, expr=sp.diff(g, x)) ** 2
+                               for x in loop.states))
             smalls.append(eps)
-            values.append(max(float(np.max(np.abs(g))), 1e-300))
+            values.append(max(float(np.max(np.abs(value) / np.maximum(grad, 1e-300))), 1e-300))
         slope = _slope(smalls, values)
         return Measurement(abs(slope - 1), f"max |g| after the layer {[f'{v:.3g}' for v in values]} at tau = "
                            f"{list(TAU_DECADE)}: slope {slope:.3f}")

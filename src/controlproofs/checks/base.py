@@ -51,11 +51,15 @@ class NumericCheck:
     draw_factor: int = 1
 
     def run(self, loop: ClosedLoop, candidate: sp.Basic, draws: Sequence[dict], rngs) -> list:
+        """One measurement per draw. A candidate that has no value at a draw, or a simulation that
+        fails (a divergence, a stiff stall), is measured as an infinite error with its reason; any
+        other exception is a fault of the check and is raised, never read as evidence."""
         out = []
         for params, rng in zip(draws, rngs):
             try:
-                out.append(self.measure(loop, candidate, params, rng))
-            except (ModelError, SimulationError, TypeError, ValueError, ZeroDivisionError, OverflowError) as err:
+                with np.errstate(all="ignore"):
+                    out.append(self.measure(loop, candidate, params, rng))
+            except (ModelError, SimulationError, ZeroDivisionError, OverflowError) as err:
                 out.append(Measurement(math.inf, f"could not be measured: {err}"))
         if out and all(m.skipped for m in out):
             # a check that tested nothing must not pass
@@ -83,11 +87,52 @@ def rel_error(measured: float, claimed: float) -> float:
 
 
 def candidate_value(expr, params) -> complex:
-    """A candidate constant evaluated at a parameter draw (by name)."""
+    """A candidate constant evaluated at a parameter draw (by name).
+
+    Raises
+    ------
+    ModelError
+        When the candidate has no finite value there (an unknown symbol, a pole).
+    """
     value = sp.N(sp.sympify(expr).subs({s: params[s.name] for s in expr.free_symbols if s.name in params}))
     if value.free_symbols:
         raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
+    if value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
+        raise ModelError(f"{expr} is not finite at this draw")
     return complex(value)
+
+
+def boundary_draws(condition: sp.Basic, params: dict, limit: int = 4) -> list:
+    """The draw moved onto the boundary of each relational of ``condition``: ``g = 0`` solved
+    exactly for one parameter at a time, the others at the draw's values made rational (real roots
+    that keep the symbol's sign). Each entry is ``(draw, truth)``: the draw in floats, for the
+    simulation, and the truth of ``condition`` there, decided exactly (in floats a point on a
+    boundary falls on either side of it)."""
+    from ..analysis.conditions import relational_atoms
+
+    condition = sp.sympify(condition)
+    exact = {s: sp.Rational(params[s.name]) for s in condition.free_symbols if s.name in params}
+    out = []
+    for rel in relational_atoms(condition):
+        g = rel.lhs - rel.rhs
+        for x in sorted(g.free_symbols, key=str):
+            if x not in exact or any(o not in exact for o in g.free_symbols - {x}):
+                continue
+            try:
+                roots = sp.solve(g.subs({o: v for o, v in exact.items() if o != x}), x)
+            except (NotImplementedError, ValueError, TypeError):
+                continue
+            for r in roots:
+                value = complex(sp.N(r))
+                if abs(value.imag) > 1e-12 or (x.is_positive and not value.real > 0):
+                    continue
+                truth = condition.subs({**exact, x: r})
+                if truth not in (sp.true, sp.false):
+                    continue
+                out.append(({**params, x.name: value.real}, bool(truth)))
+                if len(out) >= limit:
+                    return out
+    return out
 
 
 def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -> bool | None:

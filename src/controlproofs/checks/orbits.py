@@ -10,7 +10,7 @@ import numpy as np
 import sympy as sp
 
 from ..model import ClosedLoop, t
-from ..simulation import compile_expression, loop_jacobian, simulate, simulate_switching
+from ..simulation import Trajectory, compile_expression, loop_jacobian, simulate, simulate_switching
 from .base import Measurement, NumericCheck, candidate_value, fastest_rate, rel_error
 
 
@@ -70,23 +70,36 @@ class RateAlongFlow(NumericCheck):
 
 @dataclass(frozen=True)
 class Conserved(NumericCheck):
-    """The candidate quantity is constant along trajectories (``d = 0``), to ``tolerance`` relative.
+    """The candidate is the energy: constant along trajectories (``d = 0``) and normalised as one.
 
     Sign-based loops are integrated exactly by :func:`simulate_switching`; smooth ones with
-    ``rtol = 1e-12``. Several periods (``t_end = 30/sqrt(gain)`` or the spectral radius).
+    ``rtol = 1e-12``. Several periods (``t_end = 30`` or 20 over the spectral radius). A constant
+    is conserved too, and so is any multiple of the energy, so the candidate is also evaluated at
+    rest position (``position = 0``) for several speeds, where an energy is the kinetic
+    ``velocity**2/2``. Error: the larger of the drift along the trajectory and the deviation from
+    the kinetic energy, relative to the energy.
     """
 
+    position: sp.Symbol
+    velocity: sp.Symbol
     tolerance: float = 1e-8
-    description: str = "drift of the candidate along a trajectory"
 
     def measure(self, loop, candidate, params, rng):
         x0 = _states(loop, rng, params)
         T = 30.0 if _has_sign(loop) else 20.0 / fastest_rate(loop, params)
         traj = _trajectory(loop, params, x0, T)
         E = _along(candidate, loop, params, traj).real
-        err = float(np.max(np.abs(E - E[0])) / max(abs(E[0]), 1e-12))
+        scale = max(abs(E[0]), 1e-12)
+        drift = float(np.max(np.abs(E - E[0])) / scale)
+        speeds = np.linspace(-2.0, 2.0, 9)
+        at_rest = np.zeros((len(loop.states), len(speeds)))
+        at_rest[loop.states.index(self.velocity)] = speeds
+        rest = Trajectory(np.zeros(len(speeds)), traj.names, at_rest, "points", 0.0, 0.0, 0)
+        kinetic = _along(candidate, loop, params, rest).real
+        normal = float(np.max(np.abs(kinetic - speeds ** 2 / 2)) / max(scale, 1.0))
         crossings = sum(1 for s in getattr(traj, "switches", ()) if s[2] == "cross")
-        return Measurement(err, f"relative drift {err:.3g} over [0, {T:.3g}] ({crossings} switchings)")
+        return Measurement(max(drift, normal), f"relative drift {drift:.3g} over [0, {T:.3g}] ({crossings} switchings); "
+                           f"at {self.position} = 0 it differs from {self.velocity}**2/2 by {normal:.3g}")
 
 
 @dataclass(frozen=True)
@@ -117,14 +130,20 @@ class Period(NumericCheck):
 
 @dataclass(frozen=True)
 class ModalCoordinate(NumericCheck):
-    """The candidate ``xi(x)`` evolves as ``xi(0) exp(lambda t)`` along trajectories (``d = 0``).
+    """The candidate ``xi(x) = velocity - mu position`` evolves as ``xi(0) exp(lambda t)`` (``d = 0``).
 
-    ``lambda`` is estimated from the first 1% of the run; the error is the largest deviation from
-    the exponential over the rest, relative to ``max |xi|``. Complex when the modes are.
+    ``lambda`` is the numeric Jacobian's eigenvalue of ``branch`` (``"upper"``: the larger
+    ``(Re, Im)``, the lecture's ``lambda1``; ``"lower"``: ``lambda2``), never fitted from the
+    data, so the coordinate of the other mode fails. The lecture's coordinates have a unit
+    coefficient on ``velocity``: it is measured by a finite difference of the candidate along the
+    trajectory, so a multiple of the coordinate fails too. Error: the larger of the deviation from
+    ``xi(0) exp(lambda t)`` relative to ``max |xi|`` and ``|d xi/d velocity - 1|``.
     """
 
+    position: sp.Symbol
+    velocity: sp.Symbol
+    branch: str = "upper"
     tolerance: float = 1e-7
-    description: str = "exponential evolution of the candidate coordinate"
 
     def measure(self, loop, candidate, params, rng):
         T = 3.0 / fastest_rate(loop, params)
@@ -133,12 +152,18 @@ class ModalCoordinate(NumericCheck):
         args = [t, *loop.states, *loop.parameters]
         fn = compile_expression(sp.sympify(candidate), args, vectorized=True)
         p = [complex(params[q.name]) for q in loop.parameters]
-        xi = np.broadcast_to(fn(traj.t.astype(complex), *traj.y.astype(complex), *p), traj.t.shape)
-        if abs(xi[0]) < 1e-12:
-            return Measurement(math.inf, "the candidate vanishes at the initial state")
-        lam = np.log(xi[3] / xi[0]) / traj.t[3]
-        err = float(np.max(np.abs(xi - xi[0] * np.exp(lam * traj.t))) / np.max(np.abs(xi)))
-        return Measurement(err, f"lambda {complex(np.round(lam, 8))}, largest deviation from exp(lambda t) {err:.3g}")
+        y = traj.y.astype(complex)
+        xi = np.broadcast_to(fn(traj.t.astype(complex), *y, *p), traj.t.shape)
+        eig = sorted(np.linalg.eigvals(loop_jacobian(loop, params)), key=lambda z: (round(z.real, 9), z.imag))
+        lam = eig[-1] if self.branch == "upper" else eig[0]
+        scale = max(float(np.max(np.abs(xi))), 1e-12)
+        err = float(np.max(np.abs(xi - xi[0] * np.exp(lam * traj.t))) / scale)
+        bump = np.zeros_like(y)
+        bump[loop.states.index(self.velocity)] = 1e-6
+        slope = (np.broadcast_to(fn(traj.t.astype(complex), *(y + bump), *p), traj.t.shape) - xi) / 1e-6
+        unit = float(np.max(np.abs(slope - 1)))
+        return Measurement(max(err, unit), f"deviation from xi(0) exp(lambda t) with lambda = "
+                           f"{complex(np.round(lam, 8))}: {err:.3g}; d xi/d {self.velocity} - 1: {unit:.3g}")
 
 
 @dataclass(frozen=True)

@@ -10,8 +10,8 @@ import sympy as sp
 
 from ..model import t
 from ..simulation import compile_expression, loop_jacobian, simulate, simulate_unsolved
-from .base import (SETTLE, Measurement, NumericCheck, candidate_value, condition_at, fastest_rate, rel_error,
-                   slowest_rate)
+from .base import (SETTLE, Measurement, NumericCheck, boundary_draws, candidate_value, condition_at, fastest_rate,
+                   rel_error, slowest_rate)
 
 
 @dataclass(frozen=True)
@@ -117,15 +117,16 @@ class UltimateBound(NumericCheck):
         rate = slowest_rate(loop, params)
         t0 = SETTLE / rate
         window = 10.0 / rate
-        disturbances = [D, -D, D * sp.sin(rng.uniform(0.3, 3) * rate * t)]
+        w = rng.uniform(0.3, 3) * rate
+        disturbances = [("constant d = D", D), ("constant d = -D", -D), (f"d = D sin({w:.4g} t)", D * sp.sin(w * t))]
         measured = []
-        for d in disturbances:
+        for name, d in disturbances:
             traj = simulate(loop, params, None, d, t0 + window, t_eval=np.linspace(t0, t0 + window, 200))
-            measured.append(float(np.max(np.abs(traj[self.state.name]))))
-        worst = max(measured)
+            measured.append((float(np.max(np.abs(traj[self.state.name]))), name))
+        worst, name = max(measured)
         claimed = candidate_value(candidate, params).real
         err = max(worst - claimed, claimed - worst) / max(abs(claimed), 1e-12)
-        return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (constant d = D), candidate {claimed:.9g}")
+        return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (under {name}), candidate {claimed:.9g}")
 
 
 @dataclass(frozen=True)
@@ -226,24 +227,32 @@ class CharacteristicPolynomial(NumericCheck):
 
 @dataclass(frozen=True)
 class StabilityCondition(NumericCheck):
-    """The candidate condition against numeric stability (all Jacobian eigenvalues in Re < 0).
+    """The candidate condition against numeric asymptotic stability (every eigenvalue in Re < 0).
 
-    Runs on many draws (``draw_factor``) over a box that includes unstable gains. Error 1 at a
-    draw where the condition and the eigenvalues disagree, else 0.
+    Runs on many draws (``draw_factor``) over a box that includes unstable gains, and at each draw
+    also on the candidate's own boundaries (the draw moved onto ``g = 0`` of each relational), where
+    a strict and a non-strict inequality differ: there the loop is marginal, which is not stable.
+    An eigenvalue with ``|Re| <= MARGINAL`` (relative to the spectral radius; the finite-difference
+    Jacobian is accurate to about 1e-10) counts as marginal. Error 1 at a point where the condition
+    and the eigenvalues disagree, else 0.
     """
 
     tolerance: float = 0.0
     draw_factor: int = 40
-    description: str = "condition against the sign of the numeric eigenvalues, at many draws"
+    MARGINAL = 1e-7
 
     def measure(self, loop, candidate, params, rng):
-        eig = np.linalg.eigvals(loop_jacobian(loop, params))
-        stable = bool(np.max(eig.real) < 0)
         holds = condition_at(candidate, params)
         if holds is None:
             return Measurement(math.inf, f"the condition {candidate} has no truth value at this draw")
-        agree = holds == stable
-        return Measurement(0.0 if agree else 1.0, f"condition {holds}, max Re(eig) {np.max(eig.real):.6g}")
+        for point, holds in [(params, holds)] + boundary_draws(candidate, params):
+            eig = np.linalg.eigvals(loop_jacobian(loop, point))
+            top = float(np.max(eig.real))
+            stable = top < -self.MARGINAL * (1 + float(np.max(np.abs(eig))))
+            if holds != stable:
+                where = "" if point is params else " on its boundary"
+                return Measurement(1.0, f"condition {holds}{where}, max Re(eig) {top:.6g}")
+        return Measurement(0.0, f"condition {holds}, max Re(eig) {top:.6g} (and on the condition's boundaries)")
 
 
 @dataclass(frozen=True)

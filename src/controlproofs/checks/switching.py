@@ -68,21 +68,34 @@ class CrossingRatio(NumericCheck):
 
 @dataclass(frozen=True)
 class ConvergenceTime(NumericCheck):
-    """The time at which the exact simulation from ``(0, x2_0)`` reaches the origin."""
+    """The time at which the exact simulation from ``(0, x2_0)`` reaches the origin.
+
+    The run stops where ``|x|`` falls below the stopping radius at a switching instant; on the
+    ``x2``-axis the time still to go is then of the order of its square root, so the arrival time
+    is taken as the limit of the crossing times of ``position = 0``, which accumulate
+    geometrically: Aitken's extrapolation of the last three (exact for a geometric sequence).
+    """
 
     position: sp.Symbol
     velocity: sp.Symbol
-    tolerance: float = 1e-6
-    description: str = "arrival time at the origin, simulated exactly (events, Zeno stop)"
+    tolerance: float = 1e-9
 
     def measure(self, loop, candidate, params, rng):
         x0 = {self.position.name: 0.0, self.velocity.name: params[f"{self.velocity.name}_0"]}
         traj = simulate_switching(loop, params, x0, 0, t_end=1000.0)
         if traj.stopped != "origin":
             return Measurement(math.inf, f"did not reach the origin by t = {traj.t_stop:.6g}")
+        crossings = traj.crossings(traj.surfaces.index(self.position.name))
+        arrival = traj.t_stop
+        if len(crossings) >= 3:
+            a, b, c = crossings[-3:]
+            curvature = c - 2 * b + a
+            if curvature < 0 and c - b > 0:
+                arrival = c - (c - b) ** 2 / curvature
         claimed = candidate_value(candidate, params).real
-        return Measurement(rel_error(traj.t_stop, claimed), f"reached the origin at t = {traj.t_stop:.10g} after "
-                           f"{len(traj.switches)} switchings, candidate {claimed:.10g}")
+        return Measurement(rel_error(arrival, claimed), f"reached the origin at t = {arrival:.10g} (extrapolated from "
+                           f"{len(traj.switches)} switchings; the run stopped at {traj.t_stop:.10g}), candidate "
+                           f"{claimed:.10g}")
 
 
 @dataclass(frozen=True)
@@ -141,9 +154,14 @@ def _with_disturbance_state(loop: ClosedLoop, d_rate: sp.Expr) -> ClosedLoop:
 class SlidingLimit(NumericCheck):
     """``state -> candidate`` on the sliding set, by the stated fixed-step scheme (explicit Euler).
 
-    Under ``d = (L/omega) sin(omega t)`` (``|d'| <= L``) the loop is integrated with step ``h``
-    over ``t_end``; the error is ``max |state - candidate(t)|`` over the second half, relative to
-    ``max(1, max |d|)``. Draws where ``given`` (the hypothesis) fails are skipped.
+    Under ``d = (L/omega) sin(omega t)`` (``|d'| <= L``) the loop is integrated with step ``h``;
+    the error is ``max |state - candidate(t)|`` over the second half of the horizon, relative to
+    ``max(1, max |d|)``. The scheme is accurate to ``O(h)`` there, so the tolerance is
+    ``STEP_FACTOR * h``. The convergence time grows without bound as the gains approach the
+    boundary of the hypothesis, so the horizon starts at ``t_end`` and doubles (up to
+    ``MAX_DOUBLINGS`` times) while the error is above the tolerance: a true claim passes at every
+    draw, and a false one keeps its error however long it runs. Draws where ``given`` (the
+    hypothesis) fails are skipped.
     """
 
     state: sp.Symbol
@@ -152,8 +170,12 @@ class SlidingLimit(NumericCheck):
     given: sp.Basic = sp.true
     h: float = 2e-4
     t_end: float = 6.0
-    tolerance: float = 1e-2
-    description: str = "value on the sliding set, explicit Euler with h = 2e-4"
+    STEP_FACTOR = 50.0
+    MAX_DOUBLINGS = 4
+
+    @property
+    def tolerance(self) -> float:
+        return self.STEP_FACTOR * self.h
 
     def measure(self, loop, candidate, params, rng):
         if not condition_at(self.given, params):
@@ -161,27 +183,35 @@ class SlidingLimit(NumericCheck):
         L, w = params[self.L.name], rng.uniform(0.5, 2.0)
         amplitude, frequency = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states}
-        traj = simulate_fixed_step(loop, dict(params, d_amplitude=L / w, d_frequency=w), x0,
-                                   amplitude * sp.sin(frequency * t), self.t_end, self.h)
         fn = compile_expression(sp.sympify(candidate), [t, loop.disturbance] + [sp.Symbol(n) for n in params],
                                 vectorized=True)
-        late = traj.t >= self.t_end / 2
-        ts = traj.t[late]
-        dv = (L / w) * np.sin(w * ts)
-        want = np.broadcast_to(fn(ts, dv, *params.values()), ts.shape)
-        err = float(np.max(np.abs(traj[self.state.name][late] - want)) / max(1.0, L / w))
-        return Measurement(err, f"max |{self.state} - candidate| {err:.3g} on [{self.t_end / 2:g}, {self.t_end:g}] "
+        horizon = self.t_end
+        for _ in range(self.MAX_DOUBLINGS + 1):
+            traj = simulate_fixed_step(loop, dict(params, d_amplitude=L / w, d_frequency=w), x0,
+                                       amplitude * sp.sin(frequency * t), horizon, self.h)
+            late = traj.t >= horizon / 2
+            ts = traj.t[late]
+            dv = (L / w) * np.sin(w * ts)
+            want = np.broadcast_to(fn(ts, dv, *params.values()), ts.shape)
+            err = float(np.max(np.abs(traj[self.state.name][late] - want)) / max(1.0, L / w))
+            if err <= self.tolerance:
+                break
+            horizon *= 2
+        return Measurement(err, f"max |{self.state} - candidate| {err:.3g} on [{horizon / 2:g}, {horizon:g}] "
                            f"(explicit Euler, h = {self.h:g})")
 
 
 @dataclass(frozen=True)
 class SufficientCondition(NumericCheck):
     """Where the candidate (sufficient) condition holds, ``sigma`` must reach 0 and stay, under the
-    adversarial disturbance ``d' = L sign(sigma)`` (``d`` made a state) and a smooth one.
+    adversarial disturbance ``d' = L sign(sigma)`` (``d`` made a state).
 
-    Explicit Euler with step ``h``; converged when ``max |sigma| <= 1e-3`` over the last quarter.
-    Draws where the candidate fails assert nothing (a sufficient condition). Error 1 where it
-    holds and the simulation does not converge.
+    Explicit Euler with step ``h``; converged when ``max |sigma| <= h`` over the last quarter of a
+    chunk of length ``t_end`` (on the sliding set Euler leaves ``|sigma| = O(h^2)``). The
+    convergence time grows without bound near the boundary of the condition, so the run goes on,
+    chunk after chunk from where it stopped (the adversarial disturbance depends only on the
+    state), for at most ``MAX_CHUNKS`` chunks. Draws where the candidate fails assert nothing (a
+    sufficient condition). Error 1 where it holds and the simulation does not converge.
     """
 
     sigma: sp.Expr
@@ -190,7 +220,7 @@ class SufficientCondition(NumericCheck):
     h: float = 1e-3
     t_end: float = 8.0
     tolerance: float = 0.0
-    description: str = "sufficient condition: convergence under adversarial |d'| <= L, explicit Euler"
+    MAX_CHUNKS = 16
 
     def measure(self, loop, candidate, params, rng):
         holds = condition_at(candidate, params)
@@ -200,11 +230,15 @@ class SufficientCondition(NumericCheck):
             return Measurement(0.0, "condition false: nothing is claimed", skipped=True)
         adversarial = _with_disturbance_state(loop, self.L * sp.sign(self.sigma))
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states} | {adversarial.states[-1].name: 0.0}
-        traj = simulate_fixed_step(adversarial, params, x0, 0, self.t_end, self.h)
         sig = compile_expression(self.sigma, [*loop.states, *loop.parameters], vectorized=True)
-        late = traj.t >= 0.75 * self.t_end
         p = [params[q.name] for q in loop.parameters]
-        worst = float(np.max(np.abs(sig(*[traj[x.name][late] for x in loop.states], *p))))
-        ok = worst <= 1e-3
-        return Measurement(0.0 if ok else 1.0, f"condition true; max |sigma| on the last quarter {worst:.3g} "
-                           f"under d' = L sign(sigma)")
+        for chunk in range(1, self.MAX_CHUNKS + 1):
+            traj = simulate_fixed_step(adversarial, params, x0, 0, self.t_end, self.h)
+            late = traj.t >= 0.75 * self.t_end
+            worst = float(np.max(np.abs(sig(*[traj[x.name][late] for x in loop.states], *p))))
+            if worst <= self.h:
+                return Measurement(0.0, f"condition true; max |sigma| {worst:.3g} on the last quarter of "
+                                   f"[0, {chunk * self.t_end:g}] under d' = L sign(sigma)")
+            x0 = {name: float(traj[name][-1]) for name in traj.names}
+        return Measurement(1.0, f"condition true, yet max |sigma| is still {worst:.3g} at t = "
+                           f"{self.MAX_CHUNKS * self.t_end:g} under d' = L sign(sigma)")
