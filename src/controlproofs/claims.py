@@ -616,6 +616,14 @@ def _parse_answer(setup: _Setup, name: str, given: str):
     return q, expr
 
 
+def validate_answers(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                     fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> None:
+    """Raise the input error :func:`check_claim` would raise, without checking anything."""
+    setup = _prepare(claim, seed, draws, fixed)
+    for name, text in (answers or {}).items():
+        _parse_answer(setup, name, text)
+
+
 def check_answer(claim: Claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                  fixed: Mapping[str, float] | None = None) -> AnswerVerdict:
     """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.

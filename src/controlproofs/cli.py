@@ -1,7 +1,11 @@
-"""The command line: ``controlproofs list | derive | check | simulate``.
+"""The command line: ``controlproofs list | derive | check | simulate | figures``.
 
 Exit status: 0 when every claim holds and every answer is right, 1 when a claim fails or an
-answer is wrong, 2 on bad input (one line on stderr, no traceback, nothing on stdout).
+answer is wrong or unproved, 2 on bad input (one line on stderr, no traceback, nothing on
+stdout), 3 on a fault of controlproofs itself (one line saying it is a bug; with ``--json`` a
+JSON error object on stdout too), 130 when interrupted (Ctrl-C, SIGTERM, SIGHUP), 141 when the
+reader of the output went away. Every text printed has its control characters escaped, so no
+input can drive the terminal.
 """
 
 from __future__ import annotations
@@ -9,10 +13,39 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
+import re
+import signal
 import sys
 
 from . import __version__
-from .errors import DerivationError, ExpressionError, InputError, SimulationError
+from .errors import ExpressionError, InputError
+
+#: Exit statuses beyond 0 (all good), 1 (a claim failed, an answer is not right) and 2 (bad input).
+EXIT_BUG, EXIT_INTERRUPTED, EXIT_PIPE = 3, 130, 141
+
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+
+
+def safe(text: str) -> str:
+    """``text`` with every control character (ANSI, OSC, backspace, bidirectional overrides)
+    written as a visible escape, so that nothing printed can hide or rewrite other output.
+
+    >>> print(safe("D/(2*k_p) \\x1b[8m"))
+    D/(2*k_p) \\x1b[8m
+    """
+    return _CONTROL.sub(lambda m: f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100 else f"\\u{ord(m.group()):04x}",
+                        text)
+
+
+def _out(text: str, end: str = "\n") -> None:
+    sys.stdout.write(safe(text) + end)
+    sys.stdout.flush()
+
+
+def _err(text: str) -> None:
+    sys.stderr.write(safe(text) + "\n")
+    sys.stderr.flush()
 
 EPILOG = """examples:
   controlproofs list
@@ -34,6 +67,8 @@ def _pairs(items, what: str) -> dict:
         name, sep, value = item.partition("=")
         if not sep or not name.strip() or not value.strip():
             raise InputError(f"{what} {item!r}: expected NAME=VALUE")
+        if name.strip() in out:
+            raise InputError(f"{what} {name.strip()!r} is given twice; give it once")
         out[name.strip()] = value.strip()
     return out
 
@@ -44,9 +79,9 @@ def _numbers(items, what: str) -> dict:
         try:
             value = float(text)
         except ValueError:
-            raise InputError(f"{what} {name}={text}: {text!r} is not a number") from None
+            raise InputError(f"{what} {name}: {text!r} is not a number") from None
         if not math.isfinite(value):
-            raise InputError(f"{what} {name}={text}: not a finite number")
+            raise InputError(f"{what} {name}={text!r}: not a finite number")
         out[name] = value
     return out
 
@@ -92,6 +127,25 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
+def _output_folder(out: str) -> "Path":
+    """The folder ``figures`` writes to, checked before anything is drawn."""
+    from pathlib import Path
+
+    if not out or not out.strip():
+        raise InputError("--out '': give a folder to write to")
+    path = Path(out)
+    if any(len(part.encode()) > 255 for part in path.parts):
+        raise InputError(f"--out {out!r}: a name in the path is longer than 255 bytes")
+    if path.exists() and not path.is_dir():
+        raise InputError(f"--out {out!r}: is a file, not a folder")
+    probe = path
+    while not probe.exists():
+        probe = probe.parent
+    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
+        raise InputError(f"--out {out!r}: {str(probe)!r} cannot be written")
+    return path
+
+
 def _cmd_figures(args) -> int:
     from .portraits import figure_names, get_figure
 
@@ -100,13 +154,18 @@ def _cmd_figures(args) -> int:
     if args.names and not chosen:
         raise InputError(f"no figure matches {' '.join(args.names)}; figures are {', '.join(names)}")
     if args.list:
-        print("\n".join(chosen))
+        _out("\n".join(chosen))
         return 0
+    folder = _output_folder(args.out)
     from .plotting import plot_figure, save_figure
 
     for name in chosen:
-        for path in save_figure(plot_figure(get_figure(name)), f"{args.out}/{name.replace('/', '--')}"):
-            print(path)
+        try:
+            paths = save_figure(plot_figure(get_figure(name)), folder / name.replace("/", "--"))
+        except OSError as err:
+            raise InputError(f"--out {args.out!r}: cannot write {name} ({err.strerror or err})") from None
+        for path in paths:
+            _out(str(path))
     return 0
 
 
@@ -116,7 +175,7 @@ def _cmd_list(args) -> int:
     from .report import claim_summary
 
     summaries = [claim_summary(c) for c in find_claims(args.ids)]
-    print(json.dumps(summaries, indent=2) if args.json else render_list(summaries), end="\n" if args.json else "")
+    _out(json.dumps(summaries, indent=2) if args.json else render_list(summaries), end="\n" if args.json else "")
     return 0
 
 
@@ -128,27 +187,60 @@ def _cmd_derive(args) -> int:
     fmt = "json" if args.json else args.format
     data = [derivation_dict(c) for c in find_claims([args.id])]
     if fmt == "json":
-        print(json.dumps(data[0] if len(data) == 1 else data, indent=2))
+        _out(json.dumps(data[0] if len(data) == 1 else data, indent=2))
     else:
         render = render_derivation_text if fmt == "text" else render_derivation_latex
-        print("\n".join(render(d) for d in data), end="")
+        _out("\n".join(render(d) for d in data), end="")
     return 0
 
 
-def _cmd_check(args) -> int:
-    from .render import render_check_text
-    from .report import check_report, default_jobs
+class _Progress:
+    """``[12/44] id`` on stderr, rewritten in place, only when stderr is a terminal."""
 
-    if args.draws < 1:
-        raise InputError(f"--draws {args.draws}: must be at least 1")
-    if args.jobs is not None and args.jobs < 1:
-        raise InputError(f"--jobs {args.jobs}: must be at least 1")
+    def __init__(self, total: int, enabled: bool):
+        self.total, self.enabled, self.done = total, enabled and sys.stderr.isatty(), 0
+
+    def step(self, cid: str) -> None:
+        self.done += 1
+        if self.enabled:
+            sys.stderr.write(f"\r\x1b[K[{self.done}/{self.total}] {safe(cid)}")
+            sys.stderr.flush()
+
+    def clear(self) -> None:
+        if self.enabled:
+            sys.stderr.write("\r\x1b[K")
+            sys.stderr.flush()
+
+
+def _cmd_check(args) -> int:
+    from .claims import MAX_DRAWS
+    from .render import render_check_entry, render_check_summary
+    from .report import default_jobs, plan_check, run_checks, summarize
+
+    if args.draws < 1 or args.draws > MAX_DRAWS:
+        raise InputError(f"--draws {args.draws}: must be from 1 to {MAX_DRAWS}")
+    if args.seed < 0 or args.seed >= 2 ** 63:
+        raise InputError(f"--seed {args.seed}: must be a whole number from 0 to 2**63 - 1")
+    if args.jobs is not None and not 1 <= args.jobs <= 64:
+        raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
     fixed = _numbers(args.param, "--param")
     answers = _pairs(args.answer, "--answer")
-    report = check_report(args.ids, args.seed, args.draws, fixed, answers, args.jobs or default_jobs())
-    print(json.dumps(report, indent=2) if args.json else render_check_text(report), end="\n" if args.json else "")
-    ok = report["summary"]["failed"] == 0 and all(
-        a["verdict"] == "right" for c in report["claims"] for a in c["answers"].values())
+    jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers)
+    entries = []
+    progress = _Progress(len(jobs), not args.json)
+    for entry in run_checks(jobs, args.jobs or default_jobs()):
+        entries.append(entry)
+        progress.step(entry["id"])
+        if not args.json:
+            progress.clear()
+            _out(render_check_entry(entry), end="")
+    progress.clear()
+    summary = summarize(entries)
+    if args.json:
+        _out(json.dumps({"claims": entries, "summary": summary}, indent=2))
+    else:
+        _out(render_check_summary(summary), end="")
+    ok = summary["failed"] == 0 and summary["answers"]["wrong"] == 0 and summary["answers"]["unproved"] == 0
     return 0 if ok else 1
 
 
@@ -157,11 +249,17 @@ def _cmd_simulate(args) -> int:
 
     from .claims import validate_fixed
     from .expressions import parse_expression
+    from .limits import SIMULATION_SECONDS, time_limit
     from .model import t
     from .registry import find_claims
-    from .simulation import simulate_loop
+    from .simulation import DivergenceError, simulate_loop, validate_disturbance
 
-    claim = find_claims([args.id])[0]
+    claims = find_claims([args.id])
+    loops = {c.loop for c in claims}
+    if len(loops) > 1:
+        raise InputError(f"{args.id!r} selects {len(claims)} claims with {len(loops)} different loops; simulate one of "
+                         f"them: {', '.join(c.id for c in claims)}")
+    claim = claims[0]
     loop = claim.loop
     fixed = _numbers(args.param, "--param")
     known = {p.name: p.symbol for p in claim.parameters} | {p.name: p for p in loop.parameters}
@@ -187,13 +285,22 @@ def _cmd_simulate(args) -> int:
     for name in x0:
         if name not in states:
             raise InputError(f"--x0 {name}: not a state of {claim.id} (states: {', '.join(states)})")
+        if abs(x0[name]) > 1e6:
+            raise InputError(f"--x0 {name}={x0[name]:g}: initial states up to 1e6 in magnitude are supported")
     x0 = {name: x0.get(name, 1.0 if i == 0 else 0.0) for i, name in enumerate(states)}
-    if not (math.isfinite(args.t_end) and args.t_end > 0):
-        raise InputError(f"--t-end {args.t_end}: must be a positive number")
+    if not (math.isfinite(args.t_end) and 1e-6 <= args.t_end <= 1e5):
+        raise InputError(f"--t-end {args.t_end:g}: must be from 1e-06 to 1e+05")
     if not 2 <= args.samples <= 1_000_000:
         raise InputError(f"--samples {args.samples}: must be from 2 to 1000000")
-    traj = simulate_loop(loop, params, x0, disturbance, args.t_end, args.samples)
-    sys.stdout.write(traj.to_csv())
+    validate_disturbance(disturbance, params, args.t_end, "--disturbance")
+    with time_limit(SIMULATION_SECONDS, f"simulating {claim.id} to t = {args.t_end:g}"):
+        try:
+            traj = simulate_loop(loop, params, x0, disturbance, args.t_end, args.samples)
+        except DivergenceError as err:
+            _out(err.partial.to_csv(), end="")
+            _err(f"controlproofs: {err}")
+            return 0
+    _out(traj.to_csv(), end="")
     return 0
 
 
@@ -201,18 +308,46 @@ COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simu
             "figures": _cmd_figures}
 
 
+class _Stop(BaseException):
+    """SIGTERM or SIGHUP: end the run (and its workers) as Ctrl-C does."""
+
+
+def _on_signal(signum, _frame):
+    raise _Stop(signal.Signals(signum).name)
+
+
 def main(argv=None) -> int:
+    wants_json = "--json" in (sys.argv[1:] if argv is None else list(argv))
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _on_signal)
     try:
         args = _parser().parse_args(argv)
         return COMMANDS[args.command](args)
     except InputError as err:
-        print(f"controlproofs: error: {err}", file=sys.stderr)
+        _err(f"controlproofs: error: {_one_line(err)}")
         return 2
-    except (DerivationError, SimulationError) as err:
-        print(f"controlproofs: {type(err).__name__}: {err}", file=sys.stderr)
-        return 1
-    except KeyboardInterrupt:
-        return 130
+    except (KeyboardInterrupt, _Stop) as err:
+        _err(f"controlproofs: interrupted{f' by {err}' if isinstance(err, _Stop) else ''}; stopped")
+        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # the reader went away (| head): say nothing more, as other tools do
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_PIPE
+    except Exception as err:  # a fault of ours: never exit 1 (wrong answer) or 2 (bad input)
+        message = f"{type(err).__name__}: {_one_line(err)}"
+        if wants_json:
+            try:
+                _out(json.dumps({"error": {"kind": "internal", "message": message}}))
+            except OSError:
+                pass
+        _err(f"controlproofs: internal error (a bug in controlproofs, please report it): {message}")
+        return EXIT_BUG
+
+
+def _one_line(err: BaseException) -> str:
+    text = " ".join(str(err).split())
+    return text if len(text) <= 400 else text[:397] + "..."
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -6,10 +6,11 @@ Figures are made with ``matplotlib.figure.Figure`` directly (no pyplot state), a
 
 from __future__ import annotations
 
+import os
 import textwrap
+from pathlib import Path
 
 import numpy as np
-from pathlib import Path
 
 from matplotlib.figure import Figure
 
@@ -87,6 +88,13 @@ def save_figure(fig: Figure, stem: str | Path) -> tuple:
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = (stem.with_suffix(".png"), stem.with_suffix(".svg"))
-    fig.savefig(paths[0], dpi=120)
-    fig.savefig(paths[1])
+    for path, options in zip(paths, ({"dpi": 120}, {})):
+        # written beside the target and renamed into place: an interrupted run leaves no half file
+        partial = path.with_name(f".{path.name}.partial")
+        try:
+            fig.savefig(partial, format=path.suffix[1:], **options)
+            os.replace(partial, path)
+        finally:
+            if partial.exists():
+                partial.unlink()
     return paths

@@ -44,22 +44,34 @@ def render_derivation_latex(d: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render_check_text(report: dict) -> str:
-    lines = []
-    for c in report["claims"]:
-        n = c["numeric"]
-        status = "passed" if c["passed"] else "FAILED"
-        numeric = n["status"]
-        if n["status"] != "skipped":
-            numeric += f" (max error {_err(n['max_error'])}, tolerance {n['tolerance']:g}, {n['draws']} draws, seed {n['seed']})"
-        lines.append(f"{status:6}  {c['id']}: symbolic {c['symbolic']}, numeric {numeric}")
-        for q in c["details"]:
-            if q["symbolic"] != "proved" or q["numeric"] == "failed":
-                lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: {q['evidence']}")
-        for name, a in c["answers"].items():
-            lines.append(f"        answer {name} = {a['given']}: {a['verdict'].upper()}")
-            lines += ["          " + line for line in textwrap.wrap(a["reason"], 96)]
-    s = report["summary"]
-    total = s["passed"] + s["failed"]
-    lines.append(f"{s['passed']} of {total} claims passed" + (f", {s['failed']} failed" if s["failed"] else ""))
+def render_check_entry(c: dict) -> str:
+    """The lines of one claim of a ``check`` report."""
+    n = c["numeric"]
+    status = "passed" if c["passed"] else "FAILED"
+    numeric = n["status"]
+    if n["status"] != "skipped":
+        numeric += f" (max error {_err(n['max_error'])}, tolerance {_err(n['tolerance'])}, {n['draws']} draws, seed {n['seed']})"
+    lines = [f"{status:6}  {c['id']}: symbolic {c['symbolic']}, numeric {numeric}"]
+    for q in c["details"]:
+        if q["symbolic"] != "proved" or q["numeric"] == "failed":
+            lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: {q['evidence']}")
+    for name, a in c["answers"].items():
+        lines.append(f"        answer {name} = {a['given']}: {a['verdict'].upper()}")
+        lines += ["          " + line for line in textwrap.wrap(a["reason"], 96)]
     return "\n".join(lines) + "\n"
+
+
+def render_check_summary(s: dict) -> str:
+    """``44 of 44 claims passed``, and how the answers fared."""
+    total = s["passed"] + s["failed"]
+    line = f"{s['passed']} of {total} claims passed" + (f", {s['failed']} failed" if s["failed"] else "")
+    answers = s.get("answers", {})
+    given = sum(answers.values())
+    if given:
+        parts = [f"{answers[g]} {g}" for g in ("right", "wrong", "unproved") if answers.get(g)]
+        line += f"; {given} answer{'s' if given > 1 else ''}: {', '.join(parts)}"
+    return line + "\n"
+
+
+def render_check_text(report: dict) -> str:
+    return "".join(render_check_entry(c) for c in report["claims"]) + render_check_summary(report["summary"])

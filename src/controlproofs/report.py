@@ -10,14 +10,15 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
-from typing import Mapping, Sequence
+import signal
+from typing import Iterator, Mapping, Sequence
 
 import sympy as sp
 from sympy.printing.str import StrPrinter
 
 from .analysis.conditions import describe
 
-from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim
+from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers
 from .errors import InputError
 from .registry import claim_ids, get_claim, resolve
 
@@ -109,24 +110,29 @@ def verdict_dict(verdict: Verdict) -> dict:
     }
 
 
-def _check_one(job) -> tuple:
-    """Check one claim; also say which fixed parameters and answers applied to it."""
+def _check_one(job) -> dict:
+    """Check one claim with the fixed parameters and answers that apply to it."""
     cid, seed, draws, fixed, answers = job
-    claim = get_claim(cid)
-    names = {q.name for q in claim.quantities}
-    mine = {k: v for k, v in answers.items() if k in names}
-    used = {p.name for p in claim.parameters} & set(fixed)
-    return verdict_dict(check_claim(claim, seed, draws, fixed, mine)), used, set(mine)
+    return verdict_dict(check_claim(get_claim(cid), seed, draws, fixed, answers))
 
 
-def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
-                 fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
-                 jobs: int = 1) -> dict:
-    """Check the selected claims (all when ``ids`` is empty): ``{"claims": [...], "summary": {...}}``.
+def _worker_start() -> None:
+    """A worker ignores Ctrl-C (the parent ends it) and dies with its parent (Linux)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGHUP, signal.SIG_DFL)
+    try:
+        import ctypes
 
-    ``jobs > 1`` checks claims in that many forked worker processes; results keep lecture
-    order. A fixed parameter or an answer applies to the selected claims that have a parameter
-    or quantity of that name.
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):  # pragma: no cover - not Linux
+        pass
+
+
+def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+               fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> list:
+    """The jobs of a ``check``, validated before any check runs: one ``(id, seed, draws, fixed,
+    answers)`` per selected claim, with the fixed parameters and answers that apply to it.
 
     Raises
     ------
@@ -136,28 +142,62 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     """
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
-    work = [(c, seed, draws, fixed, answers) for c in selected]
-    jobs = max(1, min(jobs, len(work)))
-    if "fork" not in multiprocessing.get_all_start_methods():
-        jobs = 1  # workers inherit the imported derivations by fork; without it, check in this process
-    if jobs == 1:
-        results = [_check_one(w) for w in work]
-    else:
-        # one claim a job, the later sections first: their switching and stiff sweeps cost most,
-        # so the workers finish together; results come back in lecture order
-        with multiprocessing.get_context("fork").Pool(jobs) as pool:
-            results = pool.map(_check_one, work[::-1], chunksize=1)[::-1]
-    used_params = set().union(*(r[1] for r in results))
-    used_answers = set().union(*(r[2] for r in results))
+    used_params, used_answers, jobs = set(), set(), []
+    for cid in selected:
+        claim = get_claim(cid)
+        mine_fixed = {k: v for k, v in fixed.items() if k in {p.name for p in claim.parameters}}
+        mine = {k: v for k, v in answers.items() if k in {q.name for q in claim.quantities}}
+        used_params |= set(mine_fixed)
+        used_answers |= set(mine)
+        jobs.append((cid, seed, draws, mine_fixed, mine))
     for name in fixed:
         if name not in used_params:
             raise InputError(f"--param {name}: no selected claim has a parameter {name!r}")
     for name in answers:
         if name not in used_answers:
             raise InputError(f"--answer {name}: no selected claim has a quantity {name!r}")
-    entries = [r[0] for r in results]
+    for cid, seed_, draws_, mine_fixed, mine in jobs:  # every input error before any work
+        validate_answers(get_claim(cid), seed_, draws_, mine_fixed, mine)
+    return jobs
+
+
+def run_checks(jobs: list, workers: int = 1) -> Iterator[dict]:
+    """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
+    before it are done. ``workers > 1`` checks in that many forked processes."""
+    workers = max(1, min(workers, len(jobs)))
+    if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
+        # without fork the workers would not inherit the derived claims: check in this process
+        for job in jobs:
+            yield _check_one(job)
+        return
+    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
+    try:
+        yield from pool.imap(_check_one, jobs, chunksize=1)
+        pool.close()
+    finally:
+        pool.terminate()
+        pool.join()
+
+
+def summarize(entries: list) -> dict:
     passed = sum(e["passed"] for e in entries)
-    return {"claims": entries, "summary": {"passed": passed, "failed": len(entries) - passed}}
+    grades = [a["verdict"] for e in entries for a in e["answers"].values()]
+    return {"passed": passed, "failed": len(entries) - passed,
+            "answers": {g: grades.count(g) for g in ("right", "wrong", "unproved")}}
+
+
+def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                 fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
+                 jobs: int = 1) -> dict:
+    """Check the selected claims (all when ``ids`` is empty): ``{"claims": [...], "summary": {...}}``.
+
+    ``jobs > 1`` checks claims in that many forked worker processes; results keep lecture
+    order. A fixed parameter or an answer applies to the selected claims that have a parameter
+    or quantity of that name. Every input is validated before any check runs (see
+    :func:`plan_check`).
+    """
+    entries = list(run_checks(plan_check(ids, seed, draws, fixed, answers), jobs))
+    return {"claims": entries, "summary": summarize(entries)}
 
 
 def default_jobs() -> int:

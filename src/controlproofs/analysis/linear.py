@@ -62,56 +62,157 @@ def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     return Result({"eigenvalues": sp.Tuple(*values)}, steps)
 
 
+#: The small positive symbol that stands in for a zero in the first column (the epsilon method).
+EPSILON = sp.Symbol("epsilon", positive=True)
+#: Seconds the Routh-Hurwitz analysis of one polynomial may take.
+ROUTH_SECONDS = 10.0
+
+
+#: Entries larger than this (in operations) are kept as they come, unsimplified, as SymPy's own
+#: table does in its EXRAW domain: simplifying a 25-symbol quartic's entries takes minutes.
+SMALL_ENTRY = 200
+
+
+def _entry(expr: sp.Expr) -> sp.Expr:
+    """A Routh entry, cancelled while it is small."""
+    return sp.cancel(sp.together(expr)) if sp.count_ops(expr) < SMALL_ENTRY else expr
+
+
+def _is_zero_entry(expr: sp.Expr) -> bool:
+    """Zero for every parameter value; a large entry is tested only structurally."""
+    if expr.is_zero:
+        return True
+    return sp.count_ops(expr) < SMALL_ENTRY and sp.simplify(expr) == 0
+
+
+def _real_coefficients(char_poly: sp.Expr, var: sp.Symbol) -> list:
+    try:
+        coeffs = sp.Poly(sp.expand(char_poly), var).all_coeffs()
+    except (sp.PolynomialError, sp.GeneratorsNeeded) as err:
+        raise DerivationError(f"{char_poly} is not a polynomial in {var} ({err})") from None
+    if all(c == 0 for c in coeffs):
+        raise DerivationError("the zero polynomial has no roots to locate; Routh-Hurwitz needs a non-zero polynomial")
+    if any(c.has(sp.I) or c.is_real is False for c in coeffs):
+        raise DerivationError(f"{char_poly} has complex coefficients; the Routh array needs real ones")
+    return coeffs
+
+
+def routh_table(char_poly: sp.Expr, var: sp.Symbol = s) -> tuple:
+    """The Routh array of ``char_poly`` and what was done on the way.
+
+    A zero in the first column (for every parameter value) is replaced by :data:`EPSILON`, a
+    small positive number (the epsilon method); a row of zeros is replaced by the coefficients of
+    the derivative of the auxiliary polynomial formed from the row above, as SymPy's
+    ``routh_table`` does.
+
+    Returns
+    -------
+    (rows, events)
+        ``rows``: lists of entries, highest power first; ``events``: ``(row, "epsilon" | "zero
+        row")`` for each such replacement.
+    """
+    coeffs = _real_coefficients(char_poly, var)
+    while coeffs and coeffs[0] == 0:
+        coeffs = coeffs[1:]
+    n = len(coeffs) - 1
+    width = n // 2 + 1
+    rows = [coeffs[0::2], coeffs[1::2]]
+    rows = [r + [sp.Integer(0)] * (width - len(r)) for r in rows]
+    events = []
+    for k in range(2, n + 1):
+        above, top = rows[-1], rows[-2]
+        if all(_is_zero_entry(e) for e in above):
+            # auxiliary polynomial of the row above: degree n - k + 2, every other power
+            degree = n - k + 2
+            aux = sum(c * var ** (degree - 2 * j) for j, c in enumerate(top) if degree - 2 * j >= 0)
+            derivative = sp.Poly(sp.diff(aux, var), var).all_coeffs()[0::2]
+            above = [sp.expand(c) for c in derivative] + [sp.Integer(0)] * (width - len(derivative))
+            rows[-1] = above
+            events.append((k - 1, "zero row"))
+        pivot = above[0]
+        if _is_zero_entry(pivot):
+            above = [EPSILON] + above[1:]
+            rows[-1] = above
+            pivot = EPSILON
+            events.append((k - 1, "epsilon"))
+        new = [_entry((pivot * top[j + 1] - top[0] * above[j + 1]) / pivot) for j in range(width - 1)]
+        rows.append(new + [sp.Integer(0)])
+    if n >= 1 and all(_is_zero_entry(e) for e in rows[n]):
+        events.append((n, "zero row"))
+    return rows[: n + 1], tuple(events)
+
+
 def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
     """The Routh array of ``char_poly`` (rows of symbolic entries, highest power first)."""
-    coeffs = sp.Poly(char_poly, var).all_coeffs()
-    n = len(coeffs) - 1
-    rows = [coeffs[0::2], coeffs[1::2]]
-    width = len(rows[0])
-    rows = [r + [sp.Integer(0)] * (width - len(r)) for r in rows]
-    for _ in range(n - 1):
-        above, top = rows[-1], rows[-2]
-        pivot = above[0]
-        if sp.simplify(pivot) == 0:
-            raise DerivationError(f"the Routh array of {char_poly} has a zero in its first column; "
-                                  "the epsilon method is not implemented")
-        new = [sp.cancel((pivot * top[j + 1] - top[0] * above[j + 1]) / pivot) for j in range(width - 1)]
-        rows.append(new + [sp.Integer(0)])
-    return rows[: n + 1]
+    return routh_table(char_poly, var)[0]
 
 
 def derive_hurwitz(char_poly: sp.Expr, var: sp.Symbol = s, region: sp.Basic = sp.true) -> Result:
     """Routh-Hurwitz conditions for ``char_poly`` with symbolic coefficients, of any degree.
 
     All roots have negative real part iff the first column of the Routh array has no sign
-    change. Each entry ``c_i`` gives the condition ``c_i c_0 > 0``; factors that are positive
-    by assumption or in ``region`` (the claim's admissible range, e.g. ``k_d > -1``) are
-    dropped.
+    change and no zero. Each entry ``c_i`` gives the condition ``c_i c_0 > 0``; factors that are
+    positive by assumption or in ``region`` (the claim's admissible range, e.g. ``k_d > -1``) are
+    dropped. A zero in the first column for every parameter value (handled by the epsilon method)
+    or a row of zeros (roots symmetric about the origin) means no parameter value is stable: the
+    condition is ``False``, and the steps say why.
+
+    Raises
+    ------
+    DerivationError
+        For the zero polynomial, complex coefficients, or an analysis over :data:`ROUTH_SECONDS`.
 
     Returns
     -------
     Result
-        ``hurwitz`` (an ``And`` of relationals) and ``routh_column``.
+        ``hurwitz`` (an ``And`` of relationals, or ``False``) and ``routh_column``.
 
     Examples
     --------
     >>> k_p, k_i = sp.symbols("k_p k_i", real=True)
     >>> derive_hurwitz(s**2 + k_p*s + k_i)["hurwitz"]
     (k_i > 0) & (k_p > 0)
+    >>> derive_hurwitz(s**3 + s**2 + 4*s + 4)["hurwitz"]
+    False
     """
-    rows = routh_array(char_poly, var)
+    from ..limits import LimitError, time_limit
+
+    try:
+        with time_limit(ROUTH_SECONDS, f"the Routh-Hurwitz analysis of a degree-{sp.degree(char_poly, var)} polynomial"):
+            return _hurwitz(char_poly, var, region)
+    except LimitError as err:
+        raise DerivationError(str(err)) from None
+
+
+def _hurwitz(char_poly, var, region) -> Result:
+    rows, events = routh_table(char_poly, var)
     column = [r[0] for r in rows]
     steps = [Step("The Routh array has the first column", sp.Matrix(column))]
+    refs = ("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",)
+    if events:
+        for row, kind in events:
+            text = (f"Row {row} starts with 0 for every parameter value: it is replaced by a small epsilon > 0"
+                    if kind == "epsilon" else f"Row {row} is a row of zeros: the polynomial has roots symmetric about "
+                    "the origin (it is replaced by the derivative of the auxiliary polynomial)")
+            steps.append(Step(text + "."))
+        steps.append(Step("A zero in the first column means a root with non-negative real part: no parameter value is "
+                          "asymptotically stable:", sp.false))
+        return Result({"hurwitz": sp.false, "routh_column": sp.Tuple(*column)}, tuple(steps), references=refs)
     positive = positives_of(region)
-    atoms = normalize_condition(sp.And(*[sp.StrictGreaterThan(sp.expand(c * column[0]), 0)
-                                         for c in column[1:]]), positive)
-    cond = condition_from_atoms(atoms)
+    products = [c * column[0] for c in column[1:]]
+    small = all(sp.count_ops(p) < SMALL_ENTRY for p in products)
+    relations = [sp.StrictGreaterThan(sp.expand(p) if small else p, 0) for p in products]
+    try:
+        cond = condition_from_atoms(normalize_condition(sp.And(*relations), positive)) if small else sp.And(*relations)
+    except (TypeError, ValueError, sp.PolynomialError):
+        cond = sp.And(*relations)  # a form SymPy cannot factor is kept as the array gives it
+    if len(column) == 1:
+        cond = sp.true if column[0] != 0 else sp.false
     text = "No sign change in the first column"
     if region is not sp.true:
         text += f" (with {region})"
     steps.append(Step(text + ":", cond))
-    return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps),
-                  references=("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",))
+    return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps), references=refs)
 
 
 def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:

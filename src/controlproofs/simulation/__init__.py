@@ -13,6 +13,7 @@ from .smooth import (Trajectory, compile_expression, compile_signal, control_alo
 from .delay import simulate_delay
 from .fixed_step import simulate_fixed_step
 from .switching import SwitchingTrajectory, simulate_switching
+from ..errors import InputError, SimulationError
 
 
 
@@ -31,23 +32,116 @@ def method_for(loop) -> str:
     return "fixed-step" if roots else "switching"
 
 
+#: Where a simulated state counts as diverged.
+DIVERGED = 1e12
+#: The most steps the fixed-step scheme takes for ``simulate`` (200 s at ``h = 1e-4``).
+MAX_FIXED_STEPS = 2_000_000
+#: The most intervals of the method of steps.
+MAX_DELAY_INTERVALS = 20_000
+
+
+class DivergenceError(SimulationError):
+    """The trajectory left every bound; ``partial`` holds it up to there."""
+
+    def __init__(self, message: str, partial: Trajectory):
+        super().__init__(message)
+        self.partial = partial
+
+
 def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, samples: int = 201) -> Trajectory:
-    """Simulate ``loop`` by the method :func:`method_for` picks, at ``samples`` evenly spaced times."""
+    """Simulate ``loop`` by the method :func:`method_for` picks, at ``samples`` evenly spaced times.
+
+    Raises
+    ------
+    DivergenceError
+        When a state passes :data:`DIVERGED` in magnitude (with the trajectory up to then).
+    InputError
+        When the run would take more steps than its method allows.
+    """
     import numpy as np
 
     kind = method_for(loop)
     if kind == "smooth":
-        return simulate(loop, params, x0, disturbance, t_end, samples=samples)
+        def blowup(_t, x):
+            return DIVERGED - np.max(np.abs(x))
+        blowup.terminal, blowup.direction = True, -1
+        traj = simulate(loop, params, x0, disturbance, t_end, samples=samples, events=[blowup])
+        if len(traj.events[0]):
+            where = traj.event_states[0][0]
+            i = int(np.argmax(np.abs(where)))
+            raise DivergenceError(f"the trajectory diverged: |{traj.names[i]}| passed {DIVERGED:g} at t = "
+                                  f"{traj.events[0][0]:.6g} (the loop is unstable at these parameters); rows stop there",
+                                  traj)
+        return traj
     if kind == "switching":
         return simulate_switching(loop, params, x0, disturbance, t_end, samples=samples)
     if kind == "delay":
+        lag = float(params[loop.delays[0][2].name])
+        if t_end / lag > MAX_DELAY_INTERVALS:
+            raise InputError(f"the method of steps would take {t_end / lag:.3g} intervals of h = {lag:g} (at most "
+                             f"{MAX_DELAY_INTERVALS}); shorten --t-end or lengthen h")
         return simulate_delay(loop, params, x0, disturbance, t_end, samples)
-    traj = simulate_fixed_step(loop, params, x0, disturbance, t_end, h=1e-4, every=1)
+    h = 1e-4
+    steps = int(round(t_end / h))
+    if steps > MAX_FIXED_STEPS:
+        raise InputError(f"the fixed-step scheme (explicit Euler, h = {h:g}) takes at most {MAX_FIXED_STEPS * h:g} s; "
+                         f"--t-end {t_end:g} is longer")
+    every = max(1, steps // (4 * samples))
+    traj = simulate_fixed_step(loop, params, x0, disturbance, t_end, h=h, every=every)
     ts = np.linspace(0.0, t_end, samples)
     y = np.array([np.interp(ts, traj.t, row) for row in traj.y])
     return Trajectory(ts, traj.names, y, traj.method, 0.0, 0.0, traj.nfev)
 
 
-__all__ = ["method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
+def validate_disturbance(disturbance, params, t_end: float, what: str = "disturbance") -> None:
+    """Refuse a disturbance that is not a finite real signal the integrators can follow on
+    ``[0, t_end]``: a condition or a list, complex, infinite or singular inside the horizon, or
+    oscillating faster than any step can follow.
+
+    Raises
+    ------
+    ExpressionError
+        Naming what is wrong and where.
+    """
+    import numpy as np
+    import sympy as sp
+
+    from ..errors import ExpressionError
+    from ..expressions import is_condition
+
+    expr = sp.sympify(disturbance)
+    if isinstance(expr, sp.Tuple) or is_condition(expr):
+        raise ExpressionError(f"{what}: expected an expression in t, not a {'list' if isinstance(expr, sp.Tuple) else 'condition'}")
+    if expr.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
+        raise ExpressionError(f"{what}: {expr} is not finite")
+    values = {s: params[s.name] for s in expr.free_symbols if s.name in params and s.name != "t"}
+    signal = expr.subs(values)
+    time = next((s for s in signal.free_symbols if s.name == "t"), sp.Symbol("t", real=True))
+    if signal.free_symbols - {time}:
+        raise ExpressionError(f"{what}: {', '.join(sorted(map(str, signal.free_symbols - {time})))} have no value")
+    _, den = sp.fraction(sp.together(signal))
+    if den.has(time):
+        try:
+            poles = [r for r in sp.solve(den, time) if r.is_real and 0 <= float(r) <= t_end]
+        except (NotImplementedError, TypeError, ValueError):
+            poles = []
+        if poles:
+            raise ExpressionError(f"{what}: {expr} is singular at t = {float(poles[0]):.6g}, inside [0, {t_end:g}]")
+    ts = np.linspace(0.0, t_end, 20001)
+    fn = compile_expression(signal, [time], vectorized=True)
+    with np.errstate(all="ignore"):
+        v = np.broadcast_to(np.asarray(fn(ts), dtype=complex), ts.shape)
+    bad = ~np.isfinite(v) | (np.abs(v) > DIVERGED)
+    if bad.any():
+        raise ExpressionError(f"{what}: {expr} is infinite or singular near t = {ts[np.argmax(bad)]:.6g}")
+    if np.max(np.abs(v.imag)) > 1e-12 * (1 + np.max(np.abs(v.real))):
+        raise ExpressionError(f"{what}: {expr} is complex; a disturbance is real")
+    turns = int(np.count_nonzero(np.diff(np.sign(np.diff(v.real))) != 0))
+    if turns > len(ts) // 10:
+        raise ExpressionError(f"{what}: {expr} oscillates faster than the simulation can follow on [0, {t_end:g}] "
+                              f"({turns} turning points in {len(ts)} samples)")
+
+
+__all__ = ["DivergenceError", "validate_disturbance", "method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
            "loop_jacobian", "numeric_jacobian", "simulate", "simulate_fixed_step", "simulate_switching",
            "simulate_unsolved"]

@@ -28,7 +28,11 @@ from ..model import ClosedLoop, rate, t
 
 NEWTON_TOL = 1e-13
 MAX_NEWTON = 20
-_SCALAR = [{"sign": lambda x: float(np.sign(x)), "Heaviside": lambda x: float(x > 0)}, "math"]
+def _heaviside(x, at_zero=0.5):
+    return 1.0 if x > 0 else (float(at_zero) if x == 0 else 0.0)
+
+
+_SCALAR = [{"sign": lambda x: float(np.sign(x)), "Heaviside": _heaviside}, "math"]
 _ARRAY = [{"sign": np.sign}, "numpy"]
 
 Signal = Callable[[float], float]

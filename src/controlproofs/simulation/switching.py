@@ -88,8 +88,10 @@ class _Modes:
         self.f = compile_expression(sp.Tuple(*self.rhs), args)
         grads = [sp.Matrix([sp.diff(sigma, x) for x in loop.states]) for sigma in self.sigmas]
         self.sigma_fns = [compile_expression(sigma, [t, *loop.states, *self.params]) for sigma in self.sigmas]
-        # sigma_i' = a_i + b_i w_i: the rate of each surface, affine in its own sign
-        self.rate = [compile_expression((grads[i].T * sp.Matrix(self.rhs))[0], args) for i in range(len(signs))]
+        # sigma_i' = a_i + b_i w_i: the rate of each surface, affine in its own sign; a surface of the
+        # disturbance (sign(sin(5 t))) moves with time, so its rate has a time derivative too
+        rates = [(grads[i].T * sp.Matrix(self.rhs))[0] + sp.diff(self.sigmas[i], t) for i in range(len(signs))]
+        self.rate = [compile_expression(r, args) for r in rates]
         # x' = J x + b in a mode, with J and b free of the states: candidates for closed-form arcs
         X = sp.Matrix(loop.states)
         J = sp.Matrix(self.rhs).jacobian(loop.states)
@@ -107,7 +109,7 @@ class _Modes:
         self.linear = lin if all(v is not None for v in lin) else None
         self.equivalent = []
         for i in range(len(signs)):
-            sdot = sp.expand((grads[i].T * sp.Matrix(self.rhs))[0])
+            sdot = sp.expand(rates[i])
             coeff = sdot.coeff(self.w[i])
             if coeff == 0 or coeff.has(self.w[i]):
                 self.equivalent.append(None)
