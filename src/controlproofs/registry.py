@@ -48,7 +48,11 @@ def resolve(ids) -> list:
     """
     known = claim_ids()
     selected = []
+    if isinstance(ids, str):
+        raise TypeError("ids must be a list of claim ids or prefixes, not one string")
     for given in ids:
+        if not isinstance(given, str):
+            raise TypeError(f"a claim id is text such as 'first-order/pd', not {type(given).__name__} {given!r}")
         prefix = given.strip().rstrip("/")
         found = [c for c in known if c == prefix or c.startswith(prefix + "/")]
         if not found:
@@ -67,6 +71,8 @@ def get_claim(cid: str):
     >>> get_claim("first-order/p/closed-loop").quantity("v_dot").derived
     d - k_p*v
     """
+    if not isinstance(cid, str):
+        raise TypeError(f"a claim id is text such as 'first-order/p/closed-loop', not {type(cid).__name__} {cid!r}")
     found = resolve([cid])
     if found != [cid]:
         raise InputError(f"{cid!r} names {len(found)} claims; give one of {', '.join(found)}")

@@ -142,6 +142,9 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
     """
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
+    if not fixed and not answers:
+        # nothing to validate: the workers derive the claims, in parallel
+        return [(cid, seed, draws, {}, {}) for cid in selected]
     used_params, used_answers, jobs = set(), set(), []
     for cid in selected:
         claim = get_claim(cid)

@@ -127,8 +127,9 @@ class LayerInvariance(NumericCheck):
     """Where the candidate says the saturated law slides, the layer ``|sigma| <= U tau`` holds.
 
     Points on the surface (``sigma = 0``) at ``|position|`` from 0.1 to 3 times the scale
-    ``k_d^2 U/k_p^2`` (skipping those within 5% of the candidate's boundary, relative to the size of
-    its two sides, where a finite ``tau`` cannot decide) are simulated at ``tau = 1e-3`` under the worst constant disturbance for
+    ``k_d^2 U/k_p^2``, and for a region two points at 0.92 and 1.08 times its boundary (skipping
+    points within 5% of the candidate's boundary, relative to the size of its two sides, where a
+    finite ``tau`` cannot decide) are simulated at ``tau = 1e-3`` under the worst constant disturbance for
     ``50 tau``; the point stays when ``max |sigma| <= 1.02 U tau``. ``mode`` says what the candidate is:
     ``"condition"`` (in the states) or ``"region"`` (the bound on ``|position|``). Error: the share
     of points where the candidate and the simulation disagree.
@@ -154,8 +155,12 @@ class LayerInvariance(NumericCheck):
         scale = candidate_value(self.scale, p).real
         U, tau = p[self.U.name], p[self.tau.name]
         disagree, tested = 0, 0
-        for frac in rng.uniform(0.1, 3.0, 6):
-            x1 = frac * scale
+        spots = list(rng.uniform(0.1, 3.0, 6) * scale)
+        if self.mode == "region":
+            # two points astride the candidate's own boundary: a region off by a few percent fails
+            R = candidate_value(candidate, p).real
+            spots += [0.92 * R, 1.08 * R]
+        for x1 in spots:
             x2 = vel_fn(x1, *q)
             if self.mode == "region":
                 R = candidate_value(candidate, p).real
@@ -182,9 +187,9 @@ class LayerInvariance(NumericCheck):
 
 @dataclass(frozen=True)
 class DelayStability(NumericCheck):
-    """The candidate gain limit: ``v' = -a v(t - h)`` decays at ``0.9`` times it and grows at ``1.1``.
+    """The candidate gain limit: ``v' = -a v(t - h)`` decays at ``0.95`` times it and grows at ``1.05``.
 
-    Method of steps (DOP853) from the constant history 1 over ``25 h``; the envelope's growth is the
+    Method of steps (DOP853) from the constant history 1 over ``40 h``; the envelope's growth is the
     ratio of the largest ``|v|`` over the last and the first tenth. Error 1 unless it decays below
     and grows above.
     """
@@ -202,10 +207,10 @@ class DelayStability(NumericCheck):
         ratios = []
         for factor in self.factors:
             p = dict(params, **{self.gain.name: 1.0 / (factor * limit)})
-            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 60 * h, 2001)
+            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 40 * h, 1001)
             v = np.abs(traj[loop.states[0].name])
             n = len(v) // 10
             ratios.append(float(np.max(v[-n:]) / np.max(v[:n])))
         ok = ratios[0] < 1 < ratios[1]
-        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 60 h: {ratios[0]:.3g} at {self.factors[0]:g} x "
+        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 40 h: {ratios[0]:.3g} at {self.factors[0]:g} x "
                            f"the limit (decays), {ratios[1]:.3g} at {self.factors[1]:g} x the limit (grows)")

@@ -14,6 +14,7 @@ most ``tolerance``. A subclass must:
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -102,39 +103,45 @@ def candidate_value(expr, params) -> complex:
     return complex(value)
 
 
+@functools.lru_cache(maxsize=256)
+def _boundary_roots(g: sp.Expr, x: sp.Symbol) -> tuple:
+    """The solutions of ``g = 0`` for ``x``, in the other symbols (solved once per relational)."""
+    try:
+        return tuple(sp.solve(g, x))
+    except (NotImplementedError, ValueError, TypeError):
+        return ()
+
+
 def boundary_draws(condition: sp.Basic, params: dict, limit: int = 4) -> list:
     """The draw moved onto the boundary of each relational of ``condition``: ``g = 0`` solved
-    exactly for one parameter at a time, the others at the draw's values made rational (real roots
+    exactly for one parameter at a time, the others at the draw's values rounded to small rationals (real roots
     that keep the symbol's sign). Each entry is ``(draw, truth)``: the draw in floats, for the
     simulation, and the truth of ``condition`` there, decided exactly (in floats a point on a
     boundary falls on either side of it)."""
     from ..analysis.conditions import relational_atoms
 
     condition = sp.sympify(condition)
-    exact = {s: sp.Rational(params[s.name]) for s in condition.free_symbols if s.name in params}
+    # the draw rounded to nearby small rationals, so the exact arithmetic stays cheap
+    exact = {s: sp.Rational(params[s.name]).limit_denominator(1000) for s in condition.free_symbols if s.name in params}
     out = []
     for rel in relational_atoms(condition):
         g = rel.lhs - rel.rhs
         for x in sorted(g.free_symbols, key=str):
             if x not in exact or any(o not in exact for o in g.free_symbols - {x}):
                 continue
-            try:
-                roots = sp.solve(g.subs({o: v for o, v in exact.items() if o != x}), x)
-            except (NotImplementedError, ValueError, TypeError):
-                continue
-            for r in roots:
+            for root in _boundary_roots(g, x):
+                r = root.subs({o: v for o, v in exact.items() if o != x})
                 value = complex(sp.N(r))
                 if abs(value.imag) > 1e-12 or (x.is_positive and not value.real > 0):
                     continue
                 truth = condition.subs({**exact, x: r})
                 if truth not in (sp.true, sp.false):
                     continue
-                out.append(({**params, x.name: value.real}, bool(truth)))
+                moved = {**params, **{o.name: float(v) for o, v in exact.items()}, x.name: value.real}
+                out.append((moved, bool(truth)))
                 if len(out) >= limit:
                     return out
     return out
-
-
 def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -> bool | None:
     """The truth of a condition at a draw (and ``extra`` values, such as states), compiled.
 

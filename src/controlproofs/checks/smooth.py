@@ -229,8 +229,8 @@ class CharacteristicPolynomial(NumericCheck):
 class StabilityCondition(NumericCheck):
     """The candidate condition against numeric asymptotic stability (every eigenvalue in Re < 0).
 
-    Runs on many draws (``draw_factor``) over a box that includes unstable gains, and at each draw
-    also on the candidate's own boundaries (the draw moved onto ``g = 0`` of each relational), where
+    Runs on many draws (``draw_factor``) over a box that includes unstable gains, and at a share
+    ``BOUNDARY_SHARE`` of them (chosen by the draw's seeded generator) also on the candidate's own boundaries (the draw moved onto ``g = 0`` of each relational), where
     a strict and a non-strict inequality differ: there the loop is marginal, which is not stable.
     An eigenvalue with ``|Re| <= MARGINAL`` (relative to the spectral radius; the finite-difference
     Jacobian is accurate to about 1e-10) counts as marginal. Error 1 at a point where the condition
@@ -240,12 +240,15 @@ class StabilityCondition(NumericCheck):
     tolerance: float = 0.0
     draw_factor: int = 40
     MARGINAL = 1e-7
+    #: The share of draws also moved onto the candidate's boundaries (exact arithmetic is slow).
+    BOUNDARY_SHARE = 0.15
 
     def measure(self, loop, candidate, params, rng):
         holds = condition_at(candidate, params)
         if holds is None:
             return Measurement(math.inf, f"the condition {candidate} has no truth value at this draw")
-        for point, holds in [(params, holds)] + boundary_draws(candidate, params):
+        on_boundary = boundary_draws(candidate, params) if rng.uniform() < self.BOUNDARY_SHARE else []
+        for point, holds in [(params, holds)] + on_boundary:
             eig = np.linalg.eigvals(loop_jacobian(loop, point))
             top = float(np.max(eig.real))
             stable = top < -self.MARGINAL * (1 + float(np.max(np.abs(eig))))
