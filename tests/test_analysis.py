@@ -52,8 +52,10 @@ def test_routh_hurwitz_fourth_order_matches_the_textbook():
 
 
 def test_routh_degenerate_first_column():
-    with pytest.raises(DerivationError, match="zero in its first column"):
-        cp.derive_hurwitz(s ** 3 + s ** 2 + s + 1)
+    """s^3 + s^2 + s + 1 = (s + 1)(s^2 + 1): a row of zeros, roots on the imaginary axis."""
+    result = cp.derive_hurwitz(s ** 3 + s ** 2 + s + 1)
+    assert result["hurwitz"] is sp.false
+    assert any("row of zeros" in step.text for step in result.steps)
 
 
 def test_equilibrium_and_amplitude():
