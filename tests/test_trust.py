@@ -162,6 +162,59 @@ def test_routh_hurwitz_of_a_large_symbolic_quartic_is_bounded():
     derive_hurwitz(sum(a[i] * s ** (i % 5) for i in range(25)))  # SymPy issue 28010: minutes before
 
 
+# cases of SymPy's own Routh table tests (sympy/physics/control/tests/test_routh_table.py)
+
+B0, B1, B3 = sp.symbols("b_0 b_1 b_3")
+A_NONPOS = sp.Symbol("a", nonpositive=True)
+
+
+@pytest.mark.parametrize("poly,expected", [
+    (s ** 6 + 2 * s ** 5 + 8 * s ** 4 + 12 * s ** 3 + 20 * s ** 2 + 16 * s + 16, sp.false),  # a row of zeros
+    (B0 + B1 * s ** 2 + B1 * s + B3 * s ** 4 + B3 * s ** 3, sp.false),                    # a symbolic zero
+    (-3 * s ** 2 - 2 * s - B0, B0 > 0),
+])
+def test_routh_cases_of_sympy(poly, expected):
+    assert derive_hurwitz(poly)["hurwitz"] == expected
+
+
+@pytest.mark.parametrize("poly", [B0 * s ** 2 + A_NONPOS * s + 3, B0 * s ** 2 + A_NONPOS * s - 3])
+def test_routh_with_a_nonpositive_coefficient_agrees_with_the_roots(poly):
+    cond = derive_hurwitz(poly)["hurwitz"]
+    for a in (0, -sp.Rational(1, 2), -2):
+        for b in (-3, -1, sp.Rational(1, 3), 2):
+            coeffs = [float(c) for c in sp.Poly(poly.subs({A_NONPOS: a, B0: b}), s).all_coeffs()]
+            stable = bool(np.max(np.roots(coeffs).real) < -1e-12) if coeffs[0] != 0 else False
+            assert bool(cond.subs({A_NONPOS: a, B0: b})) == stable, (a, b)
+
+
+def test_routh_of_sympy_issue_28010_is_bounded():
+    """A quartic in 24 symbols that SymPy 1.14's table takes minutes over."""
+    nn = dict(nonnegative=True, real=True)
+    I_L, I_T, d_L, d_T, l_L, m_L, m_T, g = sp.symbols("I_L I_T d_L d_T l_L m_L m_T g", **nn)
+    k = sp.symbols("k_00 k_01 k_02 k_03 k_10 k_11 k_12 k_13")
+    S = sp.symbols("s_00 s_01 s_02 s_03 s_10 s_11 s_12 s_13")
+    k_00, k_01, k_02, k_03, k_10, k_11, k_12, k_13 = k
+    s_00, s_01, s_02, s_03, s_10, s_11, s_12, s_13 = S
+    den = I_L*I_T + I_L*d_T**2*m_T + I_T*d_L**2*m_L + I_T*l_L**2*m_T + d_L**2*d_T**2*m_L*m_T
+    p7 = (s**4 + s**3/den*(I_L*k_13*s_13 + I_T*k_02*s_02 - I_T*k_03*s_03 - I_T*k_12*s_12 + I_T*k_13*s_13
+          + d_L**2*k_13*m_L*s_13 + d_T**2*k_02*m_T*s_02 - d_T**2*k_03*m_T*s_03 - d_T**2*k_12*m_T*s_12
+          + d_T**2*k_13*m_T*s_13 - d_T*k_03*l_L*m_T*s_03 - d_T*k_12*l_L*m_T*s_12 + 2*d_T*k_13*l_L*m_T*s_13
+          + k_13*l_L**2*m_T*s_13)
+          + s**2/den*(I_L*d_T*g*m_T - I_L*k_11*s_11 + I_T*d_L*g*m_L + I_T*g*l_L*m_T - I_T*k_00*s_00
+          + I_T*k_01*s_01 + I_T*k_10*s_10 - I_T*k_11*s_11 + d_L**2*d_T*g*m_L*m_T - d_L**2*k_11*m_L*s_11
+          + d_L*d_T**2*g*m_L*m_T + d_T**2*g*l_L*m_T**2 - d_T**2*k_00*m_T*s_00 + d_T**2*k_01*m_T*s_01
+          + d_T**2*k_10*m_T*s_10 - d_T**2*k_11*m_T*s_11 + d_T*g*l_L**2*m_T**2 + d_T*k_01*l_L*m_T*s_01
+          + d_T*k_10*l_L*m_T*s_10 - 2*d_T*k_11*l_L*m_T*s_11 + k_02*k_13*s_02*s_13 - k_03*k_12*s_03*s_12
+          - k_11*l_L**2*m_T*s_11)
+          + s/den*(d_L*g*k_13*m_L*s_13 + d_T*g*k_02*m_T*s_02 - d_T*g*k_03*m_T*s_03 - d_T*g*k_12*m_T*s_12
+          + d_T*g*k_13*m_T*s_13 + g*k_13*l_L*m_T*s_13 - k_00*k_13*s_00*s_13 + k_01*k_12*s_01*s_12
+          - k_02*k_11*s_02*s_11 + k_03*k_10*s_03*s_10)
+          + 1/den*(d_L*d_T*g**2*m_L*m_T - d_L*g*k_11*m_L*s_11 + d_T*g**2*l_L*m_T**2 - d_T*g*k_00*m_T*s_00
+          + d_T*g*k_01*m_T*s_01 + d_T*g*k_10*m_T*s_10 - d_T*g*k_11*m_T*s_11 - g*k_11*l_L*m_T*s_11
+          + k_00*k_11*s_00*s_11 - k_01*k_10*s_01*s_10))
+    assert derive_hurwitz(p7)["hurwitz"] not in (sp.true, sp.false)
+
+
 # --- 2. numeric checks that fail by measurement (the contract of every check class) ---------------
 
 def _perturbations(q):

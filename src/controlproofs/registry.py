@@ -1,16 +1,29 @@
-"""Find claims by id. Claims are built on first use, one builder at a time.
+"""Find claims by id. Claims are built on first use, one builder at a time, and cached on disk.
 
 The derivations are the package ``controlproofs.derivations`` (the repository's
 ``derivations/`` folder). Its ``TOPICS`` lists the modules in lecture order; in each, a function
 decorated with :func:`claim` builds one claim. Importing a module only registers its builders,
 so ``check first-order/p`` never derives the double integrator.
+
+A built claim is stored (pickled) in the derivation cache, a folder under
+``$XDG_CACHE_HOME/controlproofs`` (``~/.cache/controlproofs``; ``CONTROLPROOFS_CACHE`` names
+another, ``CONTROLPROOFS_CACHE=off`` turns it off). Its key is the content of every source file of
+the library and of the derivations and the versions of Python, SymPy, NumPy, SciPy and
+matplotlib, so a change to any of them derives anew; the folder can be deleted at any time. Only
+derivations are cached: numeric checks always run.
 """
 
 from __future__ import annotations
 
 import difflib
 import functools
+import hashlib
 import importlib
+import os
+import pickle
+import sys
+import tempfile
+from pathlib import Path
 from typing import Callable
 
 from .errors import InputError
@@ -76,10 +89,76 @@ def get_claim(cid: str):
     found = resolve([cid])
     if found != [cid]:
         raise InputError(f"{cid!r} names {len(found)} claims; give one of {', '.join(found)}")
+    cached = _load(cid)
+    if cached is not None:
+        return cached
     built = _BUILDERS[cid]()
     if built.id != cid:
         raise ValueError(f"the builder of {cid} made {built.id}")
+    _store(cid, built)
     return built
+
+
+# --- the derivation cache -------------------------------------------------------------------------
+
+
+@functools.lru_cache(maxsize=None)
+def cache_folder() -> Path | None:
+    """Where built claims are kept for this version of the sources, or None when caching is off."""
+    setting = os.environ.get("CONTROLPROOFS_CACHE", "")
+    if setting.lower() in ("off", "0", "no", "false"):
+        return None
+    base = Path(setting) if setting else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "controlproofs"
+    return base / _source_key()
+
+
+def _source_key() -> str:
+    import matplotlib
+    import numpy
+    import scipy
+    import sympy
+
+    digest = hashlib.sha256()
+    for module in ("controlproofs", "controlproofs.derivations"):
+        root = Path(importlib.import_module(module).__file__).parent
+        for path in sorted(root.rglob("*.py")):
+            digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
+    versions = (sys.version, sympy.__version__, numpy.__version__, scipy.__version__, matplotlib.__version__)
+    digest.update(repr(versions).encode())
+    return digest.hexdigest()[:20]
+
+
+def _cache_path(cid: str) -> Path | None:
+    folder = cache_folder()
+    return None if folder is None else folder / (cid.replace("/", "--") + ".pickle")
+
+
+def _load(cid: str):
+    path = _cache_path(cid)
+    if path is None or not path.is_file():
+        return None
+    try:
+        with open(path, "rb") as f:
+            claim = pickle.load(f)
+    except Exception:  # a damaged or foreign file is no claim: derive anew
+        return None
+    return claim if getattr(claim, "id", None) == cid else None
+
+
+def _store(cid: str, claim) -> None:
+    path = _cache_path(cid)
+    if path is None:
+        return
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
+            pickle.dump(claim, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(f.name, path)
+    except (OSError, pickle.PicklingError, TypeError, AttributeError):
+        try:
+            os.unlink(f.name)
+        except (OSError, NameError, UnboundLocalError):
+            pass  # a cache that cannot be written only costs time
 
 
 def find_claims(ids=()) -> list:

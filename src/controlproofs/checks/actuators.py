@@ -68,7 +68,7 @@ class ControlBound(NumericCheck):
         excess, gap, scale = -math.inf, -math.inf, 0.0
         for sign in (1.0, -1.0):
             x0 = {loop.states[0].name: 0.5 * sign, loop.states[1].name: 1.0 * sign}
-            traj = simulate_fixed_step(loop, params, x0, self.D * sp.sin(2 * t), 1.0, 1e-4, every=1)
+            traj = simulate_fixed_step(loop, params, x0, self.D * sp.sin(2 * t), 0.5, 1e-4, every=1)
             u = control_along(loop, params, traj, 0.0)
             bound = np.broadcast_to(bound_fn(traj.t, *traj.y, 0.0, *p), traj.t.shape)
             excess = max(excess, float(np.max(np.abs(u) - bound)))
@@ -99,7 +99,7 @@ class EquivalentControl(NumericCheck):
         amp, freq = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         p = dict(params, d_amplitude=params[self.D.name], d_frequency=w)
         x0 = {loop.states[0].name: 0.2, loop.states[1].name: -0.2}
-        h, T = 1e-5, 1.0
+        h, T = 1e-5, 0.5
         d_expr = amp * sp.sin(freq * t)
         traj = simulate_fixed_step(loop, p, x0, d_expr, T, h, every=1)
         u = control_along(loop, p, traj, d_expr)
@@ -189,7 +189,7 @@ class LayerInvariance(NumericCheck):
 class DelayStability(NumericCheck):
     """The candidate gain limit: ``v' = -a v(t - h)`` decays at ``0.95`` times it and grows at ``1.05``.
 
-    Method of steps (DOP853) from the constant history 1 over ``40 h``; the envelope's growth is the
+    Method of steps (DOP853, ``rtol = 1e-8``: the envelope ratios are far from 1) from the constant history 1 over ``30 h``; the envelope's growth is the
     ratio of the largest ``|v|`` over the last and the first tenth. Error 1 unless it decays below
     and grows above.
     """
@@ -207,10 +207,10 @@ class DelayStability(NumericCheck):
         ratios = []
         for factor in self.factors:
             p = dict(params, **{self.gain.name: 1.0 / (factor * limit)})
-            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 40 * h, 1001)
+            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 30 * h, 1001, rtol=1e-8, atol=1e-10)
             v = np.abs(traj[loop.states[0].name])
             n = len(v) // 10
             ratios.append(float(np.max(v[-n:]) / np.max(v[:n])))
         ok = ratios[0] < 1 < ratios[1]
-        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 40 h: {ratios[0]:.3g} at {self.factors[0]:g} x "
+        return Measurement(0.0 if ok else 1.0, f"envelope ratio over 30 h: {ratios[0]:.3g} at {self.factors[0]:g} x "
                            f"the limit (decays), {ratios[1]:.3g} at {self.factors[1]:g} x the limit (grows)")

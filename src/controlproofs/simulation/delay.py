@@ -19,7 +19,8 @@ from .smooth import Trajectory, _initial_state, _values, compile_expression, com
 
 
 def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
-                   disturbance=0.0, t_end: float = 10.0, samples: int = 201) -> Trajectory:
+                   disturbance=0.0, t_end: float = 10.0, samples: int = 201, rtol: float = 1e-10,
+                   atol: float = 1e-12) -> Trajectory:
     """Integrate a loop with ``delays`` from the constant history ``x(t) = x0`` for ``t <= 0``."""
     if len(loop.delays) != 1:
         raise ModelError(f"{loop.name}: the method of steps here takes exactly one delay, not {len(loop.delays)}")
@@ -44,7 +45,7 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
         def rhs(tm, z, past=past):
             return f(tm, *z, past(tm - h), d(tm), *p)
 
-        sol = solve_ivp(rhs, (start, stop), state, method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
+        sol = solve_ivp(rhs, (start, stop), state, method="DOP853", rtol=rtol, atol=atol, dense_output=True)
         if sol.status < 0:
             raise SimulationError(f"{loop.name}: the method of steps failed at t = {start:.6g}: {sol.message}")
         nfev += sol.nfev
@@ -53,4 +54,4 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
         state, start = sol.y[:, -1], stop
     ts = np.linspace(0.0, t_end, samples)
     Y = sample_arcs(pieces, ts, len(loop.states))
-    return Trajectory(ts, tuple(s.name for s in loop.states), Y, "method of steps, DOP853", 1e-10, 1e-12, nfev)
+    return Trajectory(ts, tuple(s.name for s in loop.states), Y, "method of steps, DOP853", rtol, atol, nfev)
