@@ -2,28 +2,46 @@
 
 Usage: python benchmarks/bench_check.py [--runs 5] [--jobs N] [ID ...]
 
-Prints each run's wall time, the median, and the median with one worker for comparison (the
-ratio is the speed-up of the parallel check). Timings are measured here, never asserted in tests.
+Prints the machine's speed (a fixed pure-Python loop, to compare runs made on different days),
+then each run's wall time and the median: with the derivation cache warm (the usual case: it is
+filled by the first run after a change of the sources) and cold (an empty cache folder each run,
+so every claim is derived), and the warm median with one worker (the ratio is the speed-up of the
+parallel check). Timings are measured here, never asserted in tests.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 
-def time_check(ids, jobs, runs) -> list:
+def machine_speed() -> float:
+    start = time.perf_counter()
+    total = 0
+    for i in range(10_000_000):
+        total += i
+    return time.perf_counter() - start
+
+
+def time_check(ids, jobs, runs, cold: bool) -> tuple:
     cmd = [sys.executable, "-m", "controlproofs.cli", "check", *ids]
     if jobs:
         cmd += ["--jobs", str(jobs)]
     times = []
+    subprocess.run(cmd, capture_output=True, text=True)  # fills the warm cache
     for _ in range(runs):
-        start = time.perf_counter()
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        times.append(time.perf_counter() - start)
+        env = dict(os.environ)
+        with tempfile.TemporaryDirectory() as empty:
+            if cold:
+                env["CONTROLPROOFS_CACHE"] = empty
+            start = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
+            times.append(time.perf_counter() - start)
         if proc.returncode != 0:
             sys.exit(f"check failed ({proc.returncode}):\n{proc.stdout[-2000:]}{proc.stderr[-2000:]}")
         summary = proc.stdout.strip().splitlines()[-1]
@@ -36,13 +54,15 @@ def main() -> None:
     parser.add_argument("--runs", type=int, default=5)
     parser.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CLI's default)")
     args = parser.parse_args()
-    times, summary = time_check(args.ids, args.jobs, args.runs)
+    print(f"machine: a 1e7-step Python loop takes {machine_speed():.2f}s")
+    warm, summary = time_check(args.ids, args.jobs, args.runs, cold=False)
     print(f"controlproofs check {' '.join(args.ids) or '(all claims)'}: {summary}")
-    print("runs:   " + "  ".join(f"{t:.2f}s" for t in times))
-    median = statistics.median(times)
-    print(f"median: {median:.2f}s (default jobs)")
-    serial, _ = time_check(args.ids, 1, args.runs)
-    print(f"median: {statistics.median(serial):.2f}s (--jobs 1); speed-up {statistics.median(serial) / median:.2f}x")
+    print("warm cache:  " + "  ".join(f"{t:.2f}s" for t in warm) + f"   median {statistics.median(warm):.2f}s")
+    cold, _ = time_check(args.ids, args.jobs, args.runs, cold=True)
+    print("cold cache:  " + "  ".join(f"{t:.2f}s" for t in cold) + f"   median {statistics.median(cold):.2f}s")
+    serial, _ = time_check(args.ids, 1, args.runs, cold=False)
+    print(f"--jobs 1 (warm): median {statistics.median(serial):.2f}s; speed-up "
+          f"{statistics.median(serial) / statistics.median(warm):.2f}x")
 
 
 if __name__ == "__main__":

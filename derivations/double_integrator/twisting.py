@@ -11,7 +11,8 @@ import functools
 import sympy as sp
 
 from controlproofs import (Comparison, ConvergenceCondition, ConvergenceTime, CrossingRatio, Law, Parameter, claim,
-                           close_loop, derive_convergence_time, derive_half_turn, figure, make_claim, phase_portrait)
+                           close_loop, derive_convergence_time, derive_half_turn, figure, make_claim, phase_portrait,
+                           quantity)
 
 from .plant import double_integrator, x1, x2
 
@@ -66,10 +67,10 @@ def robust():
         parameters=GAINS + [Parameter(D, 0.05, 2.0)],
         quantities=[("condition", worst["condition"], "(k1 - k2 > D) & (k2 > D)",
                      ConvergenceCondition(x1, x2, disturbances=(D * sp.sign(x2), D)), Comparison.CONDITION),
-                    ("q_worst", worst["q_worst"], "sqrt(k1 - k2 + D)/sqrt(k1 + k2 - D)",
-                     CrossingRatio(x1, x2, disturbance=D * sp.sign(x2)))],
-        notes=["q_worst is the crossing ratio under d = D sign(x2), for D < k1 - k2; its numeric check is "
-               "meaningful where the arcs exist."])
+                    quantity("q_worst", worst["q_worst"], "sqrt(k1 - k2 + D)/sqrt(k1 + k2 - D)",
+                             CrossingRatio(x1, x2, disturbance=D * sp.sign(x2)), given=D < k1 - k2)],
+        notes=["q_worst is the crossing ratio under d = D sign(x2); it is stated, decided and checked for "
+               "D < k1 - k2, where the arcs exist."])
 
 
 @figure("double-integrator/twisting")

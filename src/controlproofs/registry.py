@@ -108,7 +108,10 @@ def cache_folder() -> Path | None:
     setting = os.environ.get("CONTROLPROOFS_CACHE", "")
     if setting.lower() in ("off", "0", "no", "false"):
         return None
-    base = Path(setting) if setting else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "controlproofs"
+    try:
+        base = Path(setting) if setting else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "controlproofs"
+    except RuntimeError:  # no home folder: no cache
+        return None
     return base / _source_key()
 
 

@@ -16,7 +16,7 @@ from typing import Sequence
 
 import sympy as sp
 
-from .analysis.conditions import (clauses_imply, condition_clauses, expand_min_max, is_positive_given,
+from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
                                   region_substitution, relational_atoms, simplify_given)
 from .limits import DECISION_SECONDS, LimitError, time_limit
 
@@ -75,10 +75,17 @@ def _is_zero(expr, positive) -> bool:
             return True
         inside, _ = region_substitution(positive)
         inner = expr.subs(inside)
+        if inner.has(sp.Min, sp.Max):  # Max(a, b) = (a + b + |a - b|)/2
+            inner = inner.rewrite(sp.Abs)
+            if sp.simplify(inner) == 0:
+                return True
         # sqrt(x**2) is Abs(x), radicals denested, denominators rationalised
         for form in (sp.radsimp(sp.powdenest(inner, force=False)), sp.sqrtdenest(inner)):
             if sp.simplify(form) == 0:
                 return True
+        chained = expr.subs(chain_substitution(positive))
+        if chained != inner and sp.simplify(chained) == 0:
+            return True
         return bool(inner.equals(0))
     except (ValueError, TypeError, NotImplementedError, AttributeError, sp.PolynomialError):
         return False

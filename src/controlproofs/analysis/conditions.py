@@ -52,6 +52,31 @@ def region_substitution(positive: Iterable[sp.Expr]) -> tuple[dict, dict]:
     return forward, back
 
 
+def chain_substitution(positive: Iterable[sp.Expr]) -> dict:
+    """A map into the admissible region that keeps every positive expression positive at once.
+
+    The expressions are taken simplest first; each, with the earlier maps applied, is solved for
+    a symbol of positive coefficient (an earlier fresh symbol or a parameter) as ``fresh - rest``
+    with a fresh positive symbol: ``k1 - k2 > 0`` gives ``k1 -> k2 + P``, then ``k1 - k2 - D > 0``
+    gives ``P -> D + Q``. Inside, ``k1 + k2 - D`` is ``2 k2 + Q``, positive by SymPy's assumptions.
+    Proving an identity after the map proves it on the region (the map covers it).
+    """
+    forward: dict = {}
+    for p in sorted(positive, key=lambda e: (len(e.free_symbols), sp.count_ops(e))):
+        q = sp.expand(sp.sympify(p).subs(forward))
+        choices = [x for x in q.free_symbols if q.is_polynomial(x) and sp.degree(q, x) == 1
+                   and q.coeff(x).is_number and q.coeff(x) > 0]
+        if not choices:
+            continue
+        x = sorted(choices, key=lambda y: (not isinstance(y, sp.Dummy), bool(y.is_positive), str(y)))[0]
+        fresh = sp.Dummy("pos", positive=True)
+        value = sp.expand((fresh - (q - q.coeff(x) * x)) / q.coeff(x))
+        forward = {k: sp.expand(v.subs(x, value)) for k, v in forward.items()}
+        if not isinstance(x, sp.Dummy):
+            forward[x] = value
+    return forward
+
+
 def _in_region(expr: sp.Basic, positive: Iterable[sp.Expr]):
     forward, back = region_substitution(positive)
     return expr.subs(forward), back
@@ -223,7 +248,22 @@ def condition_clauses(cond: sp.Basic, positive: Iterable[sp.Expr] = ()) -> froze
     if cond.has(sp.Or):
         cond = sp.to_dnf(cond)
     clauses = cond.args if isinstance(cond, sp.Or) else (cond,)
-    return frozenset(normalize_condition(c, positive) for c in clauses)
+    out = []
+    for clause in clauses:
+        parts = clause.args if isinstance(clause, sp.And) else (clause,)
+        first = [normalize_condition(a, positive) for a in parts]
+        # inside a conjunction the other strict atoms are positive too: (k2 > L) & (k1**2 (k2 - L) >= ...)
+        # and (k2 > L) & (k1**2 >= .../(k2 - L)) are the same condition
+        atoms = set()
+        for i, a in enumerate(parts):
+            # never an atom's own expression (nor a duplicate of it): that would assume the atom;
+            # a factor shared both ways is the same expression, so no two atoms lean on each other
+            own = {g for g, _ in first[i]}
+            extra = tuple(dict.fromkeys(g for j, other in enumerate(first) if j != i for g, op in other
+                                        if op == ">" and g not in own))
+            atoms |= normalize_condition(a, positive + extra) if extra else first[i]
+        out.append(frozenset(atoms))
+    return frozenset(out)
 
 
 def implies(premises: Iterable, atom: tuple) -> bool:
