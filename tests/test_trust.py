@@ -382,12 +382,16 @@ def test_broken_pipe_exits_quietly():
     assert "Traceback" not in proc.stderr and proc.stderr == ""
 
 
-def test_sigterm_ends_the_workers_with_one_line():
+@pytest.mark.parametrize("how", ["SIGTERM", "SIGHUP", "Ctrl-C"])
+def test_an_interrupt_ends_the_workers_with_one_line(how):
     proc = subprocess.Popen([sys.executable, "-m", "controlproofs.cli", "check", "--jobs", "2"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
     time.sleep(4)
     children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
-    proc.send_signal(signal.SIGTERM)
+    if how == "Ctrl-C":
+        os.killpg(proc.pid, signal.SIGINT)  # the terminal sends it to the whole group
+    else:
+        proc.send_signal(getattr(signal, how))
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and "Traceback" not in err and err.strip().count("\n") == 0, err
     time.sleep(0.5)

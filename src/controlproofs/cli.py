@@ -19,7 +19,7 @@ import signal
 import sys
 
 from . import __version__
-from .errors import ExpressionError, InputError
+from .errors import ExpressionError, InputError, SimulationError
 
 #: Exit statuses beyond 0 (all good), 1 (a claim failed, an answer is not right) and 2 (bad input).
 EXIT_BUG, EXIT_INTERRUPTED, EXIT_PIPE = 3, 130, 141
@@ -300,6 +300,8 @@ def _cmd_simulate(args) -> int:
             _out(err.partial.to_csv(), end="")
             _err(f"controlproofs: {err}")
             return 0
+        except SimulationError as err:  # the integrator gave up at these inputs (stiff, accumulating)
+            raise InputError(f"simulate {claim.id}: {err}") from None
     _out(traj.to_csv(), end="")
     return 0
 
