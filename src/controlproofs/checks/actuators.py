@@ -83,7 +83,8 @@ class ControlBound(NumericCheck):
 class EquivalentControl(NumericCheck):
     """The average of the switching control on the sliding surface against the candidate.
 
-    Explicit Euler with ``h = 1e-5`` (the control chatters between its limits); after reaching, the
+    Explicit Euler with ``h = 2e-5`` (the control chatters between its limits; the average is off by
+    about ``100 h``, a fifth of the tolerance); after reaching, the
     control is averaged over moving windows of 0.02 and compared with the candidate along the
     trajectory, under ``d = D sin(w t)`` with a random ``w``. Error relative to the gain ``K``.
     """
@@ -99,7 +100,7 @@ class EquivalentControl(NumericCheck):
         amp, freq = sp.Symbol("d_amplitude"), sp.Symbol("d_frequency")
         p = dict(params, d_amplitude=params[self.D.name], d_frequency=w)
         x0 = {loop.states[0].name: 0.2, loop.states[1].name: -0.2}
-        h, T = 1e-5, 0.5
+        h, T = 2e-5, 0.5
         d_expr = amp * sp.sin(freq * t)
         traj = simulate_fixed_step(loop, p, x0, d_expr, T, h, every=1)
         u = control_along(loop, p, traj, d_expr)
@@ -189,7 +190,7 @@ class LayerInvariance(NumericCheck):
 class DelayStability(NumericCheck):
     """The candidate gain limit: ``v' = -a v(t - h)`` decays at ``0.95`` times it and grows at ``1.05``.
 
-    Method of steps (DOP853, ``rtol = 1e-8``: the envelope ratios are far from 1) from the constant history 1 over ``30 h``; the envelope's growth is the
+    Method of steps (DOP853, ``rtol = 1e-6``: the envelope ratios, about 0.4 and 2.6, are far from 1) from the constant history 1 over ``30 h``; the envelope's growth is the
     ratio of the largest ``|v|`` over the last and the first tenth. Error 1 unless it decays below
     and grows above.
     """
@@ -207,7 +208,7 @@ class DelayStability(NumericCheck):
         ratios = []
         for factor in self.factors:
             p = dict(params, **{self.gain.name: 1.0 / (factor * limit)})
-            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 30 * h, 1001, rtol=1e-8, atol=1e-10)
+            traj = simulate_delay(loop, p, {loop.states[0].name: 1.0}, 0.0, 30 * h, 1001, rtol=1e-6, atol=1e-8)
             v = np.abs(traj[loop.states[0].name])
             n = len(v) // 10
             ratios.append(float(np.max(v[-n:]) / np.max(v[:n])))
