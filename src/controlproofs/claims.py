@@ -592,7 +592,7 @@ def _validate_run(seed, draws) -> None:
 MAX_DRAWS = 200
 
 
-def _answer_text(claim: Claim, name, given) -> None:
+def _answer_text(name, given) -> None:
     if not isinstance(name, str):
         raise TypeError(f"the quantity name must be text, not {type(name).__name__}")
     if not isinstance(given, str):
@@ -608,7 +608,7 @@ def _prepare(claim, seed, draws, fixed) -> _Setup:
 
 def _parse_answer(setup: _Setup, name: str, given: str):
     claim = setup.claim
-    _answer_text(claim, name, given)
+    _answer_text(name, given)
     q = claim.quantity(name)
     what = f"answer {name}"
     expr = claim.parse(given, what, q.kind)

@@ -182,21 +182,26 @@ def _decide_expression(a, b, points, positive):
     return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {b}, and no sample point tells them apart")
 
 
-def _zero_of(factor, points, admissible) -> dict | None:
-    """An admissible exact point where ``factor`` vanishes (solving for one symbol at a time)."""
-    for base in points[:4]:
-        for x in sorted(factor.free_symbols, key=str):
+def _zeros(expr, bases, admissible):
+    """Admissible exact points where ``expr`` vanishes: ``expr = 0`` solved for one symbol at a
+    time, the others at a base point's rational values."""
+    for base in bases:
+        for x in sorted(expr.free_symbols, key=str):
             rest = {k: v for k, v in base.items() if k != x}
             try:
-                roots = sp.solve(sp.Eq(factor.subs(rest), 0), x)
+                roots = sp.solve(sp.Eq(expr.subs(rest), 0), x)
             except (NotImplementedError, ValueError, TypeError):
                 continue
             for r in roots:
-                if r.is_real and r.free_symbols == set():
+                if getattr(r, "is_real", False) and not r.free_symbols:
                     point = {**base, x: r}
                     if admissible(point):
-                        return point
-    return None
+                        yield point
+
+
+def _zero_of(factor, points, admissible) -> dict | None:
+    """An admissible exact point where ``factor`` vanishes."""
+    return next(_zeros(factor, points[:4], admissible), None)
 
 
 def _nonzero_factor(ratio, derived, points, positive, admissible, free_of) -> Decision:
@@ -317,21 +322,10 @@ def boundary_points(conditions, points, admissible, limit: int = 24) -> list:
     """
     out = []
     for rel in dict.fromkeys(r for c in conditions for r in relational_atoms(c)):
-        g = rel.lhs - rel.rhs
-        for base in points[:3]:
-            for x in sorted(g.free_symbols, key=str):
-                rest = {k: v for k, v in base.items() if k != x}
-                try:
-                    roots = sp.solve(sp.Eq(g.subs(rest), 0), x)
-                except (NotImplementedError, ValueError, TypeError):
-                    continue
-                for r in roots:
-                    if getattr(r, "is_real", False) and not r.free_symbols:
-                        point = {**base, x: r}
-                        if admissible(point):
-                            out.append(point)
-                            if len(out) >= limit:
-                                return out
+        for point in _zeros(rel.lhs - rel.rhs, points[:3], admissible):
+            out.append(point)
+            if len(out) >= limit:
+                return out
     return out
 
 
