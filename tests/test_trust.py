@@ -475,3 +475,26 @@ def test_cli_fuzz_gives_a_verdict_or_one_line(template, text):
     if code == 2:
         assert err.getvalue().count("\n") == 1 and out.getvalue() == ""
     assert "Traceback" not in err.getvalue()
+
+
+def test_a_condition_whose_every_draw_is_skipped_is_an_answer(capsys):
+    code, out, err = run(capsys, "check", "double-integrator/super-twisting", "--answer", "condition=k1 > 1000",
+                         "--jobs", "1")
+    assert code == 1 and "WRONG" in out and err == ""
+
+
+@pytest.mark.parametrize("argv", [
+    ["check", "actuator/delay", "--param", "h=1e-6", "--jobs", "1"],
+    ["check", "first-order/pd/closed-loop", "--param", "k_d=-2", "--jobs", "1"],
+])
+def test_edge_values_get_a_verdict(capsys, argv):
+    code, out, err = run(capsys, *argv)
+    assert code == 0 and out.splitlines()[-1] == "1 of 1 claims passed", err
+
+
+def test_a_counterexample_names_a_point_or_none():
+    a = answer("double-integrator/position-only/polar", "r_dot", "2")
+    assert "it is 2, not 0" in a.symbolic.reason and "at  " not in a.symbolic.reason
+    for cid, name, text in [("high-gain/singular-perturbation", "x1_reduced", "x1_0*exp(-k_d*t/k_p)")]:
+        point = dict(answer(cid, name, text).symbolic.counterexample)
+        assert sp.Rational(point.get("t", "0")) >= 0
