@@ -25,6 +25,7 @@ from .analysis.linear import s as laplace_s
 from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .checks import Measurement, NumericCheck
+from .checks.base import condition_at, near_boundary
 from .errors import ExpressionError, InputError, ModelError
 from .expressions import is_condition, parse_expression
 from .model import ClosedLoop, t
@@ -263,9 +264,8 @@ def _admissible(claim: Claim, values: Mapping[str, float], given: sp.Basic = sp.
     condition = _condition(claim, given)
     if condition is sp.true:
         return True
-    point = {p.symbol: values[p.name] for p in claim.parameters if p.name in values}
-    region = condition.subs(point)
-    return bool(region) if region in (sp.true, sp.false) else True
+    holds = condition_at(condition, {p.name: values[p.name] for p in claim.parameters if p.name in values})
+    return True if holds is None else holds
 
 
 def validate_fixed(claim: Claim, fixed: Mapping[str, float], strict: bool = False) -> dict:
@@ -350,8 +350,16 @@ def _exact_point_ok(claim: Claim, point: Mapping, given: sp.Basic = sp.true) -> 
     for x, v in point.items():
         if (x.is_positive and not v > 0) or (x.is_nonnegative and not v >= 0) or (x.is_negative and not v < 0):
             return False
+    condition = _condition(claim, given)
+    if condition is sp.true:
+        return True
+    by_name = {x.name: float(v) for x, v in point.items() if getattr(v, "is_real", False)}
+    if len(by_name) == len(point) and not near_boundary(condition, by_name):
+        holds = condition_at(condition, by_name)  # far from every boundary, floats decide
+        if holds is not None:
+            return holds
     try:
-        region = _condition(claim, given).subs(point)
+        region = condition.subs(point)
     except (TypeError, ValueError):
         return False
     if region in (sp.true, sp.false):

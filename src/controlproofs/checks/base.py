@@ -151,9 +151,30 @@ def condition_at(condition: sp.Basic, params: dict, extra: dict | None = None) -
     if condition in (sp.true, sp.false):
         return bool(condition)
     values = dict(params, **(extra or {}))
-    names = tuple(sorted(s.name for s in condition.free_symbols))
+    names, compiled, _ = _compiled_condition(condition)
     if any(n not in values for n in names):
         return None
-    renamed = condition.subs({s: sp.Symbol(s.name) for s in condition.free_symbols})
-    compiled = compile_expression(renamed, [sp.Symbol(n) for n in names], vectorized=True)
     return bool(compiled(*[values[n] for n in names]))
+
+
+def near_boundary(condition: sp.Basic, values: dict, margin: float = 1e-9) -> bool:
+    """Whether a point (by name) lies within ``margin`` (relative) of a boundary of ``condition``,
+    where floating point cannot tell its side."""
+    names, _, gaps = _compiled_condition(sp.sympify(condition))
+    if any(n not in values for n in names):
+        return True
+    return any(abs(g) <= margin * (1.0 + abs(h)) for g, h in gaps(*[values[n] for n in names]))
+
+
+@functools.lru_cache(maxsize=512)
+def _compiled_condition(condition: sp.Basic):
+    """The names, the compiled truth and the compiled ``(lhs - rhs, rhs)`` of each relational."""
+    from ..analysis.conditions import relational_atoms
+
+    names = tuple(sorted(s.name for s in condition.free_symbols))
+    renaming = {s: sp.Symbol(s.name) for s in condition.free_symbols}
+    renamed = condition.subs(renaming)
+    symbols = [sp.Symbol(n) for n in names]
+    truth = compile_expression(renamed, symbols, vectorized=True)
+    pairs = sp.Tuple(*(sp.Tuple(r.lhs - r.rhs, r.rhs) for r in relational_atoms(renamed)))
+    return names, truth, compile_expression(pairs, symbols)
