@@ -31,7 +31,6 @@ class ReachTime(NumericCheck):
     sigma: sp.Expr
     D: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "reaching time under admissible disturbances, the worst one tight"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: params[f"{x.name}_0"] for x in loop.states}
@@ -93,7 +92,6 @@ class EquivalentControl(NumericCheck):
     D: sp.Symbol
     gain: sp.Expr
     tolerance: float = 5e-3
-    description: str = "moving-window average of the chattering control against the candidate"
 
     def measure(self, loop, candidate, params, rng):
         w = rng.uniform(0.5, 3.0)
@@ -145,7 +143,6 @@ class LayerInvariance(NumericCheck):
     D: sp.Symbol
     tau: sp.Symbol
     tolerance: float = 0.0
-    description: str = "invariance of the layer |sigma| <= U tau at points on the surface"
 
     def measure(self, loop, candidate, params, rng):
         p = dict(params, **{self.tau.name: 1e-3})

@@ -55,7 +55,6 @@ class ReducedSolution(NumericCheck):
     factors: tuple = (1.0, 0.3, 0.1)
     t_end: float = 4.0
     tolerance: float = 0.15
-    description: str = "error after the boundary layer, slope against the small parameter"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 2) * rng.choice([-1, 1]) for x in loop.states}
@@ -81,7 +80,6 @@ class EigenvalueSeries(NumericCheck):
     branch: str
     order: int
     tolerance: float = 0.2
-    description: str = "truncation error of the series against numeric eigenvalues over a sweep"
 
     def measure(self, loop, candidate, params, rng):
         smalls, errors, floor = [], [], []
@@ -115,7 +113,6 @@ class VanishingAfterLayer(NumericCheck):
     disturbance: sp.Expr = sp.Integer(0)
     t_end: float = 3.0
     tolerance: float = 0.15
-    description: str = "the candidate manifold vanishes like tau after the boundary layer"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 1.5) * rng.choice([-1, 1]) for x in loop.states}
@@ -151,7 +148,6 @@ class TikhonovSlope(NumericCheck):
     disturbance: sp.Expr = sp.Integer(0)
     t_end: float = 4.0
     tolerance: float = 0.1
-    description: str = "log-log slope of the error against the reduced solution over tau 1e-2 to 1e-3"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: rng.uniform(0.5, 1.5) * rng.choice([-1, 1]) for x in loop.states}
@@ -174,7 +170,6 @@ class InitialControl(NumericCheck):
 
     small: sp.Symbol
     tolerance: float = 1e-9
-    description: str = "control at t = 0 along the simulated trajectory, and the peak beyond it"
 
     def measure(self, loop, candidate, params, rng):
         errs, excess = [], []

@@ -42,13 +42,12 @@ class Measurement:
 
 
 class NumericCheck:
-    """Base class. Subclasses set ``tolerance`` and ``description`` and implement ``measure``.
+    """Base class. Subclasses set ``tolerance`` and implement ``measure``.
 
     ``draw_factor`` multiplies the number of parameter draws (conditions need many samples).
     """
 
     tolerance: float = 1e-6
-    description: str = ""
     draw_factor: int = 1
 
     def run(self, loop: ClosedLoop, candidate: sp.Basic, draws: Sequence[dict], rngs) -> list:

@@ -48,7 +48,6 @@ class RateAlongFlow(NumericCheck):
     F: sp.Expr
     angle: bool = False
     tolerance: float = 1e-8
-    description: str = "change of F along the trajectory against the integral of the candidate rate"
 
     def measure(self, loop, candidate, params, rng):
         q = sp.Dummy("q")
@@ -108,7 +107,6 @@ class Period(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-8
-    description: str = "time between upward zero crossings, by event location"
 
     def measure(self, loop, candidate, params, rng):
         i = loop.states.index(self.state)
@@ -184,7 +182,6 @@ class DifferentiatedNoise(NumericCheck):
     omega: sp.Symbol
     part: str
     tolerance: float = 1e-6
-    description: str = "noise amplitude after a five-point numerical differentiator"
 
     def measure(self, loop, candidate, params, rng):
         w = params[self.omega.name]
@@ -234,7 +231,6 @@ class SecondOrderParameter(NumericCheck):
 
     which: str
     tolerance: float = 1e-6
-    description: str = "natural frequency or damping from the numeric eigenvalues"
 
     def measure(self, loop, candidate, params, rng):
         lam = np.linalg.eigvals(loop_jacobian(loop, params))

@@ -25,7 +25,6 @@ class MatchesTrajectory(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-7
-    description: str = "trajectory of the candidate closed loop against plant and law integrated as written"
 
     def measure(self, loop, candidate, params, rng):
         a0, a1, w = rng.uniform(-1, 1), rng.uniform(0.2, 1), rng.uniform(0.5, 3)
@@ -51,7 +50,6 @@ class FinalValue(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "value after the transient under constant d"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: params.get(f"{x.name}_0", rng.uniform(-2, 2)) for x in loop.states}
@@ -83,7 +81,6 @@ class SteadyAmplitude(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "first Fourier coefficient of the steady response to D sin(omega t)"
 
     def measure(self, loop, candidate, params, rng):
         omega = params["omega"]
@@ -110,7 +107,6 @@ class UltimateBound(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "largest limsup |state| over |d| <= D (constant, sinusoidal), and tightness"
 
     def measure(self, loop, candidate, params, rng):
         D = params["D"]
@@ -141,7 +137,6 @@ class LyapunovRadius(NumericCheck):
     state: sp.Symbol
     V: sp.Expr
     tolerance: float = 1e-8
-    description: str = "radius where V' = -(1 - mu) W under the worst disturbance, by event location"
 
     def measure(self, loop, candidate, params, rng):
         D, mu = params["D"], params["mu"]
@@ -167,7 +162,6 @@ class DecayRate(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "exponential decay rate of the free response"
 
     def measure(self, loop, candidate, params, rng):
         T = 6.0 / fastest_rate(loop, params)
@@ -183,7 +177,6 @@ class Eigenvalues(NumericCheck):
     """The candidate eigenvalues against ``numpy.linalg.eigvals`` of the numeric Jacobian."""
 
     tolerance: float = 1e-6
-    description: str = "eigenvalues of the finite-difference Jacobian at the origin"
 
     def measure(self, loop, candidate, params, rng):
         got = np.sort_complex(np.linalg.eigvals(loop_jacobian(loop, params)))
@@ -211,7 +204,6 @@ class CharacteristicPolynomial(NumericCheck):
 
     var: sp.Symbol
     tolerance: float = 1e-6
-    description: str = "monic coefficients against numpy.poly of the numeric Jacobian"
 
     def measure(self, loop, candidate, params, rng):
         J = loop_jacobian(loop, params)
@@ -264,7 +256,6 @@ class Peak(NumericCheck):
 
     signal: sp.Expr
     tolerance: float = 1e-6
-    description: str = "largest |signal| along the simulated free response"
 
     def measure(self, loop, candidate, params, rng):
         T = 10.0 / slowest_rate(loop, params)

@@ -41,7 +41,6 @@ class CrossingRatio(NumericCheck):
     velocity: sp.Symbol
     disturbance: sp.Expr = sp.Integer(0)
     tolerance: float = 1e-8
-    description: str = "ratio of successive axis crossings, simulated exactly"
 
     def measure(self, loop, candidate, params, rng):
         x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
@@ -115,7 +114,6 @@ class ConvergenceCondition(NumericCheck):
     disturbances: tuple = ()
     draw_factor: int = 4
     tolerance: float = 0.0
-    description: str = "condition against exact simulation under the worst disturbances"
 
     def _converges(self, loop, params, d) -> bool:
         x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
