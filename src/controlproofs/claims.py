@@ -359,14 +359,8 @@ def _exact_point_ok(claim: Claim, point: Mapping, given: sp.Basic = sp.true) -> 
         if holds is not None:
             return holds
     try:
-        region = condition.subs(point)
-    except (TypeError, ValueError):
-        return False
-    if region in (sp.true, sp.false):
-        return bool(region)
-    try:
-        return bool(region)
-    except TypeError:
+        return bool(condition.subs(point))
+    except (TypeError, ValueError):  # undecidable there: not a point to report
         return False
 
 
@@ -503,7 +497,6 @@ class _Sample:
 
     draws: list
     points: list
-    given: sp.Basic
 
 
 class _Setup:
@@ -517,7 +510,7 @@ class _Setup:
         if given not in self._samples:
             rng = claim_rng(self.claim, self.seed) if given is sp.true else claim_rng(self.claim, self.seed, str(given))
             draws = draw_parameters(self.claim, rng, self.count, self.fixed, given)
-            self._samples[given] = _Sample(draws, _exact_points(self.claim, rng, given=given), given)
+            self._samples[given] = _Sample(draws, _exact_points(self.claim, rng, given=given))
         return self._samples[given]
 
     def extra_draws(self, q: Quantity, count: int) -> list:
@@ -585,7 +578,9 @@ def _judge(setup: _Setup, q: Quantity, expr) -> AnswerVerdict:
     return AnswerVerdict(q.name, str(expr), grade, "; ".join(reasons), decision, numeric)
 
 
-def _validate_run(seed, draws) -> None:
+def validate_run(seed, draws) -> None:
+    """Raise for a ``seed`` or ``draws`` that ``check_claim`` cannot use (``TypeError`` for the
+    wrong type, :class:`InputError` for a value out of range)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise TypeError(f"seed must be a whole number, not {type(seed).__name__} {seed!r}")
     if not 0 <= seed < 2 ** 63:
@@ -610,7 +605,7 @@ def _answer_text(name, given) -> None:
 def _prepare(claim, seed, draws, fixed) -> _Setup:
     if not isinstance(claim, Claim):
         raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
-    _validate_run(seed, draws)
+    validate_run(seed, draws)
     return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
 
 

@@ -213,14 +213,9 @@ class _Progress:
 
 
 def _cmd_check(args) -> int:
-    from .claims import MAX_DRAWS
     from .render import render_check_entry, render_check_summary
     from .report import default_jobs, plan_check, run_checks, summarize
 
-    if args.draws < 1 or args.draws > MAX_DRAWS:
-        raise InputError(f"--draws {args.draws}: must be from 1 to {MAX_DRAWS}")
-    if args.seed < 0 or args.seed >= 2 ** 63:
-        raise InputError(f"--seed {args.seed}: must be a whole number from 0 to 2**63 - 1")
     if args.jobs is not None and not 1 <= args.jobs <= 64:
         raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
     fixed = _numbers(args.param, "--param")

@@ -18,7 +18,7 @@ from sympy.printing.str import StrPrinter
 
 from .analysis.conditions import describe
 
-from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers
+from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import InputError
 from .registry import claim_ids, get_claim, resolve
 
@@ -140,6 +140,7 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
         On an unknown id, a parameter outside a claim's admissible range, a bad answer, or a
         parameter or answer name that no selected claim has.
     """
+    validate_run(seed, draws)
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
     if not fixed and not answers:
