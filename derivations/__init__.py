@@ -18,3 +18,11 @@ TOPICS = (
     "high_gain.sliding_mode",
     "high_gain.actuator",
 )
+
+#: The lecture's sections, each by the topic that opens it.
+SECTIONS = {
+    "first_order.feedforward": "A. The first-order plant (an underwater vehicle in surge)",
+    "double_integrator.position_only": "B. The double integrator (position x1, velocity x2)",
+    "high_gain.double_integrator": "C. High-gain feedback on the double integrator, and sliding modes",
+    "high_gain.actuator": "D. Actuator limits (the lecture's closing \"future direction\")",
+}

@@ -6,7 +6,7 @@ k2 a omega to u, the whole law a sqrt(k1^2 + k2^2 omega^2).
 
 import sympy as sp
 
-from controlproofs import (DifferentiatedNoise, Law, Parameter, claim, close_loop, derive_noise_through_law,
+from controlproofs import (derived_curves, figure, get_claim, DifferentiatedNoise, Law, Parameter, claim, close_loop, derive_noise_through_law,
                            make_claim, rate, t)
 
 from .plant import double_integrator, x1, x2
@@ -31,3 +31,23 @@ def differentiator_noise():
                     ("u_noise", result["u_noise"], "k2*a*omega", DifferentiatedNoise(**check, part="derivative")),
                     ("u_noise_total", result["u_noise_total"], "a*sqrt(k1**2 + k2**2*omega**2)",
                      DifferentiatedNoise(**check, part="law"))])
+
+
+@figure("double-integrator/differentiator-noise")
+def noise_figure():
+    import numpy as np
+
+    claim = get_claim("double-integrator/differentiator-noise")
+    k_1, amplitude = 1.0, 0.01
+
+    def sampled(values, frequency):
+        """The PD law on the sampled noise, its derivative by finite differences."""
+        ts = np.linspace(0.0, 4 * np.pi / frequency, 4001)
+        n = amplitude * np.sin(frequency * ts)
+        return float(np.max(np.abs(-k_1 * n - values["k2"] * np.gradient(n, ts))))
+
+    return derived_curves(
+        "double-integrator/differentiator-noise", r"noise $n = a \sin \omega t$ ($a = 0.01$, $k_1 = 1$) through the PD "
+        r"law: the amplitude in $u$ grows like $k_2 a \omega$", claim.quantity("u_noise_total").derived, omega,
+        np.geomspace(0.1, 100.0, 61), {"k1": k_1, "a": amplitude}, (k2, (0.5, 1.0, 2.0)), r"noise frequency $\omega$",
+        "amplitude of the noise in $u$", sampled, measured_label="sampled")

@@ -75,5 +75,5 @@ def constant_disturbance():
 @figure("double-integrator/pd")
 def portrait():
     starts = [{"x1": a, "x2": b} for a, b in ((1.5, 0.0), (-1.0, 1.5), (0.0, -1.5))]
-    return phase_portrait("double-integrator/pd", "u = -k1 x1 - k2 x2 (k1 = 2, k2 = 1): spirals into the origin",
+    return phase_portrait("double-integrator/pd", r"$u = -k_1 x_1 - k_2 x_2$ ($k_1 = 2$, $k_2 = 1$): spirals into the origin",
                           pd_loop(), {"k1": 2.0, "k2": 1.0}, starts, t_end=12.0)

@@ -50,5 +50,5 @@ def eigenvalues():
 
 @figure("double-integrator/position-only")
 def portrait():
-    return phase_portrait("double-integrator/position-only", "u = -k x1 (k = 2): ellipses, never the origin",
+    return phase_portrait("double-integrator/position-only", r"$u = -k x_1$ ($k = 2$): ellipses, never the origin",
                           position_loop(), {"k": 2.0}, [{"x1": a, "x2": 0.0} for a in (0.5, 1.0, 1.5)], t_end=4.5)

@@ -23,5 +23,4 @@ def relay():
 @figure("double-integrator/relay")
 def portrait():
     loop = close_loop(double_integrator(), Law(-k * sp.sign(x1), (k,), name="relay law"))
-    return phase_portrait("double-integrator/relay", "relay u = -k sign(x1) (k = 1): closed orbits of constant "
-                          "energy", loop, {"k": 1.0}, [{"x1": a, "x2": 0.0} for a in (0.3, 0.7, 1.2)], t_end=9.0)
+    return phase_portrait("double-integrator/relay", r"relay $u = -k\,\mathrm{sign}(x_1)$ ($k = 1$): closed orbits of constant energy", loop, {"k": 1.0}, [{"x1": a, "x2": 0.0} for a in (0.3, 0.7, 1.2)], t_end=9.0)

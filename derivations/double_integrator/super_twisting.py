@@ -60,7 +60,7 @@ def super_twisting():
 @figure("double-integrator/super-twisting")
 def portrait():
     params = {"c": 1.0, "k1": 1.5, "k2": 1.1, "L": 1.0}
-    return phase_portrait("double-integrator/super-twisting", "super-twisting, d = sin t (c = 1, k1 = 1.5, "
-                          "k2 = 1.1): reach sigma = 0, then slide to the origin", super_twisting_loop(), params,
+    return phase_portrait("double-integrator/super-twisting", r"super-twisting, $d = \sin t$ ($c = 1$, $k_1 = 1.5$, $k_2 = 1.1$): reach $\sigma = 0$, "
+                          r"then slide to the origin", super_twisting_loop(), params,
                           [{"x1": 1.0, "x2": 0.0}, {"x1": -1.0, "x2": 1.0}], t_end=10.0, disturbance=sp.sin(t),
-                          curves=[("sigma = x2 + c x1 = 0", "-c*x1", (-1.0, 1.0))])
+                          curves=[(r"$\sigma = x_2 + c x_1 = 0$", "-c*x1", (-1.0, 1.0))])

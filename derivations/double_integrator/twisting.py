@@ -75,6 +75,6 @@ def robust():
 
 @figure("double-integrator/twisting")
 def portrait():
-    return phase_portrait("double-integrator/twisting", "twisting (k1 = 3, k2 = 1): parabolic arcs, each half turn "
-                          "shrunk by q, into the origin in finite time", twisting_loop(), {"k1": 3.0, "k2": 1.0},
+    return phase_portrait("double-integrator/twisting", r"twisting ($k_1 = 3$, $k_2 = 1$): parabolic arcs, each half turn shrunk by $q$, into the "
+                          r"origin in finite time", twisting_loop(), {"k1": 3.0, "k2": 1.0},
                           [{"x1": 0.0, "x2": 1.0}, {"x1": -0.3, "x2": -0.8}], t_end=4.0, samples=4001)

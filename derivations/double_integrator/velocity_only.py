@@ -52,6 +52,6 @@ def eigenvalues():
 @figure("double-integrator/velocity-only")
 def portrait():
     starts = [{"x1": a, "x2": b} for a, b in ((1.0, 1.0), (-1.0, 1.5), (0.5, -1.0), (-1.5, 1.5))]
-    return phase_portrait("double-integrator/velocity-only", "u = -k x2 (k = 1): x2 -> 0, x1 stops at x1_0 + x2_0/k",
+    return phase_portrait("double-integrator/velocity-only", r"$u = -k x_2$ ($k = 1$): $x_2 \to 0$, $x_1$ stops at $x_{1,0} + x_{2,0}/k$",
                           velocity_loop(), {"k": 1.0}, starts, t_end=8.0,
-                          curves=[("x1 + x2/k = 0: reaches the origin", "-x1", (-1.5, 1.5))])
+                          curves=[(r"$x_1 + x_2/k = 0$: reaches the origin", "-x1", (-1.5, 1.5))])

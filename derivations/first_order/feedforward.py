@@ -9,7 +9,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (Law, MatchesTrajectory, Parameter, Plant, claim, close_loop, derive_feedforward,
+from controlproofs import (compare_responses, figure, Law, MatchesTrajectory, Parameter, Plant, claim, close_loop, derive_feedforward,
                            make_claim)
 
 v, u, u_fb, d = sp.symbols("v u u_fb d", real=True)
@@ -40,3 +40,16 @@ def drag_cancels():
         parameters=[Parameter(m, 0.5, 3.0), Parameter(b, 0.1, 2.0), Parameter(u_fb, -2.0, 2.0)],
         quantities=[("v_dot", ff["v_dot"], "(u_fb + d)/m", MatchesTrajectory(v))],
     )
+
+
+@figure("first-order/feedforward")
+def responses():
+    with_ff = close_loop(surge_plant(), Law(feedforward()["u_ff"] + u_fb, (u_fb,), name="feed-forward law"))
+    without = close_loop(surge_plant(), Law(u_fb, (u_fb,), name="no feed-forward"))
+    params = {"m": 1.0, "b": 1.0, "u_fb": 0.0}
+    u_ff = sp.latex(feedforward()["u_ff"])
+    return compare_responses(
+        "first-order/feedforward", r"surge model ($m = 1$, $b = 1$) coasting from $v = 1$ with $u_{fb} = 0$, $d = 0$: "
+        "the feed-forward cancels the drag", "v",
+        [(f"with feed-forward $u = {u_ff} + u_{{fb}}$", with_ff, params, {"v": 1.0}, 0.0),
+         ("without: $u = u_{fb}$, the drag slows the vehicle", without, params, {"v": 1.0}, 0.0)], t_end=5.0)

@@ -9,7 +9,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (Law, MatchesTrajectory, Parameter, Peak, ReducedSolution, UltimateBound, bound_ultimate,
+from controlproofs import (figure, time_responses, Law, MatchesTrajectory, Parameter, Peak, ReducedSolution, UltimateBound, bound_ultimate,
                            claim, close_loop, derive_peak, initial_value, make_claim, reduce_singular_perturbation, t)
 
 from .feedforward import feedback_plant
@@ -65,3 +65,10 @@ def control_peak():
         results=[peak], parameters=[TAU, Parameter(v_0, -2.0, 2.0)],
         quantities=[("u_peak", peak["peak"], "Abs(v_0)/tau", Peak(loop.control))],
         notes=["With d != 0 the peak is |v_0|/tau only while |v_0| >= tau D."])
+
+
+@figure("first-order/high-gain")
+def tau_sweep():
+    return time_responses("first-order/high-gain", r"high gain $u_{fb} = -v/\tau$ under $d = \sin t$, from $v = 1$: "
+                          r"the smaller $\tau$, the faster $v$ falls and the smaller it stays", high_gain_loop(), {},
+                          "tau", (0.3, 0.1, 0.03, 0.01), "v", {"v": 1.0}, sp.sin(t), t_end=6.0)

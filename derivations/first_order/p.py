@@ -4,7 +4,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (FinalValue, Law, LyapunovRadius, MatchesTrajectory, Parameter, UltimateBound,
+from controlproofs import (compare_responses, figure, t, FinalValue, Law, LyapunovRadius, MatchesTrajectory, Parameter, UltimateBound,
                            bound_ultimate, bound_ultimate_lyapunov, claim, close_loop, derive_equilibrium,
                            make_claim)
 
@@ -55,3 +55,17 @@ def constant_disturbance():
     return make_claim("first-order/p/constant-disturbance", "a constant d is not rejected: v -> d/k_p", loop,
                       results=[rest], parameters=[Parameter(k_p, 1.0, 4.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])
+
+
+@figure("first-order/p")
+def responses():
+    loop = p_loop()
+    bound = p_bounds()[0]["bound"]
+    params = {"k_p": 2.0, "D": 1.0}
+    level = float(bound.subs({k_p: params["k_p"], D: params["D"]}))
+    return compare_responses(
+        "first-order/p", r"P control ($k_p = 2$, $D = 1$) from $v = 0$: every $|d| \leq D$ keeps $|v|$ below the "
+        "derived bound, which a constant $d = D$ reaches", "v",
+        [("$d = D$", loop, params, {"v": 0.0}, D), (r"$d = D \sin 2t$", loop, params, {"v": 0.0}, D * sp.sin(2 * t)),
+         (r"$d = D\,\mathrm{sign}(\sin t)$", loop, params, {"v": 0.0}, D * sp.sign(sp.sin(t)))],
+        t_end=8.0, levels=[(f"derived bound $\\pm {sp.latex(bound, fold_short_frac=True)}$", level), ("_nolegend_", -level)])

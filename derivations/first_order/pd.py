@@ -10,7 +10,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (DecayRate, FinalValue, Law, MatchesTrajectory, Parameter, SteadyAmplitude, UltimateBound,
+from controlproofs import (derived_curves, figure, get_claim, steady_amplitude, t, DecayRate, FinalValue, Law, MatchesTrajectory, Parameter, SteadyAmplitude, UltimateBound,
                            audit_decreasing, audit_equal, audit_smaller, bound_ultimate, claim, close_loop,
                            derive_amplitude, derive_characteristic_polynomial, derive_equilibrium, derive_hurwitz,
                            make_claim, rate)
@@ -77,3 +77,23 @@ def constant_disturbance():
                       loop, results=[rest], region=STABLE,
                       parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -0.5, 2.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])
+
+
+@figure("first-order/pd")
+def amplitude_figure():
+    import numpy as np
+
+    claim = get_claim("first-order/pd/ultimate-bound")
+    params = {"k_p": 2.0, "D": 1.0}
+
+    def measure(values, frequency):
+        return steady_amplitude(pd_loop(), {**values, "omega": frequency}, "v", D * sp.sin(omega * t), frequency)
+
+    plot = derived_curves(
+        "first-order/pd", r"PD under $d = D \sin \omega t$ ($k_p = 2$, $D = 1$): the amplitude falls with $k_d$ "
+        r"at every $\omega > 0$; at $\omega \to 0$ it is the worst-case bound $D/k_p$ for every $k_d$",
+        claim.quantity("amplitude").derived, omega, np.geomspace(0.05, 20.0, 61), params, (k_d, (0.0, 1.0, 3.0)),
+        r"angular frequency $\omega$", "steady amplitude of $v$", measure)
+    bound = claim.quantity("bound").derived
+    level = float(bound.subs({k_p: params["k_p"], D: params["D"]}))
+    return plot.with_lines([(f"worst-case bound ${sp.latex(bound, fold_short_frac=True)}$", (0.05, 20.0), (level, level), "dashed")])

@@ -4,7 +4,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (CharacteristicPolynomial, Comparison, FinalValue, Law, Parameter, StabilityCondition,
+from controlproofs import (compare_responses, figure, get_claim, CharacteristicPolynomial, Comparison, FinalValue, Law, Parameter, StabilityCondition,
                            SteadyAmplitude, claim, close_loop, derive_amplitude, derive_characteristic_polynomial,
                            derive_equilibrium, derive_hurwitz, make_claim, s)
 
@@ -54,3 +54,18 @@ def time_varying():
         loop, results=[amp],
         parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("amplitude", amp["amplitude"], "D*omega/sqrt((k_i - omega**2)**2 + k_p**2*omega**2)", SteadyAmplitude(v))])
+
+
+@figure("first-order/pi")
+def responses():
+    from .p import p_loop
+
+    p_final = get_claim("first-order/p/constant-disturbance").quantity("v_inf").derived
+    pi_final = get_claim("first-order/pi/constant-disturbance").quantity("v_inf").derived
+    values = {k_p: 2.0, k_i: 2.0, d: 1.0}
+    return compare_responses(
+        "first-order/pi", r"a constant $d = 1$ from $v = 0$ ($k_p = 2$, $k_i = 2$): P settles at $d/k_p$, PI rejects it",
+        "v", [("P", p_loop(), {"k_p": 2.0}, {"v": 0.0}, 1.0),
+              ("PI", pi_loop(), {"k_p": 2.0, "k_i": 2.0}, {"v": 0.0, "z": 0.0}, 1.0)], t_end=8.0,
+        levels=[(f"P: derived $v_\\infty = {sp.latex(p_final, fold_short_frac=True)}$", float(p_final.subs(values))),
+                (f"PI: derived $v_\\infty = {sp.latex(pi_final)}$", float(pi_final.subs(values)))])

@@ -8,7 +8,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (CharacteristicPolynomial, Comparison, FinalValue, Law, MatchesTrajectory, Parameter,
+from controlproofs import (figure, pole_locus, CharacteristicPolynomial, Comparison, FinalValue, Law, MatchesTrajectory, Parameter,
                            StabilityCondition, SteadyAmplitude, claim, close_loop, derive_amplitude,
                            derive_characteristic_polynomial, derive_equilibrium, derive_hurwitz, make_claim, rate, s)
 
@@ -74,3 +74,12 @@ def time_varying():
         region=STABLE, parameters=GAINS + [Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("amplitude", amp["amplitude"], "D*omega/sqrt((k_i - (1 + k_d)*omega**2)**2 + k_p**2*omega**2)",
                      SteadyAmplitude(v))])
+
+
+@figure("first-order/pid")
+def poles():
+    import numpy as np
+
+    return pole_locus("first-order/pid", r"eigenvalues of the PID loop ($k_p = 2$, $k_d = 0.5$) as $k_i$ grows from "
+                      r"0.05 to 20: both stay in the left half-plane for every $k_i > 0$", pid_loop(),
+                      {"k_p": 2.0, "k_d": 0.5}, "k_i", tuple(float(x) for x in np.geomspace(0.05, 20.0, 40)))

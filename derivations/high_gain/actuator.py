@@ -95,7 +95,7 @@ def delay():
 
 @figure("actuator/poles")
 def poles():
-    return pole_locus("actuator/poles", "poles of the high-gain PD loop with an actuator lag (k_p = 1, k_d = 1, "
-                      "T_a = 0.5) as tau falls from 1 to 1e-3: the fast pair's frequency grows, the damping vanishes",
+    return pole_locus("actuator/poles", r"poles of the high-gain PD loop with an actuator lag ($k_p = 1$, $k_d = 1$, $T_a = 0.5$) as "
+                      r"$\tau$ falls from 1 to $10^{-3}$: the fast pair's frequency grows, the damping vanishes",
                       lagged_double_integrator(), {"k_p": 1.0, "k_d": 1.0, "T_a": 0.5}, "tau",
                       tuple(float(v) for v in np.geomspace(1.0, 1e-3, 40)))

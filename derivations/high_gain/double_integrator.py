@@ -10,7 +10,7 @@ import functools
 
 import sympy as sp
 
-from controlproofs import (error_sweep, figure, time_responses, CharacteristicPolynomial, Comparison, EigenvalueSeries, FinalValue, InitialControl, Law,
+from controlproofs import (error_sweep, figure, get_claim, time_responses, CharacteristicPolynomial, Comparison, EigenvalueSeries, FinalValue, InitialControl, Law,
                            MatchesTrajectory, Parameter, ReducedSolution, TikhonovSlope, VanishingAfterLayer, claim,
                            close_loop, derive_characteristic_polynomial, derive_error_order, derive_eigenvalue_series, derive_equilibrium,
                            derive_hurwitz, derive_peak, initial_value, make_claim, quantity, reduce_singular_perturbation,
@@ -127,13 +127,14 @@ def sliding_surface():
 
 @figure("high-gain/tau-sweep")
 def tau_sweep():
-    return time_responses("high-gain/tau-sweep", "high-gain PD on the double integrator under d = sin(t) "
-                          "(k_p = 1, k_d = 1): x1 for slowly decreasing tau", high_gain_loop(), {"k_p": 1.0, "k_d": 1.0},
+    return time_responses("high-gain/tau-sweep", r"high-gain PD on the double integrator under $d = \sin t$ ($k_p = 1$, $k_d = 1$): "
+                          r"$x_1$ for slowly decreasing $\tau$", high_gain_loop(), {"k_p": 1.0, "k_d": 1.0},
                           "tau", (0.3, 0.1, 0.03, 0.01), "x1", {"x1": 1.0, "x2": 0.0}, sp.sin(t), t_end=10.0)
 
 
 @figure("high-gain/tikhonov")
 def tikhonov_figure():
-    return error_sweep("high-gain/tikhonov", "Tikhonov: the error of the full solution against the reduced one "
-                       "(k_p = 1, k_d = 1, from (1, 0))", high_gain_loop(), {"k_p": 1.0, "k_d": 1.0}, "tau",
-                       (1e-2, 5e-3, 2e-3, 1e-3), "x1", reduction()["x1_reduced"], {"x1": 1.0, "x2": 0.0}, t_start=0.2)
+    return error_sweep("high-gain/tikhonov", r"Tikhonov: the error of the full solution against the reduced one "
+                       r"($k_p = 1$, $k_d = 1$, from $(1, 0)$)", high_gain_loop(), {"k_p": 1.0, "k_d": 1.0}, "tau",
+                       (1e-2, 5e-3, 2e-3, 1e-3), "x1", reduction()["x1_reduced"], {"x1": 1.0, "x2": 0.0}, t_start=0.2,
+                       reference=float(get_claim("high-gain/tikhonov").quantity("error_order").derived))

@@ -53,8 +53,8 @@ def equivalent_control():
 @figure("sliding-mode/phase-plane")
 def phase_plane():
     d = sp.Symbol("D", positive=True) * sp.sin(2 * t)
-    return phase_portrait("sliding-mode/phase-plane", "sliding mode with finite gain (c = 1, D = 0.5, eta = 0.5), "
-                          "d = D sin(2t): reach sigma = 0, then slide to the origin", sliding_loop(),
+    return phase_portrait("sliding-mode/phase-plane", r"sliding mode with finite gain ($c = 1$, $D = 0.5$, $\eta = 0.5$), $d = D \sin 2t$: "
+                          r"reach $\sigma = 0$, then slide to the origin", sliding_loop(),
                           {"c": 1.0, "D": 0.5, "eta": 0.5}, [{"x1": 1.0, "x2": 1.0}, {"x1": -1.5, "x2": 0.5},
                                                            {"x1": 0.5, "x2": -1.5}], t_end=8.0, disturbance=d,
-                          curves=[("sigma = x2 + c x1 = 0", "-c*x1", (-1.5, 1.5))])
+                          curves=[(r"$\sigma = x_2 + c x_1 = 0$", "-c*x1", (-1.5, 1.5))])

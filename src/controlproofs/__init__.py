@@ -9,34 +9,65 @@ analyses (``derive_*``, ``bound_*``, ``reduce_*``) return results with their pro
 >>> verdict = cp.check_claim(cp.get_claim("first-order/p/ultimate-bound"), draws=2)
 >>> verdict.passed, verdict.symbolic.value, verdict.numeric.status.value
 (True, 'proved', 'passed')
+
+Importing the package is cheap: each name is imported from its module on first use (PEP 562), so
+``controlproofs list`` and the cached notes build never load SciPy or matplotlib.
 """
 
-from .analysis.audit import AuditEntry, audit_decreasing, audit_equal, audit_holds_at, audit_smaller
-from .analysis.actuator import derive_delay_limit, derive_saturated_high_gain, saturate
-from .analysis.bounds import bound_ultimate, bound_ultimate_lyapunov
-from .analysis.coordinates import derive_energy, derive_limits, derive_modal_coordinates, derive_polar, rate_along
-from .analysis.linear import (classify_stability, derive_characteristic_polynomial, derive_eigenvalue_series,
-                              derive_eigenvalues, derive_hurwitz, derive_second_order_form, routh_array, s)
-from .analysis.signals import derive_noise_through_law, sinusoid_amplitude
-from .analysis.sliding import cite_condition, derive_equivalent_control, derive_reaching, derive_sliding_set
-from .analysis.switching import derive_convergence_time, derive_half_turn
-from .analysis.reduction import (derive_error_order, derive_feedforward, derive_free_response, derive_peak, initial_value,
-                                 reduce_singular_perturbation)
-from .analysis.result import Result
-from .analysis.steady import derive_amplitude, derive_equilibrium, derive_transfer
-from .checks import (ControlBound, DelayStability, EigenvalueSeries, EquivalentControl, InitialControl,
-                     LayerInvariance, ReachTime, TikhonovSlope, VanishingAfterLayer, CharacteristicPolynomial, Conserved, ConvergenceCondition, ConvergenceTime, CrossingRatio,
-                     DecayRate, DifferentiatedNoise, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
-                     ModalCoordinate, NumericCheck, Peak, Period, RateAlongFlow, ReducedSolution, SecondOrderParameter,
-                     SlidingLimit, StabilityCondition, SteadyAmplitude, SufficientCondition, UltimateBound)
-from .claims import Claim, Grade, Kind, Numeric, Parameter, Verdict, check_answer, check_claim, make_claim, quantity
-from .errors import DerivationError, ExpressionError, InputError, ModelError, SimulationError
-from .expressions import parse_expression
-from .model import ClosedLoop, Law, Plant, Step, close_loop, delayed, rate, t
-from .portraits import (ErrorSweep, PhasePortrait, PoleLocus, TimeResponses, error_sweep, figure, figure_names,
-                        get_figure, phase_portrait, pole_locus, time_responses)
-from .registry import all_claims, claim, claim_ids, find_claims, get_claim
-from .simulation import Trajectory, simulate, simulate_fixed_step, simulate_switching, simulate_unsolved
-from .symbolic import Comparison, Symbolic
+from __future__ import annotations
+
+import importlib
 
 __version__ = "0.1.0"
+
+_EXPORTS = {
+    ".analysis.audit": ("AuditEntry", "audit_decreasing", "audit_equal", "audit_holds_at", "audit_smaller",),
+    ".analysis.actuator": ("derive_delay_limit", "derive_saturated_high_gain", "saturate",),
+    ".analysis.bounds": ("bound_ultimate", "bound_ultimate_lyapunov",),
+    ".analysis.coordinates": ("derive_energy", "derive_limits", "derive_modal_coordinates", "derive_polar",
+                              "rate_along",),
+    ".analysis.linear": ("classify_stability", "derive_characteristic_polynomial", "derive_eigenvalue_series",
+                         "derive_eigenvalues", "derive_hurwitz", "derive_second_order_form", "routh_array", "s",),
+    ".analysis.signals": ("derive_noise_through_law", "sinusoid_amplitude",),
+    ".analysis.sliding": ("cite_condition", "derive_equivalent_control", "derive_reaching", "derive_sliding_set",),
+    ".analysis.switching": ("derive_convergence_time", "derive_half_turn",),
+    ".analysis.reduction": ("derive_error_order", "derive_feedforward", "derive_free_response", "derive_peak",
+                            "initial_value", "reduce_singular_perturbation",),
+    ".analysis.result": ("Result",),
+    ".analysis.steady": ("derive_amplitude", "derive_equilibrium", "derive_transfer",),
+    ".checks": ("CharacteristicPolynomial", "Conserved", "ControlBound", "ConvergenceCondition",
+                "ConvergenceTime", "CrossingRatio", "DecayRate", "DelayStability", "DifferentiatedNoise",
+                "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "InitialControl",
+                "LayerInvariance", "LyapunovRadius", "MatchesTrajectory", "ModalCoordinate", "NumericCheck",
+                "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter",
+                "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition", "TikhonovSlope",
+                "UltimateBound", "VanishingAfterLayer",),
+    ".claims": ("Claim", "Grade", "Kind", "Numeric", "Parameter", "Verdict", "check_answer", "check_claim",
+                "make_claim", "quantity",),
+    ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),
+    ".expressions": ("parse_expression",),
+    ".model": ("ClosedLoop", "Law", "Plant", "Step", "close_loop", "delayed", "rate", "t",),
+    ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",
+                   "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
+                   "pole_locus", "steady_amplitude", "time_responses",),
+    ".registry": ("all_claims", "claim", "claim_ids", "find_claims", "get_claim",),
+    ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_switching", "simulate_unsolved",),
+    ".symbolic": ("Comparison", "Symbolic",),
+}
+
+_WHERE = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_WHERE)
+
+
+def __getattr__(name: str):
+    module = _WHERE.get(name)
+    if module is None:
+        raise AttributeError(f"module 'controlproofs' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(__all__))

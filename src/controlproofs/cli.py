@@ -1,4 +1,4 @@
-"""The command line: ``controlproofs list | derive | check | simulate | figures``.
+"""The command line: ``controlproofs list | derive | check | simulate | figures | notes``.
 
 Exit status: 0 when every claim holds and every answer is right, 1 when a claim fails or an
 answer is wrong or unproved, 2 on bad input (one line on stderr, no traceback, nothing on
@@ -124,6 +124,19 @@ def _parser() -> argparse.ArgumentParser:
     fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
     fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
     fi.add_argument("--list", action="store_true", help="only list the figure names")
+
+    no = sub.add_parser("notes", help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
+                        "derivations", description="Build the lecture notes: one page per topic and an index, in "
+                        "every format asked for. The PDF is built where a TeX engine (latexmk or pdflatex) is "
+                        "installed. A second build with nothing changed renders from the cache.")
+    no.add_argument("--out", default="docs/notes", help="the notes folder, replaced as a whole (default docs/notes)")
+    no.add_argument("--format", default=None, metavar="LIST",
+                    help="comma-separated formats from md, html, tex, pdf, ipynb (default: all)")
+    no.add_argument("--check", action="store_true", help="build into a temporary folder and compare with --out: "
+                    "exit 1 listing the files that differ (the PDF is not compared)")
+    no.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
+    no.add_argument("--seed", type=int, default=0, help="seed of the checks' parameter draws (default 0)")
+    no.add_argument("--draws", type=int, default=5, help="parameter draws per claim (default 5)")
     return p
 
 
@@ -169,6 +182,59 @@ def _cmd_figures(args) -> int:
     return 0
 
 
+def _cmd_notes(args) -> int:
+    from pathlib import Path
+
+    from .claims import validate_run
+    from .notes import FORMATS, NotesError, collect, compile_pdf, differences, parse_formats, render, tex_engine, \
+        validate_out, write
+    from .report import default_jobs
+
+    if args.jobs is not None and not 1 <= args.jobs <= 64:
+        raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
+    validate_run(args.seed, args.draws)
+    formats = parse_formats(args.format)
+    if args.check and args.format is None:
+        formats = tuple(f for f in FORMATS if f != "pdf")  # the PDF depends on the TeX installation
+    out = Path(args.out) if args.check else validate_out(args.out)
+    if args.check and not out.is_dir():
+        raise InputError(f"--out {args.out!r}: no notes folder to check against; build it with 'controlproofs notes'")
+    engine = tex_engine() if "pdf" in formats else None
+    if "pdf" in formats and engine is None:
+        _err("controlproofs: notice: no TeX engine (latexmk or pdflatex) found, so notes.pdf is not built")
+    progress = _Progress(0, True)
+
+    def step(name, total):
+        progress.total = total
+        progress.step(name)
+
+    data, figures = collect(args.seed, args.draws, args.jobs or default_jobs(), step)
+    progress.clear()
+    files = render(data, figures, formats)
+    try:
+        pdf = compile_pdf(files, engine) if engine else None
+    except NotesError as err:
+        raise RuntimeError(str(err)) from None
+    failed = [c["id"] for t in data["topics"] for c in t["claims"] if not c["passed"]]
+    if args.check:
+        diff = differences(files, out)
+        if diff:
+            _out(f"{args.out} differs from a fresh build ({len(diff)} file{'s' if len(diff) > 1 else ''}); "
+                 "run 'controlproofs notes' and commit the result:")
+            _out("\n".join(f"  {status:8} {path}" for status, path in diff))
+            return 1
+        _out(f"{args.out} is up to date ({len(files)} files)")
+        return 0
+    write(files, out, pdf)
+    claims = sum(len(t["claims"]) for t in data["topics"])
+    built = ", ".join(f for f in formats if f != "pdf" or pdf is not None)
+    _out(f"wrote {len(files) + (pdf is not None)} files to {args.out} ({built}): {len(data['topics'])} topics, "
+         f"{claims - len(failed)} of {claims} claims passed")
+    for cid in failed:
+        _out(f"FAILED  {cid}")
+    return 1 if failed else 0
+
+
 def _cmd_list(args) -> int:
     from .registry import find_claims
     from .render import render_list
@@ -195,7 +261,10 @@ def _cmd_derive(args) -> int:
 
 
 class _Progress:
-    """``[12/44] id`` on stderr, rewritten in place, only when stderr is a terminal."""
+    """A bar ``[#####     ] 12/44 id`` on stderr, rewritten in place, only when stderr is a terminal
+    (never in piped output or JSON)."""
+
+    WIDTH = 24
 
     def __init__(self, total: int, enabled: bool):
         self.total, self.enabled, self.done = total, enabled and sys.stderr.isatty(), 0
@@ -203,7 +272,9 @@ class _Progress:
     def step(self, cid: str) -> None:
         self.done += 1
         if self.enabled:
-            sys.stderr.write(f"\r\x1b[K[{self.done}/{self.total}] {safe(cid)}")
+            filled = self.WIDTH * self.done // max(self.total, 1)
+            bar = "#" * filled + " " * (self.WIDTH - filled)
+            sys.stderr.write(f"\r\x1b[K[{bar}] {self.done}/{self.total} {safe(cid)}")
             sys.stderr.flush()
 
     def clear(self) -> None:
@@ -302,7 +373,7 @@ def _cmd_simulate(args) -> int:
 
 
 COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simulate": _cmd_simulate,
-            "figures": _cmd_figures}
+            "figures": _cmd_figures, "notes": _cmd_notes}
 
 
 class _Stop(BaseException):

@@ -1,20 +1,56 @@
 """Drawing: figures from the data that analyses and portraits computed. Nothing is computed here.
 
 Figures are made with ``matplotlib.figure.Figure`` directly (no pyplot state), and written by
-:func:`save_figure` as PNG and SVG.
+:func:`save_figure` as PNG and SVG (:func:`figure_bytes` for the notes' SVG and PDF). Every figure
+has a title, axes labelled with the lecture's symbols typeset (mathtext), and a legend when it
+shows more than one curve.
 """
 
 from __future__ import annotations
 
 import os
-import textwrap
+import re
 from pathlib import Path
 
 import numpy as np
 
 from matplotlib.figure import Figure
 
-from .portraits import ErrorSweep, PhasePortrait, PoleLocus, TimeResponses
+from .portraits import ErrorSweep, LinePlot, PhasePortrait, PoleLocus, TimeResponses
+from .typeset import label
+
+
+_WORD = re.compile(r"(?:\$[^$]*\$|[^\s$])+")
+
+
+def wrap_title(text: str, width: int = 60) -> str:
+    """``text`` broken into lines of about ``width`` visible characters, never inside ``$...$``
+    (a broken mathtext span would print raw).
+
+    >>> print(wrap_title("every $|d| < D$ keeps $|v|$ below", 12))
+    every
+    $|d| < D$
+    keeps $|v|$
+    below
+    """
+    lines, current, length = [], [], 0
+    for word in _WORD.findall(text):
+        visible = len(re.sub(r"\\[A-Za-z]+|[${}^_]", "", word)) or 1
+        if current and length + 1 + visible > width:
+            lines.append(" ".join(current))
+            current, length = [], 0
+        current.append(word)
+        length += visible + (1 if len(current) > 1 else 0)
+    lines.append(" ".join(current))
+    return "\n".join(lines)
+
+
+def _title(ax, text: str, width: int = 60) -> None:
+    ax.set_title(wrap_title(text, width), fontsize=9)
+
+
+def _start(traj, x: str, y: str) -> str:
+    return f"from $({label(x)[1:-1]}, {label(y)[1:-1]}) = ({traj[x][0]:g}, {traj[y][0]:g})$"
 
 
 def plot_phase_portrait(portrait: PhasePortrait) -> Figure:
@@ -22,18 +58,18 @@ def plot_phase_portrait(portrait: PhasePortrait) -> Figure:
     ax = fig.add_subplot()
     for k, traj in enumerate(portrait.trajectories):
         xs, ys = traj[portrait.x], traj[portrait.y]
-        ax.plot(xs, ys, lw=1.2, color=f"C{k % 10}")
+        ax.plot(xs, ys, lw=1.2, color=f"C{k % 10}", label=_start(traj, portrait.x, portrait.y))
         ax.plot(xs[:1], ys[:1], "o", ms=4, color=f"C{k % 10}")
-    for label, xs, ys in portrait.curves:
-        ax.plot(xs, ys, "k--", lw=1.0, label=label)
+    for name, xs, ys in portrait.curves:
+        ax.plot(xs, ys, "k--", lw=1.0, label=name)
     ax.plot([0], [0], "k+", ms=10)
     ax.axhline(0, color="0.8", lw=0.6, zorder=0)
     ax.axvline(0, color="0.8", lw=0.6, zorder=0)
-    ax.set_xlabel(portrait.x)
-    ax.set_ylabel(portrait.y)
-    ax.set_title(textwrap.fill(portrait.title, 58), fontsize=9)
-    if portrait.curves:
-        ax.legend(fontsize=8, loc="upper right")
+    ax.set_xlabel(label(portrait.x))
+    ax.set_ylabel(label(portrait.y))
+    _title(ax, portrait.title, 58)
+    if len(portrait.trajectories) + len(portrait.curves) > 1:
+        ax.legend(fontsize=7, loc="best")
     return fig
 
 
@@ -41,11 +77,11 @@ def plot_time_responses(data: TimeResponses) -> Figure:
     fig = Figure(figsize=(5.6, 3.8), layout="constrained")
     ax = fig.add_subplot()
     for k, (value, ts, ys) in enumerate(data.curves):
-        ax.plot(ts, ys, lw=1.1, color=f"C{k % 10}", label=f"{data.parameter} = {value:g}")
+        ax.plot(ts, ys, lw=1.1, color=f"C{k % 10}", label=f"${label(data.parameter)[1:-1]} = {value:g}$")
     ax.axhline(0, color="0.8", lw=0.6, zorder=0)
-    ax.set_xlabel("t")
-    ax.set_ylabel(data.state)
-    ax.set_title(textwrap.fill(data.title, 62), fontsize=9)
+    ax.set_xlabel("time $t$")
+    ax.set_ylabel(label(data.state))
+    _title(ax, data.title, 62)
     ax.legend(fontsize=8)
     return fig
 
@@ -53,10 +89,16 @@ def plot_time_responses(data: TimeResponses) -> Figure:
 def plot_error_sweep(data: ErrorSweep) -> Figure:
     fig = Figure(figsize=(4.8, 3.8), layout="constrained")
     ax = fig.add_subplot()
-    ax.loglog(data.values, data.errors, "o-", label=f"fitted slope {data.slope:.3f}")
-    ax.set_xlabel(data.parameter)
-    ax.set_ylabel("max error after the boundary layer")
-    ax.set_title(textwrap.fill(data.title, 58), fontsize=9)
+    ax.loglog(data.values, data.errors, "o-", label=f"measured: fitted slope {data.slope:.3f}")
+    if data.reference is not None:
+        values = np.array(data.values, dtype=float)
+        middle = np.exp(np.mean(np.log(values)))
+        scale = np.exp(np.mean(np.log(data.errors))) / middle ** data.reference
+        ax.loglog(values, scale * values ** data.reference, "k--", lw=1.0,
+                  label=f"reference slope {data.reference:g} (the derived order)")
+    ax.set_xlabel(label(data.parameter))
+    ax.set_ylabel(data.ylabel)
+    _title(ax, data.title, 58)
     ax.legend(fontsize=8)
     ax.grid(True, which="both", color="0.9")
     return fig
@@ -68,19 +110,64 @@ def plot_pole_locus(data: PoleLocus) -> Figure:
     colours = np.log10(np.repeat(np.array(data.values), [len(p) for p in data.poles]))
     poles = np.concatenate([np.array(p) for p in data.poles])
     scatter = ax.scatter(poles.real, poles.imag, c=colours, cmap="viridis", s=10)
-    fig.colorbar(scatter, ax=ax, label=f"log10 {data.parameter}")
+    fig.colorbar(scatter, ax=ax, label=f"$\\log_{{10}} {label(data.parameter)[1:-1]}$")
     ax.axvline(0, color="0.6", lw=0.8)
-    ax.set_xlabel("Re")
-    ax.set_ylabel("Im")
-    ax.set_title(textwrap.fill(data.title, 58), fontsize=9)
+    ax.set_xlabel(r"$\mathrm{Re}\,\lambda$")
+    ax.set_ylabel(r"$\mathrm{Im}\,\lambda$")
+    _title(ax, data.title, 58)
+    return fig
+
+
+def plot_lines(data: LinePlot) -> Figure:
+    fig = Figure(figsize=(5.6, 3.9), layout="constrained")
+    ax = fig.add_subplot()
+    colour, dashes = -1, 0
+    for name, xs, ys, style in data.lines:
+        if style == "dashed":
+            ax.plot(xs, ys, ("--", ":", "-.")[dashes % 3], color="0.3", lw=1.0, label=name)
+            dashes += name != "_nolegend_"
+            continue
+        if style == "line" or colour < 0:
+            colour += 1
+        if style == "points":
+            ax.plot(xs, ys, "o", ms=4, mfc="none", color=f"C{colour % 10}", label=name)
+        else:
+            ax.plot(xs, ys, lw=1.2, color=f"C{colour % 10}", label=name)
+    ax.set_xscale("log" if data.logx else "linear")
+    ax.set_yscale("log" if data.logy else "linear")
+    ax.set_xlabel(data.xlabel)
+    ax.set_ylabel(data.ylabel)
+    _title(ax, data.title, 62)
+    if len(data.lines) > 1:
+        ax.legend(fontsize=7)
+    ax.grid(True, which="both", color="0.92")
     return fig
 
 
 def plot_figure(data) -> Figure:
     """Draw any figure data by its type."""
     drawers = {PhasePortrait: plot_phase_portrait, TimeResponses: plot_time_responses, ErrorSweep: plot_error_sweep,
-               PoleLocus: plot_pole_locus}
+               PoleLocus: plot_pole_locus, LinePlot: plot_lines}
     return drawers[type(data)](data)
+
+
+#: Settings that make a saved figure a function of its data alone: fixed SVG ids and no dates
+#: or versions in the files.
+REPRODUCIBLE = {"svg.hashsalt": "controlproofs", "svg.id": "figure", "svg.fonttype": "path", "pdf.compression": 6}
+_NO_METADATA = {"svg": {"Date": None, "Creator": None}, "pdf": {"CreationDate": None, "Creator": None, "Producer": None},
+                "png": {"Software": None}}
+
+
+def figure_bytes(fig: Figure, fmt: str) -> bytes:
+    """``fig`` as ``svg``, ``pdf`` or ``png`` bytes; two calls give the same bytes."""
+    import io
+
+    import matplotlib
+
+    buffer = io.BytesIO()
+    with matplotlib.rc_context({k: v for k, v in REPRODUCIBLE.items() if k in matplotlib.rcParams}):
+        fig.savefig(buffer, format=fmt, metadata=_NO_METADATA[fmt], **({"dpi": 120} if fmt == "png" else {}))
+    return buffer.getvalue()
 
 
 def save_figure(fig: Figure, stem: str | Path) -> tuple:
@@ -88,11 +175,11 @@ def save_figure(fig: Figure, stem: str | Path) -> tuple:
     stem = Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     paths = (stem.with_suffix(".png"), stem.with_suffix(".svg"))
-    for path, options in zip(paths, ({"dpi": 120}, {})):
+    for path in paths:
         # written beside the target and renamed into place: an interrupted run leaves no half file
         partial = path.with_name(f".{path.name}.partial")
         try:
-            fig.savefig(partial, format=path.suffix[1:], **options)
+            partial.write_bytes(figure_bytes(fig, path.suffix[1:]))
             os.replace(partial, path)
         finally:
             if partial.exists():

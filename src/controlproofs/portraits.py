@@ -7,7 +7,7 @@ plotting module draws the result. Derivations declare their figures with :func:`
 from __future__ import annotations
 
 import functools
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Callable, Mapping, Sequence
 
 import numpy as np
@@ -66,6 +66,12 @@ def figure_names() -> tuple:
     return tuple(_FIGURES)
 
 
+def figure_modules() -> dict:
+    """Each figure's name and the module that declares it, in declaration order."""
+    figure_names()
+    return {name: build.__module__ for name, build in _FIGURES.items()}
+
+
 @functools.lru_cache(maxsize=None)
 def get_figure(name: str) -> PhasePortrait:
     figure_names()
@@ -95,6 +101,8 @@ class ErrorSweep:
     errors: tuple
     slope: float
     caption: str = ""
+    reference: float | None = None  # the derived order, drawn as a reference slope
+    ylabel: str = "max error after the boundary layer"
 
 
 @dataclass(frozen=True)
@@ -120,8 +128,9 @@ def time_responses(name: str, title: str, loop: ClosedLoop, params: Mapping[str,
 
 def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
                 values: Sequence[float], state: str, reduced: sp.Expr, x0: dict, t_start: float,
-                t_end: float = 4.0) -> ErrorSweep:
-    """``max |state - reduced(t)|`` over ``[t_start, t_end]`` for each value, and the log-log slope."""
+                t_end: float = 4.0, reference: float | None = None) -> ErrorSweep:
+    """``max |state - reduced(t)|`` over ``[t_start, t_end]`` for each value, and the log-log slope;
+    ``reference`` is the order the derivation predicts, drawn beside it."""
     from .simulation import simulate
 
     names = list(dict.fromkeys([*params, parameter])) + [f"{k}_0" for k in x0]
@@ -134,7 +143,10 @@ def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, fl
         ref = np.broadcast_to(fn(ts, *[p[n] for n in names]), ts.shape)
         errors.append(float(np.max(np.abs(traj[state] - ref))))
     slope = float(np.polyfit(np.log(values), np.log(errors), 1)[0])
-    return ErrorSweep(name, title, parameter, tuple(values), tuple(errors), slope)
+    from .typeset import latex
+
+    ylabel = f"$\\max\\,|{latex(sp.Symbol(state))} - {latex(sp.Symbol(state))}^{{\\mathrm{{reduced}}}}|$ after the layer"
+    return ErrorSweep(name, title, parameter, tuple(values), tuple(errors), slope, reference=reference, ylabel=ylabel)
 
 
 def pole_locus(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
@@ -143,3 +155,73 @@ def pole_locus(name: str, title: str, loop: ClosedLoop, params: Mapping[str, flo
 
     poles = tuple(tuple(np.linalg.eigvals(loop_jacobian(loop, dict(params, **{parameter: v})))) for v in values)
     return PoleLocus(name, title, parameter, tuple(values), poles)
+
+
+@dataclass(frozen=True)
+class LinePlot:
+    """Curves against one variable: responses of several loops, or a derived expression against a
+    frequency, with simulated points beside it. ``lines`` are ``(label, xs, ys, style)`` with style
+    ``"line"``, ``"dashed"`` (a derived level or bound) or ``"points"`` (measured by simulation);
+    labels and axis titles are matplotlib mathtext."""
+
+    name: str
+    title: str
+    xlabel: str
+    ylabel: str
+    lines: tuple
+    logx: bool = False
+    logy: bool = False
+    caption: str = ""
+
+    def with_lines(self, lines) -> "LinePlot":
+        """The same plot with ``lines`` added."""
+        return replace(self, lines=self.lines + tuple(lines))
+
+
+def compare_responses(name: str, title: str, state: str, runs: Sequence[tuple], t_end: float = 10.0,
+                      levels: Sequence[tuple] = (), ylabel: str | None = None, caption: str = "") -> LinePlot:
+    """``state`` against time for each run ``(label, loop, params, x0, disturbance)``, with the
+    horizontal ``levels`` ``(label, value)`` dashed (a derived bound or final value)."""
+    from .typeset import label as math_label
+
+    lines = []
+    for label, loop, params, x0, disturbance in runs:
+        traj = simulate_loop(loop, params, x0, disturbance, t_end, 2001)
+        lines.append((label, tuple(traj.t), tuple(traj[state]), "line"))
+    for label, value in levels:
+        lines.append((label, (0.0, t_end), (float(value), float(value)), "dashed"))
+    return LinePlot(name, title, "time $t$", ylabel or math_label(state), tuple(lines), caption=caption)
+
+
+def derived_curves(name: str, title: str, expr: sp.Expr, variable: sp.Symbol, values: Sequence[float],
+                   params: Mapping[str, float], sweep: tuple, xlabel: str, ylabel: str,
+                   measure: Callable | None = None, logx: bool = True, logy: bool = True, caption: str = "",
+                   measured_label: str = "simulated") -> LinePlot:
+    """The derived ``expr`` against ``variable`` for each value of ``sweep = (symbol, values)``,
+    and, when ``measure(params, x)`` is given, the measured value at a few points of each curve."""
+    from .typeset import latex
+
+    symbol, sweep_values = sweep
+    names = sorted(params)
+    fn = compile_expression(expr, [variable, symbol] + [sp.Symbol(n) for n in names], vectorized=True)
+    xs = np.asarray(values, dtype=float)
+    lines = []
+    for k, value in enumerate(sweep_values):
+        ys = np.broadcast_to(fn(xs, value, *[params[n] for n in names]), xs.shape)
+        label = f"${latex(symbol)} = {value:g}$"
+        lines.append((f"{label} (derived)", tuple(xs), tuple(float(y) for y in ys), "line"))
+        if measure is not None:
+            points = xs[:: max(1, len(xs) // 5)]
+            measured = [measure({**params, symbol.name: value}, float(x)) for x in points]
+            lines.append((f"{label} ({measured_label})", tuple(points), tuple(measured), "points"))
+    return LinePlot(name, title, xlabel, ylabel, tuple(lines), logx, logy, caption)
+
+
+def steady_amplitude(loop: ClosedLoop, params: Mapping[str, float], state: str, disturbance: sp.Expr,
+                     frequency: float, periods: int = 30) -> float:
+    """The largest ``|state|`` over the last five periods of a run ``periods`` periods long
+    under ``disturbance`` at angular ``frequency`` (its transient gone)."""
+    period = 2 * np.pi / frequency
+    traj = simulate_loop(loop, params, {x.name: 0.0 for x in loop.states}, disturbance, periods * period, 40 * periods)
+    tail = traj.t >= (periods - 5) * period
+    return float(np.max(np.abs(np.asarray(traj[state])[tail])))

@@ -112,21 +112,21 @@ def cache_folder() -> Path | None:
         base = Path(setting) if setting else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "controlproofs"
     except RuntimeError:  # no home folder: no cache
         return None
-    return base / _source_key()
+    return base / source_key()
 
 
-def _source_key() -> str:
-    import matplotlib
-    import numpy
-    import scipy
-    import sympy
+@functools.lru_cache(maxsize=None)
+def source_key() -> str:
+    """A digest of every source file of the library and the derivations and of the versions of
+    Python, SymPy, NumPy, SciPy and matplotlib: what a cached result depends on. Imports none of them."""
+    from importlib import metadata, util
 
     digest = hashlib.sha256()
     for module in ("controlproofs", "controlproofs.derivations"):
-        root = Path(importlib.import_module(module).__file__).parent
+        root = Path(util.find_spec(module).origin).parent
         for path in sorted(root.rglob("*.py")):
             digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes() + b"\0")
-    versions = (sys.version, sympy.__version__, numpy.__version__, scipy.__version__, matplotlib.__version__)
+    versions = [sys.version] + [metadata.version(lib) for lib in ("sympy", "numpy", "scipy", "matplotlib")]
     digest.update(repr(versions).encode())
     return digest.hexdigest()[:20]
 
@@ -171,3 +171,33 @@ def find_claims(ids=()) -> list:
 
 def all_claims() -> list:
     return find_claims(())
+
+
+# --- topics: one derivation module each, the pages of the notes ----------------------------------
+
+
+def topics() -> list:
+    """The topics in lecture order, one per derivation module: ``{"slug", "module", "title",
+    "text", "section", "claims", "figures"}``. The slug is what the module's claim ids share
+    (``first-order/pd``); the title and text are the module's docstring; ``section`` is the
+    lecture's section the topic opens, or None."""
+    import inspect
+
+    from .portraits import figure_modules
+
+    package = importlib.import_module("controlproofs.derivations")
+    ids = claim_ids()
+    figures = figure_modules()
+    sections = getattr(package, "SECTIONS", {})
+    out = []
+    for module in package.TOPICS:
+        name = f"controlproofs.derivations.{module}"
+        mine = [c for c in ids if _BUILDERS[c].__module__ == name]
+        parts = [c.split("/") for c in mine]
+        common = [p[0] for p in zip(*parts) if len(set(p)) == 1] if len(mine) > 1 else parts[0]
+        doc = inspect.getdoc(importlib.import_module(name)) or module
+        title, _, text = doc.partition("\n\n")
+        out.append({"slug": "/".join(common), "module": module, "title": " ".join(title.split()),
+                    "text": text.strip(), "section": sections.get(module), "claims": mine,
+                    "figures": [f for f, m in figures.items() if m == name]})
+    return out

@@ -21,6 +21,7 @@ from .analysis.conditions import describe
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import InputError
 from .registry import claim_ids, get_claim, resolve
+from .typeset import latex
 
 
 class _PlainPrinter(StrPrinter):
@@ -67,7 +68,7 @@ def derivation_dict(claim: Claim) -> dict:
     return {
         "id": claim.id,
         "statement": claim.statement,
-        "steps": [{"text": s.text, "latex": sp.latex(s.expr, symbol_names=_dot_names(s.expr)) if s.expr is not None else "",
+        "steps": [{"text": s.text, "latex": latex(s.expr) if s.expr is not None else "",
                    "expr": str(s.expr) if s.expr is not None else None,
                    "plain": plain(s.expr) if s.expr is not None else ""} for s in claim.steps],
         "quantities": {q.name: str(q.derived) for q in claim.quantities},
@@ -78,14 +79,6 @@ def derivation_dict(claim: Claim) -> dict:
         "notes": list(claim.notes),
         "references": list(claim.references),
     }
-
-
-def _dot_names(expr) -> dict:
-    """LaTeX names ``\\dot{v}`` for the rate symbols ``v_dot``."""
-    if expr is None:
-        return {}
-    return {x: rf"\dot{{{sp.latex(sp.Symbol(x.name[:-4]))}}}" for x in sp.sympify(expr).free_symbols
-            if isinstance(x, sp.Symbol) and x.name.endswith("_dot")}
 
 
 def verdict_dict(verdict: Verdict) -> dict:
@@ -165,22 +158,29 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
     return jobs
 
 
-def run_checks(jobs: list, workers: int = 1) -> Iterator[dict]:
-    """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
-    before it are done. ``workers > 1`` checks in that many forked processes."""
-    workers = max(1, min(workers, len(jobs)))
+def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True) -> Iterator:
+    """``fn`` of each item, in ``workers`` forked processes when ``workers > 1``: in the items'
+    order when ``ordered`` (each as soon as it and those before it are done), else as they finish.
+    ``fn`` must be a module-level function. The workers ignore Ctrl-C (the parent ends them) and
+    die with the parent."""
+    workers = max(1, min(workers, len(items)))
     if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
-        # without fork the workers would not inherit the derived claims: check in this process
-        for job in jobs:
-            yield _check_one(job)
+        # without fork the workers would not inherit what this process derived: work here
+        yield from map(fn, items)
         return
     pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
     try:
-        yield from pool.imap(_check_one, jobs, chunksize=1)
+        yield from (pool.imap if ordered else pool.imap_unordered)(fn, items, chunksize=1)
         pool.close()
     finally:
         pool.terminate()
         pool.join()
+
+
+def run_checks(jobs: list, workers: int = 1) -> Iterator[dict]:
+    """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
+    before it are done. ``workers > 1`` checks in that many forked processes."""
+    return parallel_map(_check_one, jobs, workers)
 
 
 def summarize(entries: list) -> dict:
@@ -210,3 +210,53 @@ def default_jobs() -> int:
         return max(1, min(4, len(os.sched_getaffinity(0))))
     except AttributeError:  # pragma: no cover - not on Linux
         return max(1, min(4, os.cpu_count() or 1))
+
+
+# --- the notes: a claim with its derivation typeset and its verdict ------------------------------
+
+
+def math_forms(expr) -> dict:
+    """``expr`` in every notation the notes use: ``plain`` text, ``latex`` (inline),
+    ``display`` (LaTeX broken to fit a page) and ``mathml`` (a ``<math>`` element's content)."""
+    from .typeset import mathml_body, tex_display
+
+    expr = sp.sympify(expr)
+    return {"plain": plain(expr), "latex": latex(expr), "display": tex_display(expr), "mathml": mathml_body(expr)}
+
+
+def loop_dict(loop) -> dict:
+    """The plant, the law and the closed loop they make, typeset."""
+    law = [sp.Eq(loop.plant.input, loop.law.control)] + [sp.Eq(sp.Symbol(f"{z.name}_dot"), e)
+                                                           for z, e in loop.law.integrals]
+    return {"name": loop.name, "plant_name": loop.plant.name, "law_name": loop.law.name,
+            "plant": [math_forms(e) for e in loop.plant.equations()], "law": [math_forms(e) for e in law],
+            "closed": [math_forms(e) for e in loop.equations()],
+            "solvable": None if loop.solvable == sp.true else math_forms(loop.solvable)}
+
+
+def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
+    """Everything a page of the notes shows of one claim: its derivation typeset
+    (:func:`math_forms`) and ``verdict``, a :func:`verdict_dict` (left out when None, as in
+    ``derive``). Plain data, so that the pages are rendered (and cached) without SymPy."""
+    out = {
+        "id": claim.id,
+        "statement": claim.statement,
+        "loop": loop_dict(claim.loop),
+        "steps": [{"text": s.text, "math": None if s.expr is None else math_forms(s.expr)} for s in claim.steps],
+        "quantities": [{"name": q.name, "derived": math_forms(q.derived), "claimed": math_forms(q.claimed)}
+                       for q in claim.quantities],
+        "region": None if claim.region == sp.true else math_forms(claim.region),
+        "parameters": [{"name": p.name, "math": math_forms(p.symbol), "low": p.low, "high": p.high}
+                       for p in claim.parameters],
+        "audit": [{"reading": a.reading, "lecture": math_forms(a.lecture), "exact": math_forms(a.exact),
+                   "holds": a.holds, "explanation": a.explanation} for a in claim.audit],
+        "notes": list(claim.notes),
+        "references": list(claim.references),
+    }
+    if verdict is not None:
+        details = {q["name"]: q for q in verdict["details"]}
+        for q in out["quantities"]:
+            q.update({k: details[q["name"]][k] for k in ("symbolic", "symbolic_reason", "numeric", "max_error",
+                                                           "tolerance", "samples")})
+        out.update(symbolic=verdict["symbolic"], numeric=verdict["numeric"], passed=verdict["passed"])
+    return out

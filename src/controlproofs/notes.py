@@ -1,0 +1,319 @@
+"""``controlproofs notes``: the lecture notes, built from the derivations, checks and figures.
+
+The build collects plain data, one :func:`~controlproofs.report.claim_notes` dict per claim (the
+derivation typeset, the verdicts) and the figures as SVG and PDF bytes, then renders it
+(:mod:`controlproofs.pages`) into Markdown, an offline HTML site, LaTeX (and a PDF where a TeX
+engine is present) and notebooks. The data is cached beside the derivation cache, keyed by the
+same digest of the sources and library versions, so a second build with nothing changed renders
+from the cache without loading SymPy. Every file is a function of the data: two builds give the
+same bytes, which is what ``--check`` compares.
+
+A build writes into a temporary folder beside the target and swaps it in at the end, so an
+interrupted build leaves the previous notes as they were. The target folder belongs to the build:
+it must be new, empty, or notes built before (it has a ``manifest.json``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+from typing import Callable
+
+from . import __version__
+from .errors import InputError
+
+FORMATS = ("md", "html", "tex", "pdf", "ipynb")
+DEFAULT_OUT = "docs/notes"
+MANIFEST = "manifest.json"
+PDF = "notes.pdf"
+#: Not part of a build's committed files: the PDF depends on the TeX installation.
+UNCHECKED = (PDF,)
+LIBRARIES = ("sympy", "numpy", "scipy", "matplotlib")
+TEX_SECONDS = 300
+
+
+class NotesError(RuntimeError):
+    """The notes could not be built (a TeX run failed)."""
+
+
+def parse_formats(text: str | None) -> tuple:
+    """``"md,html"`` as ``("md", "html")``, in the order of :data:`FORMATS`; all when None."""
+    if text is None:
+        return FORMATS
+    given = [f.strip().lower() for f in text.split(",") if f.strip()]
+    unknown = [f for f in given if f not in FORMATS]
+    if unknown or not given:
+        raise InputError(f"--format {text!r}: choose from {', '.join(FORMATS)} (comma-separated)")
+    return tuple(f for f in FORMATS if f in given)
+
+
+def tex_engine() -> list | None:
+    """The command that compiles ``notes.tex``: latexmk, else pdflatex (run twice); None without TeX."""
+    if shutil.which("latexmk") and shutil.which("pdflatex"):
+        return ["latexmk", "-pdf", "-interaction=nonstopmode", "-halt-on-error", "-file-line-error"]
+    if shutil.which("pdflatex"):
+        return ["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "-file-line-error"]
+    return None
+
+
+# --- collecting the data -------------------------------------------------------------------------
+
+
+def settings(seed: int, draws: int) -> dict:
+    from importlib import metadata
+
+    return {"seed": seed, "draws": draws,
+            "versions": dict(sorted({"controlproofs": __version__, **{lib: metadata.version(lib) for lib in LIBRARIES}}
+                                    .items()))}
+
+
+def _task(task: tuple):
+    """One unit of work of a build, run in a worker: a claim checked and typeset, or a figure drawn."""
+    kind, name = task[:2]
+    if kind == "claim":
+        from .claims import check_claim
+        from .registry import get_claim
+        from .report import claim_notes, verdict_dict
+
+        claim = get_claim(name)
+        return kind, name, claim_notes(claim, verdict_dict(check_claim(claim, *task[2:])))
+    from .plotting import figure_bytes, plot_figure
+    from .portraits import get_figure
+
+    data = get_figure(name)
+    fig = plot_figure(data)
+    width, height = (round(x * 72) for x in fig.get_size_inches())
+    return kind, name, {"title": data.title, "caption": data.caption, "width": width, "height": height,
+                        "svg": figure_bytes(fig, "svg"), "pdf": figure_bytes(fig, "pdf")}
+
+
+def _cache_dir(seed: int, draws: int) -> Path | None:
+    from .registry import cache_folder
+
+    folder = cache_folder()
+    return None if folder is None else folder / "notes" / f"seed{seed}-draws{draws}"
+
+
+def _load_cached(folder: Path | None):
+    if folder is None or not (folder / "data.json").is_file():
+        return None
+    try:
+        data = json.loads((folder / "data.json").read_text(encoding="utf-8"))
+        figures = {f["name"]: {"svg": (folder / f"{f['file']}.svg").read_bytes(),
+                               "pdf": (folder / f"{f['file']}.pdf").read_bytes()}
+                   for t in data["topics"] for f in t["figures"]}
+    except (OSError, ValueError, KeyError, TypeError):  # a damaged cache entry is rebuilt
+        return None
+    return data, figures
+
+
+def _store_cached(folder: Path | None, data: dict, figures: dict) -> None:
+    if folder is None:
+        return
+    try:
+        folder.parent.mkdir(parents=True, exist_ok=True)
+        partial = Path(tempfile.mkdtemp(dir=folder.parent, prefix=".partial-"))
+        for t in data["topics"]:
+            for f in t["figures"]:
+                for fmt in ("svg", "pdf"):
+                    (partial / f"{f['file']}.{fmt}").write_bytes(figures[f["name"]][fmt])
+        (partial / "data.json").write_text(json.dumps(data), encoding="utf-8")
+        if folder.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+        os.replace(partial, folder)
+    except OSError:  # a cache that cannot be written only costs time
+        shutil.rmtree(partial, ignore_errors=True)
+
+
+def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | None = None) -> tuple:
+    """The data of the notes and the figures' bytes: ``(data, {name: {"svg", "pdf"}})``, from the
+    cache when the sources have not changed, else checked, typeset and drawn in ``jobs`` workers.
+    ``progress(name, total)`` is called as each claim or figure is done."""
+    cache = _cache_dir(seed, draws)
+    cached = _load_cached(cache)
+    if cached is not None:
+        return cached
+    from .registry import topics
+    from .report import parallel_map
+
+    found = topics()
+    tasks = [("claim", cid, seed, draws) for t in found for cid in t["claims"]]
+    tasks += [("figure", name) for t in found for name in t["figures"]]
+    results = {}
+    for kind, name, value in parallel_map(_task, tasks, jobs, ordered=False):
+        results[kind, name] = value
+        if progress:
+            progress(name, len(tasks))
+    figures = {}
+    for t in found:
+        t["claims"] = [results["claim", cid] for cid in t["claims"]]
+        drawn = []
+        for name in t["figures"]:
+            f = results["figure", name]
+            figures[name] = {"svg": f.pop("svg"), "pdf": f.pop("pdf")}
+            drawn.append({"name": name, "file": name.replace("/", "--"), "alt": plain_title(f["title"]), **f,
+                          "caption": f["caption"] or plain_title(f["title"])})
+        t["figures"] = drawn
+        del t["module"]
+    data = {"settings": settings(seed, draws), "topics": found}
+    _store_cached(cache, data, figures)
+    return data, figures
+
+
+def plain_title(title: str) -> str:
+    """A figure title without its mathtext markup, for alt text and captions."""
+    out = title.replace("$", "").replace(r"\,", " ")
+    for command in ("mathrm", "mathit", "dot"):
+        out = out.replace("\\" + command, "")
+    return " ".join(out.replace("\\", "").replace("{", "").replace("}", "").split())
+
+
+# --- rendering -----------------------------------------------------------------------------------
+
+
+def render(data: dict, figures: dict, formats: tuple) -> dict:
+    """Every file of the notes in ``formats`` (not the PDF) as ``{relative path: bytes}``."""
+    from . import pages
+
+    files = {}
+    topics = data["topics"]
+    text = lambda s: s.encode("utf-8")  # noqa: E731
+    if "md" in formats:
+        files["index.md"] = text(pages.render_md_index(data))
+        files.update({f"{pages.page_name(t['slug'])}.md": text(pages.render_md_page(t)) for t in topics})
+    if "html" in formats:
+        files["index.html"] = text(pages.render_html_index(data))
+        files.update({f"{pages.page_name(t['slug'])}.html": text(pages.render_html_page(t, data)) for t in topics})
+    if "tex" in formats or "pdf" in formats:
+        files["notes.tex"] = text(pages.render_tex_document(data))
+        files["preamble.tex"] = text(pages.TEX_PREAMBLE)
+    if "ipynb" in formats:
+        files.update({f"notebooks/{pages.page_name(t['slug'])}.ipynb": text(pages.render_notebook(t, data["settings"]))
+                      for t in topics})
+    for t in topics:
+        for f in t["figures"]:
+            if {"md", "html"} & set(formats):
+                files[f"figures/{f['file']}.svg"] = figures[f["name"]]["svg"]
+            if {"tex", "pdf"} & set(formats):
+                files[f"figures/{f['file']}.pdf"] = figures[f["name"]]["pdf"]
+    manifest = {"generator": "controlproofs notes", "settings": data["settings"], "formats": list(formats),
+                "files": {path: hashlib.sha256(body).hexdigest() for path, body in sorted(files.items())}}
+    files[MANIFEST] = text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
+    return dict(sorted(files.items()))
+
+
+def compile_pdf(files: dict, engine: list) -> bytes:
+    """``notes.pdf`` from the rendered LaTeX and the figures, by ``engine``, cached by the content
+    of its inputs. The PDF carries no date (``SOURCE_DATE_EPOCH``) and no random id.
+
+    Raises
+    ------
+    NotesError
+        When TeX stops with an error; the message gives its first error line.
+    """
+    inputs = {p: b for p, b in files.items() if p.endswith(".tex") or (p.startswith("figures/") and p.endswith(".pdf"))}
+    key = hashlib.sha256(repr((engine[0], sorted((p, hashlib.sha256(b).hexdigest()) for p, b in inputs.items())))
+                         .encode()).hexdigest()[:20]
+    from .registry import cache_folder
+
+    cached = None if cache_folder() is None else cache_folder() / "pdf" / f"{key}.pdf"
+    if cached is not None and cached.is_file():
+        return cached.read_bytes()
+    with tempfile.TemporaryDirectory(prefix="controlproofs-tex-") as work:
+        for path, body in inputs.items():
+            (Path(work) / path).parent.mkdir(parents=True, exist_ok=True)
+            (Path(work) / path).write_bytes(body)
+        env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
+        runs = 1 if engine[0] == "latexmk" else 2
+        for _ in range(runs):
+            try:
+                proc = subprocess.run(engine + ["notes.tex"], cwd=work, env=env, capture_output=True, text=True,
+                                      errors="replace", timeout=TEX_SECONDS, stdin=subprocess.DEVNULL)
+            except subprocess.TimeoutExpired:
+                raise NotesError(f"{engine[0]} did not finish within {TEX_SECONDS} s") from None
+            if proc.returncode != 0:
+                log = (Path(work) / "notes.log").read_text(errors="replace") if (Path(work) / "notes.log").exists() else ""
+                first = next((line for line in log.splitlines() if line.startswith("!") or ":error:" in line
+                              or ".tex:" in line), proc.stdout.strip().splitlines()[-1:] or ["no log"])
+                raise NotesError(f"{engine[0]} failed on notes.tex: {first if isinstance(first, str) else first[0]}")
+        pdf = (Path(work) / "notes.pdf").read_bytes()
+        log = (Path(work) / "notes.log").read_text(errors="replace")
+    if cached is not None:
+        try:
+            cached.parent.mkdir(parents=True, exist_ok=True)
+            partial = cached.with_name(f".{cached.name}.partial")
+            partial.write_bytes(pdf)
+            os.replace(partial, cached)
+            cached.with_suffix(".log").write_text(log)
+        except OSError:
+            pass
+    return pdf
+
+
+# --- writing and checking -------------------------------------------------------------------------
+
+
+def validate_out(out: str | os.PathLike) -> Path:
+    """The folder the notes go to, checked before any work: new, empty or notes built before."""
+    path = Path(out)
+    if not str(out).strip():
+        raise InputError("--out '': give a folder to write the notes to")
+    if any(len(part.encode()) > 255 for part in path.parts):
+        raise InputError(f"--out {str(out)!r}: a name in the path is longer than 255 bytes")
+    if path.exists() and not path.is_dir():
+        raise InputError(f"--out {str(out)!r}: is a file, not a folder")
+    if path.is_dir() and any(path.iterdir()) and not (path / MANIFEST).is_file():
+        raise InputError(f"--out {str(out)!r}: holds files but no {MANIFEST}, so it is not a notes folder; "
+                         "give a new or empty folder (the build replaces the whole folder)")
+    probe = path.resolve().parent
+    while not probe.exists():
+        probe = probe.parent
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise InputError(f"--out {str(out)!r}: {str(probe)!r} cannot be written")
+    return path
+
+
+def write(files: dict, out: Path, pdf: bytes | None = None) -> None:
+    """Write ``files`` as the folder ``out``: into a temporary folder beside it, then swapped in,
+    so that the previous notes stay whole until the new ones are."""
+    out = out.resolve()
+    out.parent.mkdir(parents=True, exist_ok=True)
+    partial = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.partial-"))
+    try:
+        for path, body in files.items():
+            target = partial / path
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(body)
+        if pdf is not None:
+            (partial / PDF).write_bytes(pdf)
+        old = None
+        if out.exists():
+            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+            os.replace(out, old / "notes")
+        os.replace(partial, out)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+    finally:
+        if partial.exists():
+            shutil.rmtree(partial, ignore_errors=True)
+
+
+def differences(files: dict, out: Path) -> list:
+    """``(status, path)`` for every file that differs between ``files`` and the folder ``out``:
+    ``changed``, ``missing`` (in the folder) or ``extra`` (only in the folder)."""
+    present = {str(p.relative_to(out)).replace(os.sep, "/") for p in out.rglob("*") if p.is_file()} if out.is_dir() else set()
+    present -= set(UNCHECKED)
+    out_list = []
+    for path in sorted(set(files) | present):
+        if path not in present:
+            out_list.append(("missing", path))
+        elif path not in files:
+            out_list.append(("extra", path))
+        elif (out / path).read_bytes() != files[path]:
+            out_list.append(("changed", path))
+    return out_list

@@ -1,0 +1,223 @@
+"""Typesetting: expressions as LaTeX and as MathML, prose escaped for LaTeX and HTML, figure labels.
+
+Every renderer of maths goes through here, so that a symbol reads the same in the text report, the
+notes (Markdown, HTML, LaTeX, notebooks), a figure and a Jupyter cell: ``v_dot`` is
+:math:`\\dot v`, ``x1`` is :math:`x_1`, ``sigma`` is :math:`\\sigma`.
+
+MathML is SymPy's presentation printer with three repairs: a rate symbol prints with its dot (as
+``latex()`` does with ``symbol_names``), ``Piecewise`` prints as cases behind a brace rather than as
+a function ``piecewise(...)``, a relation's ``<`` is escaped (SymPy writes text
+nodes raw), and named entities (``&InvisibleTimes;``, which an XML parser
+rejects) are written as numeric character references.
+"""
+
+from __future__ import annotations
+
+import html
+import re
+from html.entities import html5
+
+import sympy as sp
+from sympy.printing.conventions import split_super_sub
+from sympy.printing.mathml import MathMLPresentationPrinter
+
+_RATE = re.compile(r"^(?P<base>.+?)_dot(?:_(?P<sub>.+))?$")
+
+
+def _rate_parts(symbol) -> tuple | None:
+    """The letter under the dot and the subscripts of a rate symbol: ``("x", ["1"])`` for
+    ``x1_dot``, ``("g", ["fast"])`` for ``g_dot_fast``; None for any other symbol."""
+    m = _RATE.match(symbol.name) if isinstance(symbol, sp.Symbol) else None
+    if not m:
+        return None
+    letter, supers, subs = split_super_sub(m["base"])
+    if supers:
+        return None
+    return letter, subs + ([m["sub"]] if m["sub"] else [])
+
+
+def _rate_names(expr) -> dict:
+    names = {}
+    for x in expr.free_symbols:
+        parts = _rate_parts(x)
+        if parts is not None:
+            letter, subs = parts
+            names[x] = rf"\dot{{{sp.latex(sp.Symbol(letter))}}}" + (
+                "_{" + " ".join(sub if sub.isdigit() else rf"\mathrm{{{sub}}}" for sub in subs) + "}" if subs else "")
+    return names
+
+
+def latex(expr) -> str:
+    """``expr`` in LaTeX, rate symbols with a dot.
+
+    >>> latex(sp.Eq(sp.Symbol("v_dot"), -sp.Symbol("k_p") * sp.Symbol("v")))
+    '\\\\dot{v} = - k_{p} v'
+    """
+    expr = sp.sympify(expr)
+    return sp.latex(expr, symbol_names=_rate_names(expr))
+
+
+class _Presentation(MathMLPresentationPrinter):
+    def _print_Symbol(self, sym, style="plain"):
+        parts = _rate_parts(sym)
+        if parts is None:
+            return super()._print_Symbol(sym, style)
+        letter, subs = parts
+        over = self.dom.createElement("mover")
+        over.setAttribute("accent", "true")
+        over.appendChild(super()._print_Symbol(sp.Symbol(letter), style))
+        dot = self.dom.createElement("mo")
+        dot.appendChild(self.dom.createTextNode("\u02d9"))
+        over.appendChild(dot)
+        if not subs:
+            return over
+        low = self.dom.createElement("msub")
+        low.appendChild(over)
+        low.appendChild(self._mi(" ".join(subs)))
+        return low
+
+    def _mi(self, text: str):
+        node = self.dom.createElement("mn" if text.isdigit() else "mi")
+        node.appendChild(self.dom.createTextNode(text))
+        return node
+
+    def _print_Relational(self, e):
+        # SymPy writes text nodes raw (to pass its entities through): escape the operator here
+        row = self.dom.createElement("mrow")
+        row.appendChild(self._print(e.lhs))
+        op = self.dom.createElement("mo")
+        tag = self.mathml_tag(e)
+        op.appendChild(self.dom.createTextNode(tag if tag.startswith("&") else html.escape(tag, quote=False)))
+        row.appendChild(op)
+        row.appendChild(self._print(e.rhs))
+        return row
+
+    def _print_Piecewise(self, expr):
+        row = self.dom.createElement("mrow")
+        brace = self.dom.createElement("mo")
+        brace.appendChild(self.dom.createTextNode("{"))
+        row.appendChild(brace)
+        table = self.dom.createElement("mtable")
+        table.setAttribute("columnalign", "left left")
+        for value, condition in expr.args:
+            tr = self.dom.createElement("mtr")
+            for part in (value, condition):
+                td = self.dom.createElement("mtd")
+                if part is value:
+                    td.appendChild(self._print(value))
+                elif condition is sp.true:
+                    td.appendChild(self._text("otherwise"))
+                else:
+                    inner = self.dom.createElement("mrow")
+                    inner.appendChild(self._text("if\u2002"))
+                    inner.appendChild(self._print(condition))
+                    td.appendChild(inner)
+                tr.appendChild(td)
+            table.appendChild(tr)
+        row.appendChild(table)
+        return row
+
+    def _text(self, text: str):
+        node = self.dom.createElement("mtext")
+        node.appendChild(self.dom.createTextNode(text))
+        return node
+
+    def _print_BooleanTrue(self, expr):
+        return self._text("true")
+
+    def _print_BooleanFalse(self, expr):
+        return self._text("false")
+
+
+_ENTITY = re.compile(r"&([A-Za-z][A-Za-z0-9]*);")
+
+
+def _numeric_entities(text: str) -> str:
+    """``&InvisibleTimes;`` as ``&#x2062;``: an HTML parser and an XML parser read the same."""
+
+    def numeric(m):
+        name = m.group(1)
+        if name in ("amp", "lt", "gt", "quot"):
+            return m.group()
+        chars = html5.get(name + ";")
+        if chars is None:
+            raise ValueError(f"unknown entity &{name}; in MathML")
+        return "".join(f"&#x{ord(c):x};" for c in chars)
+
+    return _ENTITY.sub(numeric, text)
+
+
+def mathml_body(expr) -> str:
+    """The content of the ``<math>`` element of ``expr`` (presentation MathML); a minus is the
+    minus sign U+2212, not the hyphen SymPy writes."""
+    body = _numeric_entities(_Presentation().doprint(sp.sympify(expr)))
+    return body.replace("<mo>-</mo>", "<mo>&#x2212;</mo>")
+
+
+def mathml(expr, display: bool = False) -> str:
+    """``expr`` as a ``<math>`` element of presentation MathML (block when ``display``).
+
+    >>> mathml(sp.Symbol("x1"))
+    '<math><msub><mi>x</mi><mi>1</mi></msub></math>'
+    """
+    body = mathml_body(expr)
+    return f'<math display="block">{body}</math>' if display else f"<math>{body}</math>"
+
+
+# --- LaTeX displays --------------------------------------------------------------------------------
+
+#: A display wider than this many characters of LaTeX source is split at its top-level terms.
+SPLIT_CHARS = 110
+
+
+def _width(tex: str) -> int:
+    """A rough printed width of LaTeX source: commands count as one character, braces as none."""
+    tex = re.sub(r"\\(left|right|frac|sqrt|operatorname|mathrm|dot|cdot|quad)\b", "", tex)
+    tex = re.sub(r"\\[A-Za-z]+", "x", tex)
+    return len(re.sub(r"[{}\s]", "", tex))
+
+
+def _terms(expr) -> list:
+    if isinstance(expr, sp.Add):
+        return list(sp.Add.make_args(expr))
+    return [expr]
+
+
+def tex_display(expr) -> str:
+    """The LaTeX body of a displayed equation that fits the page: an equation or sum too wide
+    for a line is broken after ``=`` and between its terms (``aligned``); the notes' macro
+    ``\\cpfit`` scales what still does not fit, as a last resort."""
+    expr = sp.sympify(expr)
+    whole = latex(expr)
+    if _width(whole) <= SPLIT_CHARS:
+        return whole
+    if isinstance(expr, sp.Equality):
+        lhs, rhs = latex(expr.lhs), expr.rhs
+    else:
+        lhs, rhs = None, expr
+    terms = _terms(rhs)
+    if len(terms) < 2:
+        return whole if lhs is None else rf"\begin{{aligned}}{lhs} &= {latex(rhs)}\end{{aligned}}"
+    names = _rate_names(expr)
+    lines, current = [], ""
+    for term in terms:
+        piece = sp.latex(term, symbol_names=names)
+        if current and not piece.startswith("-"):
+            piece = "+ " + piece
+        if current and _width(current + piece) > SPLIT_CHARS * 0.7:
+            lines.append(current)
+            current = piece
+        else:
+            current = f"{current} {piece}".strip()
+    lines.append(current)
+    first = f"{lhs} &= " if lhs is not None else "& "
+    rows = [first + lines[0]] + [r"&\quad " + line for line in lines[1:]]
+    return r"\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}"
+
+
+# --- figures --------------------------------------------------------------------------------------
+
+
+def label(name: str) -> str:
+    """A symbol's name as matplotlib mathtext: ``$x_{1}$`` for ``x1``, ``$\\tau$`` for ``tau``."""
+    return f"${latex(sp.Symbol(name))}$"
