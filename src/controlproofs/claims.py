@@ -30,6 +30,7 @@ from .errors import ExpressionError, InputError, ModelError
 from .expressions import is_condition, parse_expression
 from .model import ClosedLoop, t
 from .symbolic import Comparison, Decision, Symbolic, decide
+from .typeset import latex
 
 DEFAULT_SEED = 0
 DEFAULT_DRAWS = 5
@@ -189,6 +190,18 @@ class Claim:
         if kind is Kind.LIST and any(kind_of(e) is not Kind.SCALAR for e in expr):
             raise ExpressionError(f"{what}: a list of expressions is expected")
         return expr
+
+    def _repr_html_(self) -> str:
+        from .pages import render_claim_html
+        from .report import claim_notes
+
+        return render_claim_html(claim_notes(self))
+
+    def _repr_latex_(self) -> str:
+        from .pages import render_claim_latex_cell
+        from .report import claim_notes
+
+        return render_claim_latex_cell(claim_notes(self))
 
     def _repr_markdown_(self) -> str:
         lines = [f"**{self.id}**: {self.statement}", ""]
@@ -435,6 +448,14 @@ class AnswerVerdict:
     def right(self) -> bool:
         return self.grade is Grade.RIGHT
 
+    def _repr_html_(self) -> str:
+        from .pages import render_answer_html
+
+        return render_answer_html(self.name, {"given": self.given, "verdict": self.grade.value, "reason": self.reason})
+
+    def _repr_markdown_(self) -> str:
+        return f"**answer `{self.name} = {self.given}`: {self.grade.value.upper()}**: {self.reason}"
+
 
 @dataclass(frozen=True)
 class Verdict:
@@ -471,6 +492,21 @@ class Verdict:
     @property
     def answers_right(self) -> bool:
         return all(a.right for a in self.answers)
+
+    def _repr_html_(self) -> str:
+        from .pages import render_verdict_html
+        from .report import claim_notes, verdict_dict
+
+        entry = verdict_dict(self)
+        return render_verdict_html(claim_notes(self.claim, entry), entry["answers"])
+
+    def _repr_latex_(self) -> str:
+        n = self.numeric
+        rows = [rf"\text{{{q.name.replace('_', ' ')}}} &= {latex(q.derived)} && \text{{symbolic "
+                rf"{q.symbolic.status.value}, numeric {q.numeric.status.value}}}" for q in self.quantities]
+        head = (rf"\text{{{self.claim.id}: {'passed' if self.passed else 'FAILED'} (seed {self.seed}, "
+                rf"{n.draws} draws)}}")
+        return "$$\\begin{aligned}" + head + r" \\ " + r" \\ ".join(rows) + r"\end{aligned}$$"
 
     def _repr_markdown_(self) -> str:
         n = self.numeric

@@ -247,16 +247,22 @@ def _cmd_list(args) -> int:
 
 def _cmd_derive(args) -> int:
     from .registry import find_claims
-    from .render import render_derivation_latex, render_derivation_text
-    from .report import derivation_dict
+    from .render import render_derivation_text
+    from .report import claim_notes, derivation_dict
 
     fmt = "json" if args.json else args.format
-    data = [derivation_dict(c) for c in find_claims([args.id])]
+    claims = find_claims([args.id])
+    if fmt == "latex":
+        # a fragment for the notes' preamble (docs/notes/preamble.tex)
+        from .pages import render_tex_claim
+
+        _out("\n".join(render_tex_claim(claim_notes(c)) for c in claims), end="")
+        return 0
+    data = [derivation_dict(c) for c in claims]
     if fmt == "json":
         _out(json.dumps(data[0] if len(data) == 1 else data, indent=2))
     else:
-        render = render_derivation_text if fmt == "text" else render_derivation_latex
-        _out("\n".join(render(d) for d in data), end="")
+        _out("\n".join(render_derivation_text(d) for d in data), end="")
     return 0
 
 

@@ -201,7 +201,9 @@ def render(data: dict, figures: dict, formats: tuple) -> dict:
                 files[f"figures/{f['file']}.svg"] = figures[f["name"]]["svg"]
             if {"tex", "pdf"} & set(formats):
                 files[f"figures/{f['file']}.pdf"] = figures[f["name"]]["pdf"]
-    manifest = {"generator": "controlproofs notes", "settings": data["settings"], "formats": list(formats),
+    # the PDF is left out: whether it is built depends on the TeX installation, not on the notes
+    manifest = {"generator": "controlproofs notes", "settings": data["settings"],
+                "formats": [f for f in formats if f != "pdf"],
                 "files": {path: hashlib.sha256(body).hexdigest() for path, body in sorted(files.items())}}
     files[MANIFEST] = text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
     return dict(sorted(files.items()))

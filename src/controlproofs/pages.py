@@ -53,6 +53,13 @@ def numeric_text(n: dict) -> str:
             f"{n['draws']} draws, seed {n['seed']})")
 
 
+def numeric_short(n: dict) -> str:
+    """``passed (max error <= 5e-10, tolerance 1e-07)``: the index gives draws and seed once."""
+    if n["status"] == "skipped":
+        return "skipped"
+    return f"{n['status']} (max error {error_bound(n['max_error'])}, tolerance {n['tolerance']:g})"
+
+
 def verdict_text(c: dict) -> str:
     return f"symbolic {c['symbolic']}; numeric {numeric_text(c['numeric'])}"
 
@@ -189,7 +196,7 @@ def render_md_index(data: dict) -> str:
         for c in t["claims"]:
             link = f"{page_name(t['slug'])}.md#{c['id'].replace('/', '').lower()}"
             out.append(f"| [`{c['id']}`]({link}) | {md_prose(c['statement'])} | {c['symbolic']} | "
-                       f"{md_prose(numeric_text(c['numeric']))} |")
+                       f"{md_prose(numeric_short(c['numeric']))} |")
         if t is not data["topics"][-1] and data["topics"][data["topics"].index(t) + 1]["section"]:
             out.append("")
     out += ["", "## Where the lecture is imprecise", ""]
@@ -210,7 +217,7 @@ nav { max-width: 52rem; margin: 0 auto; padding: .8rem 1.5rem; font-size: .9rem;
 h1 { font-size: 1.7rem; line-height: 1.25; } h2 { margin-top: 2.2rem; border-bottom: 1px solid #e4e4e4; }
 h3 { margin-top: 2rem; font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: 1.05rem; }
 code, .id { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .92em; }
-math { font-size: 1.08em; } math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
+math { font-size: 1.08em; } td math { math-style: normal; } math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
 .statement { font-style: italic; border-left: 3px solid #999; padding-left: .8rem; }
 .verdict { font-family: system-ui, sans-serif; font-size: .9rem; padding: .35rem .6rem; border-radius: 4px; }
 .passed { background: #e8f4ea; } .failed { background: #fbe9e9; }
@@ -282,6 +289,43 @@ def _html_claim(c: dict) -> list:
     return out + ["</section>"]
 
 
+def render_claim_html(c: dict) -> str:
+    """One claim as an HTML fragment (its section of a page): what a notebook shows of a claim."""
+    return "\n".join(_html_claim(c)) + "\n"
+
+
+def render_verdict_html(c: dict, answers: dict) -> str:
+    """A verdict as an HTML fragment: the outcome, each quantity's verdicts and the answers."""
+    status = "passed" if c["passed"] else "failed"
+    out = [f'<div><p class="verdict {status}"><strong>{h(c["id"])}: {status}</strong>: {h(verdict_text(c))}</p>',
+           "<table><tr><th>quantity</th><th>derived</th><th>symbolic</th><th>numeric</th></tr>"]
+    for q in c["quantities"]:
+        out.append(f"<tr><td><code>{h(q['name'])}</code></td><td>{_mathml(q['derived'])}</td>"
+                   f"<td>{h(q['symbolic'])}</td><td>{h(q['numeric'])} (max error {h(error_bound(q['max_error']))}, "
+                   f"tolerance {q['tolerance']:g})</td></tr>")
+    out.append("</table>")
+    for name, a in answers.items():
+        out.append(render_answer_html(name, a))
+    return "\n".join(out) + "</div>\n"
+
+
+def render_answer_html(name: str, a: dict) -> str:
+    """An answer's grade and the reason, as an HTML fragment."""
+    return (f"<p><strong>answer <code>{h(name)} = {h(a['given'])}</code>: {h(a['verdict'].upper())}</strong><br>"
+            f"{h(a['reason'])}</p>")
+
+
+def render_claim_latex_cell(c: dict) -> str:
+    """A claim for a notebook's ``text/latex`` display, which MathJax typesets: prose stays plain
+    text (only ``$`` escaped), the steps and quantities are displayed maths."""
+    prose = lambda text: text.replace("$", r"\$")  # noqa: E731
+    out = [f"{prose(c['id'])}: {prose(c['statement'])}"]
+    for i, s in enumerate(c["steps"], 1):
+        out.append(f"{i}. {prose(s['text'])}" + (f" $$ {s['math']['latex']} $$" if s["math"] else ""))
+    out += [rf"$$ \text{{{q['name'].replace('_', ' ')}}} = {q['derived']['latex']} $$" for q in c["quantities"]]
+    return "\n\n".join(out)
+
+
 def _html_loop(loop: dict) -> list:
     out = [f"<p><strong>{h(_heading(loop['plant_name']))}</strong></p>"] + [_mathml(e, True) for e in loop["plant"]]
     out += [f"<p><strong>{h(_heading(loop['law_name']))}</strong></p>"] + [_mathml(e, True) for e in loop["law"]]
@@ -333,7 +377,7 @@ def render_html_index(data: dict) -> str:
         for c in t["claims"]:
             body.append(f'<tr><td><a class="id" href="{page_name(t["slug"])}.html#{anchor(c["id"])}">{h(c["id"])}</a>'
                         f"</td><td>{h(c['statement'])}</td><td>{h(c['symbolic'])}</td>"
-                        f"<td>{h(numeric_text(c['numeric']))}</td></tr>")
+                        f"<td>{h(numeric_short(c['numeric']))}</td></tr>")
     body += ["</table>", "<h2>Where the lecture is imprecise</h2>"]
     for t, c in all_audits(data):
         body += _html_audit(c)

@@ -1,4 +1,5 @@
-"""Text and LaTeX renderings of the report dicts (:mod:`controlproofs.report`). No computation."""
+"""Text renderings of the report dicts (:mod:`controlproofs.report`). No computation; the notes' formats
+are in :mod:`controlproofs.pages`."""
 
 from __future__ import annotations
 
@@ -32,15 +33,6 @@ def render_derivation_text(d: dict) -> str:
         lines += textwrap.wrap(f"Note: {note}", 100)
     if d["references"]:
         lines.append("References: " + "; ".join(d["references"]))
-    return "\n".join(lines) + "\n"
-
-
-def render_derivation_latex(d: dict) -> str:
-    lines = [rf"\subsection*{{\texttt{{{d['id']}}}}}", d["statement"] + ".", r"\begin{enumerate}"]
-    for s in d["steps"]:
-        body = s["text"].replace("_", r"\_")
-        lines.append(rf"  \item {body}" + (rf" \[ {s['latex']} \]" if s["latex"] else ""))
-    lines.append(r"\end{enumerate}")
     return "\n".join(lines) + "\n"
 
 

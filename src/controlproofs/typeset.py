@@ -151,7 +151,7 @@ def mathml_body(expr) -> str:
     """The content of the ``<math>`` element of ``expr`` (presentation MathML); a minus is the
     minus sign U+2212, not the hyphen SymPy writes."""
     body = _numeric_entities(_Presentation().doprint(sp.sympify(expr)))
-    return body.replace("<mo>-</mo>", "<mo>&#x2212;</mo>")
+    return re.sub(r"<mn>-", "<mo>&#x2212;</mo><mn>", body.replace("<mo>-</mo>", "<mo>&#x2212;</mo>"))
 
 
 def mathml(expr, display: bool = False) -> str:

@@ -31,6 +31,23 @@ class Result:
         return self.quantities[name]
 
     def _repr_markdown_(self) -> str:
-        lines = [f"- {s.text} ${sp.latex(s.expr)}$" if s.expr is not None else f"- {s.text}" for s in self.steps]
-        lines += [f"- **{k}** = ${sp.latex(v)}$" for k, v in self.quantities.items()]
+        from ..typeset import latex
+
+        lines = [f"- {s.text} ${latex(s.expr)}$" if s.expr is not None else f"- {s.text}" for s in self.steps]
+        lines += [f"- **{k}** = ${latex(v)}$" for k, v in self.quantities.items()]
         return "\n".join(lines)
+
+    def _repr_html_(self) -> str:
+        from html import escape
+
+        from ..typeset import mathml
+
+        items = [f"<li>{escape(s.text)} {mathml(s.expr, True) if s.expr is not None else ''}</li>" for s in self.steps]
+        items += [f"<li><strong>{escape(k)}</strong> = {mathml(v)}</li>" for k, v in self.quantities.items()]
+        return "<ol>" + "".join(items) + "</ol>"
+
+    def _repr_latex_(self) -> str:
+        from ..typeset import latex
+
+        rows = [rf"\text{{{k.replace('_', ' ')}}} &= {latex(v)}" for k, v in self.quantities.items()]
+        return r"$$\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}$$"
