@@ -30,6 +30,7 @@ from .errors import ExpressionError, InputError, ModelError
 from .expressions import is_condition, parse_expression
 from .model import ClosedLoop, t
 from .symbolic import Comparison, Decision, Symbolic, decide
+from .symbolic import decide as symbolic_decide
 from .typeset import latex
 
 DEFAULT_SEED = 0
@@ -571,11 +572,32 @@ def _run_numeric(setup: _Setup, q: Quantity, candidate) -> NumericVerdict:
 
 
 def _decide(setup: _Setup, q: Quantity, expr) -> Decision:
+    """The symbolic decision on ``expr`` for ``q``: deterministic given the claim, the seed and the
+    draws (which pick the exact points tried), so it is kept in the derivation cache."""
+    from .registry import remember
+
     claim = setup.claim
-    sample = setup.sample(q.given)
-    condition = _condition(claim, q.given)
-    return decide(expr, q.derived, q.comparison, sample.points, positives_of(condition), laplace_s, claim.loop.states,
-                  admissible=lambda point: _exact_point_ok(claim, point, q.given), small=q.small, order=q.order)
+
+    def compute() -> Decision:
+        sample = setup.sample(q.given)
+        condition = _condition(claim, q.given)
+        return decide(expr, q.derived, q.comparison, sample.points, positives_of(condition), laplace_s,
+                      claim.loop.states, admissible=lambda point: _exact_point_ok(claim, point, q.given),
+                      small=q.small, order=q.order)
+
+    if claim.id not in _registered() or decide is not symbolic_decide:
+        # a claim of one's own (nothing to key it by), or a decision procedure replaced (by a test)
+        return compute()
+    key = ("decide", q.name, sp.srepr(expr), sp.srepr(q.derived), q.comparison.value, sp.srepr(q.given), str(q.small),
+           q.order, sp.srepr(claim.region), tuple((p.name, p.low, p.high) for p in claim.parameters),
+           sp.srepr(sp.Tuple(*claim.loop.states)), setup.seed, setup.count, tuple(sorted(setup.fixed.items())))
+    return remember(claim.id, key, compute)
+
+
+def _registered() -> tuple:
+    from .registry import claim_ids
+
+    return claim_ids()
 
 
 def _refuse_complex(setup: _Setup, q: Quantity, expr, what: str) -> None:

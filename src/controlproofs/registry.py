@@ -9,8 +9,9 @@ A built claim is stored (pickled) in the derivation cache, a folder under
 ``$XDG_CACHE_HOME/controlproofs`` (``~/.cache/controlproofs``; ``CONTROLPROOFS_CACHE`` names
 another, ``CONTROLPROOFS_CACHE=off`` turns it off). Its key is the content of every source file of
 the library and of the derivations and the versions of Python, SymPy, NumPy, SciPy and
-matplotlib, so a change to any of them derives anew; the folder can be deleted at any time. Only
-derivations are cached: numeric checks always run.
+matplotlib, so a change to any of them derives anew; the folder can be deleted at any time, and
+only the newest three versions of the sources keep theirs. Only derivations (and what follows
+from them alone, such as symbolic decisions) are cached: numeric checks always run.
 """
 
 from __future__ import annotations
@@ -131,6 +132,27 @@ def source_key() -> str:
     return digest.hexdigest()[:20]
 
 
+def _relational(cls, lhs, rhs):
+    """A relation rebuilt as it was stored, without deciding it again (which is slow for ``Eq``)."""
+    return cls(lhs, rhs, evaluate=False)
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles SymPy relations so that loading them does not re-run their evaluation: that was
+    most of the time of reading a claim back."""
+
+    def reducer_override(self, obj):
+        import sympy as sp
+
+        if isinstance(obj, sp.core.relational.Relational) and type(obj).__new__ is not object.__new__:
+            return _relational, (type(obj), obj.lhs, obj.rhs)
+        return NotImplemented
+
+
+def _dump(obj, f) -> None:
+    _Pickler(f, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+
+
 def _cache_path(cid: str) -> Path | None:
     folder = cache_folder()
     return None if folder is None else folder / (cid.replace("/", "--") + ".pickle")
@@ -148,20 +170,105 @@ def _load(cid: str):
     return claim if getattr(claim, "id", None) == cid else None
 
 
+#: How many versions of the sources keep their cache folders (the newest ones).
+KEEP_VERSIONS = 3
+
+
+def _prune(folder: Path) -> None:
+    """Delete the cache folders of all but the newest :data:`KEEP_VERSIONS` source versions
+    beside ``folder`` (only folders named like a key: 20 hex digits)."""
+    import re
+    import shutil
+
+    try:
+        others = [p for p in folder.parent.iterdir() if p != folder and p.is_dir() and re.fullmatch(r"[0-9a-f]{20}", p.name)]
+        others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
+        for old in others[KEEP_VERSIONS - 1:]:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        pass
+
+
 def _store(cid: str, claim) -> None:
     path = _cache_path(cid)
     if path is None:
         return
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
+        if not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            _prune(path.parent)
         with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
-            pickle.dump(claim, f, protocol=pickle.HIGHEST_PROTOCOL)
+            _dump(claim, f)
         os.replace(f.name, path)
     except (OSError, pickle.PicklingError, TypeError, AttributeError):
         try:
             os.unlink(f.name)
         except (OSError, NameError, UnboundLocalError):
             pass  # a cache that cannot be written only costs time
+
+
+_REMEMBERED: dict = {}
+
+
+def remember(cid: str, key: tuple, compute: Callable):
+    """``compute()``, kept in the derivation cache under ``key`` for claim ``cid``: for results
+    that follow from the derivation alone (a symbolic decision), never for numeric checks.
+    ``key`` must be picklable and say everything the result depends on."""
+    memo = _REMEMBERED.get(cid)
+    path = _cache_path(cid)
+    path = None if path is None else path.with_suffix(".decisions.pickle")
+    if memo is None:
+        memo = {}
+        if path is not None and path.is_file():
+            try:
+                with open(path, "rb") as f:
+                    loaded = pickle.load(f)
+                memo = loaded if isinstance(loaded, dict) else {}
+            except Exception:  # a damaged file: decide anew
+                memo = {}
+        _REMEMBERED[cid] = memo
+    if key in memo:
+        return memo[key]
+    value = compute()
+    memo[key] = value
+    if path is not None:
+        try:
+            with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
+                _dump(memo, f)
+            os.replace(f.name, path)
+        except (OSError, pickle.PicklingError, TypeError, AttributeError):
+            try:
+                os.unlink(f.name)
+            except (OSError, NameError, UnboundLocalError):
+                pass
+    return value
+
+
+def _durations_path() -> Path | None:
+    folder = cache_folder()
+    return None if folder is None else folder / "durations"
+
+
+def record_duration(cid: str, seconds: float) -> None:
+    """Keep how long checking ``cid`` took (per draw), to start the long checks first next time.
+    One small file per claim, so that parallel workers never write the same file."""
+    folder = _durations_path()
+    if folder is None:
+        return
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / cid.replace("/", "--")).write_text(f"{seconds:.6f}\n")
+    except OSError:
+        pass
+
+
+def duration(cid: str) -> float:
+    """The last recorded time of checking ``cid``, per draw (0.1 s when none is known)."""
+    folder = _durations_path()
+    try:
+        return float((folder / cid.replace("/", "--")).read_text()) if folder is not None else 0.1
+    except (OSError, ValueError):
+        return 0.1
 
 
 def find_claims(ids=()) -> list:

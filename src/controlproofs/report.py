@@ -105,8 +105,15 @@ def verdict_dict(verdict: Verdict) -> dict:
 
 def _check_one(job) -> dict:
     """Check one claim with the fixed parameters and answers that apply to it."""
+    import time
+
+    from .registry import record_duration
+
     cid, seed, draws, fixed, answers = job
-    return verdict_dict(check_claim(get_claim(cid), seed, draws, fixed, answers))
+    start = time.perf_counter()
+    entry = verdict_dict(check_claim(get_claim(cid), seed, draws, fixed, answers))
+    record_duration(cid, (time.perf_counter() - start) / max(draws, 1))
+    return entry
 
 
 def _worker_start() -> None:
@@ -158,19 +165,42 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
     return jobs
 
 
-def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True) -> Iterator:
+class _Indexed:
+    """``fn`` applied to ``(index, item)``, returning ``(index, result)`` (picklable for a pool)."""
+
+    def __init__(self, fn):
+        self.fn = fn
+
+    def __call__(self, pair):
+        index, item = pair
+        return index, self.fn(item)
+
+
+def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=None) -> Iterator:
     """``fn`` of each item, in ``workers`` forked processes when ``workers > 1``: in the items'
     order when ``ordered`` (each as soon as it and those before it are done), else as they finish.
-    ``fn`` must be a module-level function. The workers ignore Ctrl-C (the parent ends them) and
-    die with the parent."""
+    ``cost(item)`` estimates each item's time: the costly ones are started first, so that no
+    worker is left with a long item at the end. ``fn`` must be a module-level function. The
+    workers ignore Ctrl-C (the parent ends them) and die with the parent."""
     workers = max(1, min(workers, len(items)))
     if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
         # without fork the workers would not inherit what this process derived: work here
         yield from map(fn, items)
         return
+    order = list(range(len(items)))
+    if cost is not None:
+        order.sort(key=lambda i: -cost(items[i]))
     pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
     try:
-        yield from (pool.imap if ordered else pool.imap_unordered)(fn, items, chunksize=1)
+        done, next_index = {}, 0
+        for index, result in pool.imap_unordered(_Indexed(fn), [(i, items[i]) for i in order], chunksize=1):
+            if not ordered:
+                yield result
+                continue
+            done[index] = result
+            while next_index in done:
+                yield done.pop(next_index)
+                next_index += 1
         pool.close()
     finally:
         pool.terminate()
@@ -180,7 +210,9 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True) -> Ite
 def run_checks(jobs: list, workers: int = 1) -> Iterator[dict]:
     """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
     before it are done. ``workers > 1`` checks in that many forked processes."""
-    return parallel_map(_check_one, jobs, workers)
+    from .registry import duration
+
+    return parallel_map(_check_one, jobs, workers, cost=lambda job: duration(job[0]) * job[2])
 
 
 def summarize(entries: list) -> dict:

@@ -94,12 +94,44 @@ def candidate_value(expr, params) -> complex:
     ModelError
         When the candidate has no finite value there (an unknown symbol, a pole).
     """
-    value = sp.N(sp.sympify(expr).subs({s: params[s.name] for s in expr.free_symbols if s.name in params}))
+    expr = sp.sympify(expr)
+    fast = _fast_value(expr, tuple(sorted(s.name for s in expr.free_symbols)), params)
+    if fast is not None:
+        return fast
+    value = sp.N(expr.xreplace({s: params[s.name] for s in expr.free_symbols if s.name in params}))
     if value.free_symbols:
         raise ModelError(f"{expr} has no value at this draw: {', '.join(map(str, value.free_symbols))} unknown")
     if value.has(sp.nan, sp.zoo, sp.oo, -sp.oo):
         raise ModelError(f"{expr} is not finite at this draw")
     return complex(value)
+
+
+def _fast_value(expr: sp.Basic, names: tuple, params) -> complex | None:
+    """``expr`` at ``params``, compiled once per expression and evaluated with mpmath at 20 and at
+    40 digits: the value when the two agree, else None (a symbol without a value, a pole, a
+    cancellation that 20 digits cannot carry), and the exact evaluation decides."""
+    if any(n not in params for n in names):
+        return None
+    import mpmath
+
+    try:
+        fn = _compiled_value(expr, names)
+        values = []
+        for digits in (20, 40):
+            with mpmath.workdps(digits):
+                values.append(complex(fn(*[mpmath.mpf(float(params[n])) for n in names])))
+    except (ArithmeticError, ValueError, TypeError, NameError, KeyError, AttributeError):
+        return None
+    low, high = values
+    if not (np.isfinite(high.real) and np.isfinite(high.imag)) or abs(low - high) > 1e-15 * (1 + abs(high)):
+        return None
+    return high
+
+
+@functools.lru_cache(maxsize=1024)
+def _compiled_value(expr: sp.Basic, names: tuple):
+    renamed = expr.xreplace({s: sp.Symbol(s.name) for s in expr.free_symbols})
+    return sp.lambdify([sp.Symbol(n) for n in names], renamed, modules="mpmath")
 
 
 @functools.lru_cache(maxsize=256)
@@ -129,11 +161,11 @@ def boundary_draws(condition: sp.Basic, params: dict, limit: int = 4) -> list:
             if x not in exact or any(o not in exact for o in g.free_symbols - {x}):
                 continue
             for root in _boundary_roots(g, x):
-                r = root.subs({o: v for o, v in exact.items() if o != x})
+                r = root.xreplace({o: v for o, v in exact.items() if o != x})
                 value = complex(sp.N(r))
                 if abs(value.imag) > 1e-12 or (x.is_positive and not value.real > 0):
                     continue
-                truth = condition.subs({**exact, x: r})
+                truth = condition.xreplace({**exact, x: r})
                 if truth not in (sp.true, sp.false):
                     continue
                 moved = {**params, **{o.name: float(v) for o, v in exact.items()}, x.name: value.real}

@@ -22,6 +22,43 @@ from .smooth import Trajectory, _initial_state, _values, compile_expression
 
 
 @functools.lru_cache(maxsize=64)
+def _compiled_run(loop: ClosedLoop, disturbance: sp.Expr):
+    """The whole Euler loop as one generated Python function (no call per step):
+    ``run(x0, p, h, steps, every) -> (times, states)``; None when an expression has no plain
+    Python form, and the step-by-step path runs instead."""
+    from sympy.printing.pycode import PythonCodePrinter
+
+    rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
+    extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
+    params = list(loop.parameters) + sorted(extra, key=str)
+    names = {x: sp.Symbol(f"_x{i}") for i, x in enumerate(loop.states)}
+    names.update({q: sp.Symbol(f"_p{i}") for i, q in enumerate(params)})
+    names[t] = sp.Symbol("_t")
+    printer = PythonCodePrinter({"fully_qualified_modules": True})
+    try:
+        terms = [printer.doprint(f.xreplace(names)) for f in rhs]
+    except Exception:  # an expression the printer cannot write as Python
+        return None
+    if any("# Not supported" in term for term in terms) or printer.module_imports.keys() - {"math"}:
+        return None
+    xs = ", ".join(f"_x{i}" for i in range(len(rhs)))
+    lines = ["def run(x0, p, h, steps, every):",
+             f"    {xs}, = x0",
+             *(f"    _p{i} = p[{i}]" for i in range(len(params))),
+             "    times, states = [0.0], [x0]",
+             "    for k in range(steps):",
+             "        _t = k * h",
+             f"        {xs}, = " + ", ".join(f"_x{i} + h*({term})" for i, term in enumerate(terms)) + ",",
+             "        if (k + 1) % every == 0 or k + 1 == steps:",
+             "            times.append((k + 1) * h)",
+             f"            states.append(({xs},))",
+             "    return times, states"]
+    namespace = {"math": math}
+    exec(compile("\n".join(lines), f"<euler {loop.name}>", "exec"), namespace)  # our printer's code, no user text
+    return namespace["run"], [q.name for q in params]
+
+
+@functools.lru_cache(maxsize=64)
 def _compiled_step(loop: ClosedLoop, disturbance: sp.Expr):
     """``x + h f(t, x)`` as one compiled call; symbols of the disturbance become parameters."""
     rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
@@ -41,15 +78,20 @@ def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mappi
     """
     if not (h > 0 and math.isfinite(h)) or not (t_end > 0 and math.isfinite(t_end)):
         raise ModelError(f"h and t_end must be positive numbers, not {h}, {t_end}")
-    step, names = _compiled_step(loop, sp.sympify(disturbance))
-    p = _values(names, params, loop.name)
-    x = tuple(_initial_state(loop.states, params, x0))
+    x = tuple(float(v) for v in _initial_state(loop.states, params, x0))
     steps = int(round(t_end / h))
-    out_t, out_y = [0.0], [x]
-    for k in range(steps):
-        x = step(k * h, *x, *p, h)
-        if (k + 1) % every == 0 or k + 1 == steps:
-            out_t.append((k + 1) * h)
-            out_y.append(x)
+    fused = _compiled_run(loop, sp.sympify(disturbance))
+    if fused is not None:
+        run, names = fused
+        out_t, out_y = run(x, _values(names, params, loop.name), h, steps, every)
+    else:
+        step, names = _compiled_step(loop, sp.sympify(disturbance))
+        p = _values(names, params, loop.name)
+        out_t, out_y = [0.0], [x]
+        for k in range(steps):
+            x = step(k * h, *x, *p, h)
+            if (k + 1) % every == 0 or k + 1 == steps:
+                out_t.append((k + 1) * h)
+                out_y.append(x)
     return Trajectory(np.array(out_t), tuple(s.name for s in loop.states), np.array(out_y).T,
                       f"explicit Euler, h = {h:g}", 0.0, 0.0, steps)

@@ -172,6 +172,8 @@ def _integrate(f, names, y0, t_end, t_eval, method, rtol, atol, events, max_step
         raise ModelError(f"t_end must be a positive number, not {t_end}")
     if method == "auto":
         method = "LSODA"
+    if method == "LSODA" and events is None and not dense and t_eval is not None:
+        return _integrate_odeint(f, names, y0, t_eval, rtol, atol, max_step)
     try:
         sol = solve_ivp(f, (0.0, t_end), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                         events=events, max_step=max_step, dense_output=dense)
@@ -182,6 +184,33 @@ def _integrate(f, names, y0, t_end, t_eval, method, rtol, atol, events, max_step
     traj = Trajectory(sol.t, tuple(names), sol.y, method, rtol, atol, sol.nfev, sol.message,
                       tuple(sol.t_events or ()), tuple(sol.y_events or ()))
     return (traj, sol.sol) if dense else traj
+
+
+def _integrate_odeint(f, names, y0, t_eval, rtol, atol, max_step) -> Trajectory:
+    """LSODA through ``odeint``, whose stepping loop runs in compiled code: the same method as
+    ``solve_ivp(method="LSODA")`` at a fraction of the cost, where no events or dense output are
+    needed."""
+    import warnings
+
+    from scipy.integrate import odeint
+
+    t_eval = np.asarray(t_eval, dtype=float)
+    grid = t_eval if t_eval.size and t_eval[0] == 0.0 else np.concatenate([[0.0], t_eval])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            y, info = odeint(f, y0, grid, tfirst=True, rtol=rtol, atol=atol, full_output=True, mxstep=1_000_000,
+                             hmax=0.0 if not math.isfinite(max_step) else max_step)
+        except (ValueError, ZeroDivisionError, OverflowError) as err:
+            raise SimulationError(f"the integration failed ({err})") from err
+    message = info["message"]
+    if not message.startswith("Integration successful") or not np.all(np.isfinite(y)):
+        reached = grid[min(len(info["tcur"]) - 1, len(grid) - 1)] if len(info.get("tcur", ())) else 0.0
+        raise SimulationError(f"the integration failed near t = {reached:.6g}: {message}")
+    if grid is not t_eval:
+        y = y[1:]
+    return Trajectory(t_eval, tuple(names), y.T, "LSODA", rtol, atol, int(info["nfe"][-1]) if len(info["nfe"]) else 0,
+                      message)
 
 
 def simulate(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
