@@ -274,14 +274,10 @@ def _tex():
 def test_the_latex_compiles_with_one_section_per_topic_and_nothing_overfull(built):
     engine = _tex()
     files = {str(p.relative_to(built)): p.read_bytes() for p in built.rglob("*") if p.is_file()}
-    pdf = notes.compile_pdf(files, engine)
-    assert pdf.startswith(b"%PDF")
-    from controlproofs.registry import cache_folder
-
-    logs = sorted((cache_folder() / "pdf").glob("*.log"), key=lambda p: p.stat().st_mtime) if cache_folder() else []
-    if logs:
-        widths = [float(w) for w in re.findall(r"Overfull \\hbox \(([\d.]+)pt too wide\)", logs[-1].read_text())]
-        assert all(w <= 20 for w in widths), widths
+    pdf, log = notes.compile_pdf(files, engine)
+    assert pdf.startswith(b"%PDF") and "Output written on notes.pdf" in log
+    widths = [float(w) for w in re.findall(r"Overfull \\hbox \(([\d.]+)pt too wide\)", log)]
+    assert all(w <= 20 for w in widths), widths
     if shutil.which("pdftotext"):
         text = subprocess.run(["pdftotext", "-", "-"], input=pdf, capture_output=True, check=True).stdout.decode()
         for number, t in enumerate(topics(), 1):

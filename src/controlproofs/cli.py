@@ -212,7 +212,7 @@ def _cmd_notes(args) -> int:
     progress.clear()
     files = render(data, figures, formats)
     try:
-        pdf = compile_pdf(files, engine) if engine else None
+        pdf = compile_pdf(files, engine)[0] if engine else None
     except NotesError as err:
         raise RuntimeError(str(err)) from None
     failed = [c["id"] for t in data["topics"] for c in t["claims"] if not c["passed"]]

@@ -18,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import tempfile
@@ -165,12 +166,20 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
     return data, figures
 
 
+_MATHTEXT = {r"\leq": "≤", r"\geq": "≥", r"\pm": "±", r"\to": "→", r"\infty": "∞", r"\tau": "τ",
+             r"\sigma": "σ", r"\omega": "ω", r"\eta": "η", r"\lambda": "λ", r"\max": "max", r"\sin": "sin",
+             r"\log": "log", r"\,": " "}
+
+
 def plain_title(title: str) -> str:
-    """A figure title without its mathtext markup, for alt text and captions."""
-    out = title.replace("$", "").replace(r"\,", " ")
-    for command in ("mathrm", "mathit", "dot"):
-        out = out.replace("\\" + command, "")
-    return " ".join(out.replace("\\", "").replace("{", "").replace("}", "").split())
+    """A figure title without its mathtext markup (``$|d| \\leq D$`` reads ``|d| ≤ D``), for alt
+    text and the captions of Markdown and HTML."""
+    out = title.replace("$", "")
+    for command, text in sorted(_MATHTEXT.items(), key=lambda kv: -len(kv[0])):
+        out = out.replace(command, text)
+    out = re.sub(r"\\(mathrm|mathit|dot|text)\b", "", out)
+    out = re.sub(r"\\([A-Za-z]+)", r"\1", out)
+    return " ".join(out.replace("{", "").replace("}", "").split())
 
 
 # --- rendering -----------------------------------------------------------------------------------
@@ -209,52 +218,59 @@ def render(data: dict, figures: dict, formats: tuple) -> dict:
     return dict(sorted(files.items()))
 
 
-def compile_pdf(files: dict, engine: list) -> bytes:
-    """``notes.pdf`` from the rendered LaTeX and the figures, by ``engine``, cached by the content
-    of its inputs. The PDF carries no date (``SOURCE_DATE_EPOCH``) and no random id.
+def _first_error(log: str, output: str) -> str:
+    """The line of a TeX log that says what stopped it."""
+    for line in log.splitlines():
+        if line.startswith("!") or ".tex:" in line:
+            return line.strip()
+    lines = output.strip().splitlines()
+    return lines[-1] if lines else "no log"
+
+
+def compile_pdf(files: dict, engine: list) -> tuple:
+    """``(pdf, log)``: ``notes.pdf`` compiled from the rendered LaTeX and the figures by
+    ``engine``, and TeX's log; cached by the content of the inputs. The PDF carries no date
+    (``SOURCE_DATE_EPOCH``) and no random id.
 
     Raises
     ------
     NotesError
         When TeX stops with an error; the message gives its first error line.
     """
+    from .registry import cache_folder
+
     inputs = {p: b for p, b in files.items() if p.endswith(".tex") or (p.startswith("figures/") and p.endswith(".pdf"))}
     key = hashlib.sha256(repr((engine[0], sorted((p, hashlib.sha256(b).hexdigest()) for p, b in inputs.items())))
                          .encode()).hexdigest()[:20]
-    from .registry import cache_folder
-
     cached = None if cache_folder() is None else cache_folder() / "pdf" / f"{key}.pdf"
-    if cached is not None and cached.is_file():
-        return cached.read_bytes()
+    if cached is not None and cached.is_file() and cached.with_suffix(".log").is_file():
+        return cached.read_bytes(), cached.with_suffix(".log").read_text(errors="replace")
     with tempfile.TemporaryDirectory(prefix="controlproofs-tex-") as work:
+        work = Path(work)
         for path, body in inputs.items():
-            (Path(work) / path).parent.mkdir(parents=True, exist_ok=True)
-            (Path(work) / path).write_bytes(body)
+            (work / path).parent.mkdir(parents=True, exist_ok=True)
+            (work / path).write_bytes(body)
         env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
-        runs = 1 if engine[0] == "latexmk" else 2
-        for _ in range(runs):
+        for _ in range(1 if engine[0] == "latexmk" else 2):  # pdflatex twice, for the contents
             try:
                 proc = subprocess.run(engine + ["notes.tex"], cwd=work, env=env, capture_output=True, text=True,
                                       errors="replace", timeout=TEX_SECONDS, stdin=subprocess.DEVNULL)
             except subprocess.TimeoutExpired:
                 raise NotesError(f"{engine[0]} did not finish within {TEX_SECONDS} s") from None
+            log = (work / "notes.log").read_text(errors="replace") if (work / "notes.log").exists() else ""
             if proc.returncode != 0:
-                log = (Path(work) / "notes.log").read_text(errors="replace") if (Path(work) / "notes.log").exists() else ""
-                first = next((line for line in log.splitlines() if line.startswith("!") or ":error:" in line
-                              or ".tex:" in line), proc.stdout.strip().splitlines()[-1:] or ["no log"])
-                raise NotesError(f"{engine[0]} failed on notes.tex: {first if isinstance(first, str) else first[0]}")
-        pdf = (Path(work) / "notes.pdf").read_bytes()
-        log = (Path(work) / "notes.log").read_text(errors="replace")
+                raise NotesError(f"{engine[0]} failed on notes.tex: {_first_error(log, proc.stdout)}")
+        pdf = (work / "notes.pdf").read_bytes()
     if cached is not None:
         try:
             cached.parent.mkdir(parents=True, exist_ok=True)
+            cached.with_suffix(".log").write_text(log)
             partial = cached.with_name(f".{cached.name}.partial")
             partial.write_bytes(pdf)
             os.replace(partial, cached)
-            cached.with_suffix(".log").write_text(log)
         except OSError:
             pass
-    return pdf
+    return pdf, log
 
 
 # --- writing and checking -------------------------------------------------------------------------

@@ -433,6 +433,13 @@ def tex_prose(text: str) -> str:
     return escaped.replace("/", r"/\allowbreak{}")
 
 
+def tex_caption(title: str) -> str:
+    """A figure's mathtext title as LaTeX: its ``$...$`` kept as maths, the prose between escaped."""
+    parts = re.split(r"(\$[^$]*\$)", title)
+    return "".join(part if part.startswith("$") and part.endswith("$") and len(part) > 1 else tex_prose(part)
+                   for part in parts)
+
+
 def _tex_id(cid: str) -> str:
     return r"\texttt{" + tex_prose(cid).replace("-", r"-\allowbreak{}") + "}"
 
@@ -503,7 +510,7 @@ def render_tex_topic(topic: dict) -> str:
         out.append(render_tex_claim(c))
     for f in topic["figures"]:
         out += [r"\begin{figure}[htbp]", r"\centering", r"\includegraphics[width=0.8\linewidth]{figures/" + f["file"] +
-                ".pdf}", r"\caption{" + tex_prose(f["caption"]) + "}", r"\end{figure}", ""]
+                ".pdf}", r"\caption{" + tex_caption(f["title"]) + "}", r"\end{figure}", ""]
     return "\n".join(out) + "\n"
 
 

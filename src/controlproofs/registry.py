@@ -189,22 +189,27 @@ def _prune(folder: Path) -> None:
         pass
 
 
-def _store(cid: str, claim) -> None:
-    path = _cache_path(cid)
-    if path is None:
-        return
+def _write(path: Path, obj) -> None:
+    """Pickle ``obj`` to ``path`` atomically (beside it, then renamed); a new cache folder prunes
+    the old ones. A cache that cannot be written only costs time."""
     try:
         if not path.parent.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
             _prune(path.parent)
         with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
-            _dump(claim, f)
+            _dump(obj, f)
         os.replace(f.name, path)
     except (OSError, pickle.PicklingError, TypeError, AttributeError):
         try:
             os.unlink(f.name)
         except (OSError, NameError, UnboundLocalError):
-            pass  # a cache that cannot be written only costs time
+            pass
+
+
+def _store(cid: str, claim) -> None:
+    path = _cache_path(cid)
+    if path is not None:
+        _write(path, claim)
 
 
 _REMEMBERED: dict = {}
@@ -232,15 +237,7 @@ def remember(cid: str, key: tuple, compute: Callable):
     value = compute()
     memo[key] = value
     if path is not None:
-        try:
-            with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
-                _dump(memo, f)
-            os.replace(f.name, path)
-        except (OSError, pickle.PicklingError, TypeError, AttributeError):
-            try:
-                os.unlink(f.name)
-            except (OSError, NameError, UnboundLocalError):
-                pass
+        _write(path, memo)
     return value
 
 
