@@ -50,7 +50,7 @@ _EXPORTS = {
     ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
                    "pole_locus", "steady_amplitude", "time_responses",),
-    ".registry": ("all_claims", "claim", "claim_ids", "find_claims", "get_claim",),
+    ".registry": ("add_derivations", "all_claims", "claim", "claim_ids", "find_claims", "get_claim", "topics",),
     ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_switching", "simulate_unsolved",),
     ".symbolic": ("Comparison", "Symbolic",),
 }

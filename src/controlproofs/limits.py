@@ -33,6 +33,27 @@ class _Alarm(BaseException):
 _active: list = []
 
 
+def step_of(frame) -> str:
+    """Where work was when a limit hit: the SymPy function (``simplify``, ``solve``, ``roots``)
+    called from outside SymPy, and the caller's function, file and line.
+
+    >>> import sys
+    >>> step_of(sys._getframe()).startswith("<module>") or "doctest" in step_of(sys._getframe())
+    True
+    """
+    import os
+
+    inner = None
+    while frame is not None:
+        module = frame.f_globals.get("__name__", "")
+        if not module.startswith(("sympy", "mpmath")):
+            here = f"{frame.f_code.co_name} ({os.path.basename(frame.f_code.co_filename)}:{frame.f_lineno})"
+            return f"sympy's {inner}, called by {here}" if inner else here
+        inner = frame.f_code.co_name
+        frame = frame.f_back
+    return inner or ""
+
+
 @contextlib.contextmanager
 def time_limit(seconds: float, what: str):
     """Run the block for at most ``seconds`` of wall-clock time, else raise :class:`LimitError`.
@@ -58,8 +79,8 @@ def time_limit(seconds: float, what: str):
         return
     token = object()
 
-    def _fire(_signum, _frame):
-        raise _Alarm(token)
+    def _fire(_signum, frame):
+        raise _Alarm(token, step_of(frame))
 
     previous = signal.signal(signal.SIGALRM, _fire)
     _active.append((deadline, token))
@@ -68,7 +89,8 @@ def time_limit(seconds: float, what: str):
         yield
     except _Alarm as alarm:
         if alarm.args and alarm.args[0] is token:
-            raise LimitError(f"{what} took longer than {seconds:g} s; stopped") from None
+            step = f" in {alarm.args[1]}" if len(alarm.args) > 1 and alarm.args[1] else ""
+            raise LimitError(f"{what} took longer than {seconds:g} s; stopped{step}") from None
         raise
     finally:
         _active.pop()

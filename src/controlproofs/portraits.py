@@ -60,16 +60,16 @@ def figure(name: str) -> Callable:
 
 
 def figure_names() -> tuple:
-    from .registry import claim_ids
-
-    claim_ids()  # imports every derivation module, which registers its figures
-    return tuple(_FIGURES)
+    return tuple(figure_modules())
 
 
 def figure_modules() -> dict:
-    """Each figure's name and the module that declares it, in declaration order."""
-    figure_names()
-    return {name: build.__module__ for name, build in _FIGURES.items()}
+    """Each figure's name and the module that declares it, in declaration order (those of the
+    derivations loaded: the lecture's are left out when it is)."""
+    from .registry import claim_ids, in_use
+
+    claim_ids()  # imports every derivation module, which registers its figures
+    return {name: build.__module__ for name, build in _FIGURES.items() if in_use(build.__module__)}
 
 
 @functools.lru_cache(maxsize=None)

@@ -38,6 +38,8 @@ def render_derivation_text(d: dict) -> str:
 
 def render_check_entry(c: dict) -> str:
     """The lines of one claim of a ``check`` report."""
+    if c.get("error"):
+        return f"FAILED  {c['id']}: could not be derived: {c['error']}\n"
     n = c["numeric"]
     status = "passed" if c["passed"] else "FAILED"
     numeric = n["status"]

@@ -19,7 +19,8 @@ from sympy.printing.str import StrPrinter
 from .analysis.conditions import describe
 
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
-from .errors import InputError
+from .errors import DerivationError, InputError
+from .limits import LimitError
 from .registry import claim_ids, get_claim, resolve
 from .typeset import latex
 
@@ -56,11 +57,6 @@ def plain(expr) -> str:
 
 def _number(x):
     return x if x is None or math.isfinite(x) else None
-
-
-def claim_summary(claim: Claim) -> dict:
-    """``{"id", "statement", "quantities"}`` for ``list``."""
-    return {"id": claim.id, "statement": claim.statement, "quantities": [q.name for q in claim.quantities]}
 
 
 def derivation_dict(claim: Claim) -> dict:
@@ -111,9 +107,20 @@ def _check_one(job) -> dict:
 
     cid, seed, draws, fixed, answers = job
     start = time.perf_counter()
-    entry = verdict_dict(check_claim(get_claim(cid), seed, draws, fixed, answers))
+    try:
+        claim = get_claim(cid)
+    except (DerivationError, LimitError) as err:  # a derivation of one's own that raised or ran away
+        return failed_derivation(cid, str(err), seed, draws)
+    entry = verdict_dict(check_claim(claim, seed, draws, fixed, answers))
     record_duration(cid, (time.perf_counter() - start) / max(draws, 1))
     return entry
+
+
+def failed_derivation(cid: str, message: str, seed: int, draws: int) -> dict:
+    """The entry of a claim whose derivation failed: it did not pass, and ``error`` says why."""
+    return {"id": cid, "statement": "", "quantities": {}, "symbolic": "unproved",
+            "numeric": {"status": "skipped", "max_error": None, "tolerance": None, "draws": draws, "seed": seed},
+            "answers": {}, "passed": False, "details": [], "parameters": {}, "error": " ".join(message.split())}
 
 
 def _worker_start() -> None:
@@ -176,12 +183,59 @@ class _Indexed:
         return index, self.fn(item)
 
 
-def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=None) -> Iterator:
+class _WithSources:
+    """``fn`` run where the derivation folders of this process are loaded too (a Dask worker)."""
+
+    def __init__(self, fn):
+        from .registry import derivation_sources
+
+        self.fn, self.sources = fn, derivation_sources()
+
+    def __call__(self, item):
+        from .registry import use_sources
+
+        use_sources(*self.sources)
+        return self.fn(item)
+
+
+EXECUTORS = ("local", "dask")
+
+
+def _dask_map(fn, items: list, scheduler: str | None, ordered: bool) -> Iterator:
+    """``fn`` of each item on a Dask distributed cluster (``scheduler`` is its address)."""
+    try:
+        from dask.distributed import Client, as_completed
+    except ImportError:
+        raise InputError("--executor dask needs Dask: pip install 'controlproofs[dask]'") from None
+    if not scheduler:
+        raise InputError("--executor dask needs --scheduler ADDRESS (tcp://host:8786)")
+    try:
+        client = Client(scheduler, timeout=10, set_as_default=False)
+    except (OSError, TimeoutError) as err:
+        raise InputError(f"--scheduler {scheduler!r}: no Dask scheduler answers there ({err})") from None
+    try:
+        futures = client.map(_WithSources(fn), items, pure=False)
+        if ordered:
+            for future in futures:
+                yield future.result()
+        else:
+            for future in as_completed(futures):
+                yield future.result()
+    finally:
+        client.close()
+
+
+def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=None, executor: str = "local",
+                 scheduler: str | None = None) -> Iterator:
     """``fn`` of each item, in ``workers`` forked processes when ``workers > 1``: in the items'
     order when ``ordered`` (each as soon as it and those before it are done), else as they finish.
     ``cost(item)`` estimates each item's time: the costly ones are started first, so that no
     worker is left with a long item at the end. ``fn`` must be a module-level function. The
-    workers ignore Ctrl-C (the parent ends them) and die with the parent."""
+    workers ignore Ctrl-C (the parent ends them) and die with the parent. ``executor="dask"``
+    sends the work to the Dask cluster at ``scheduler`` instead."""
+    if executor == "dask":
+        yield from _dask_map(fn, items, scheduler, ordered)
+        return
     workers = max(1, min(workers, len(items)))
     if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
         # without fork the workers would not inherit what this process derived: work here
@@ -207,12 +261,14 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=N
         pool.join()
 
 
-def run_checks(jobs: list, workers: int = 1) -> Iterator[dict]:
+def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler: str | None = None) -> Iterator[dict]:
     """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
-    before it are done. ``workers > 1`` checks in that many forked processes."""
+    before it are done. ``workers > 1`` checks in that many forked processes; ``executor="dask"``
+    on the Dask cluster at ``scheduler``."""
     from .registry import duration
 
-    return parallel_map(_check_one, jobs, workers, cost=lambda job: duration(job[0]) * job[2])
+    return parallel_map(_check_one, jobs, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
+                        scheduler=scheduler)
 
 
 def summarize(entries: list) -> dict:

@@ -118,11 +118,14 @@ class UltimateBound(NumericCheck):
         measured = []
         for name, d in disturbances:
             traj = simulate(loop, params, None, d, t0 + window, t_eval=np.linspace(t0, t0 + window, 200))
-            measured.append((float(np.max(np.abs(traj[self.state.name]))), name))
-        worst, name = max(measured)
+            values = np.abs(traj[self.state.name])
+            j = int(np.argmax(values))
+            measured.append((float(values[j]), name, float(traj.t[j])))
+        worst, name, when = max(measured)
         claimed = candidate_value(candidate, params).real
         err = max(worst - claimed, claimed - worst) / max(abs(claimed), 1e-12)
-        return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (under {name}), candidate {claimed:.9g}")
+        return Measurement(err, f"largest limsup |{self.state}| {worst:.9g} (under {name}, at t = {when:.4g}), "
+                           f"candidate {claimed:.9g}")
 
 
 @dataclass(frozen=True)
