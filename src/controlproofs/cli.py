@@ -1,4 +1,4 @@
-"""The command line: ``controlproofs list | derive | check | simulate | figures | notes``.
+"""The command line: ``controlproofs list | derive | check | simulate | figures | notes | grade``.
 
 Exit status: 0 when every claim holds and every answer is right, 1 when a claim fails or an
 answer is wrong or unproved, 2 on bad input (one line on stderr, no traceback, nothing on
@@ -19,7 +19,7 @@ import signal
 import sys
 
 from . import __version__
-from .errors import ExpressionError, InputError, SimulationError
+from .errors import DerivationError, ExpressionError, InputError, SimulationError
 
 #: Exit statuses beyond 0 (all good), 1 (a claim failed, an answer is not right) and 2 (bad input).
 EXIT_BUG, EXIT_INTERRUPTED, EXIT_PIPE = 3, 130, 141
@@ -92,17 +92,22 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--version", action="version", version=f"controlproofs {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
+    common = _Parser(add_help=False)
+    common.add_argument("--derivations", action="append", metavar="DIR",
+                        help="also load the derivation files of DIR (repeatable)")
+    common.add_argument("--no-lecture", action="store_true",
+                        help="leave the lecture's own derivations out (with --derivations)")
 
-    ls = sub.add_parser("list", help="claim ids and their one-line statements")
+    ls = sub.add_parser("list", parents=[common], help="claim ids and their one-line statements")
     ls.add_argument("ids", nargs="*", metavar="ID", help="ids or prefixes (default: all)")
     ls.add_argument("--json", action="store_true", help="print JSON")
 
-    de = sub.add_parser("derive", help="the proof steps and quantities of a claim")
+    de = sub.add_parser("derive", parents=[common], help="the proof steps and quantities of a claim")
     de.add_argument("id", metavar="ID", help="a claim id or a prefix (first-order/pd)")
     de.add_argument("--format", choices=("text", "latex", "json"), default="text")
     de.add_argument("--json", action="store_true", help="same as --format json")
 
-    ch = sub.add_parser("check", help="derive and verify claims, symbolically and by simulation")
+    ch = sub.add_parser("check", parents=[common], help="derive and verify claims, symbolically and by simulation")
     ch.add_argument("ids", nargs="*", metavar="ID", help="ids or prefixes (default: every claim)")
     ch.add_argument("--param", action="append", metavar="NAME=VALUE", help="fix a parameter instead of drawing it")
     ch.add_argument("--seed", type=int, default=0, help="seed of the random parameter draws (default 0)")
@@ -110,8 +115,9 @@ def _parser() -> argparse.ArgumentParser:
     ch.add_argument("--answer", action="append", metavar="NAME=EXPR", help="check your expression for a quantity")
     ch.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     ch.add_argument("--json", action="store_true", help="print JSON")
+    _executor_options(ch)
 
-    si = sub.add_parser("simulate", help="simulate a claim's closed loop; CSV on stdout")
+    si = sub.add_parser("simulate", parents=[common], help="simulate a claim's closed loop; CSV on stdout")
     si.add_argument("id", metavar="ID", help="a claim id or its topic (first-order/p)")
     si.add_argument("--param", action="append", metavar="NAME=VALUE",
                     help="a parameter value (default: the middle of its sampling range)")
@@ -120,12 +126,26 @@ def _parser() -> argparse.ArgumentParser:
                     help="an initial state (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
-    fi = sub.add_parser("figures", help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
+    fi = sub.add_parser("figures", parents=[common], help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
     fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
     fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
     fi.add_argument("--list", action="store_true", help="only list the figure names")
 
-    no = sub.add_parser("notes", help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
+    gr = sub.add_parser("grade", parents=[common], help="grade a class: a verdict for every row of an answers file",
+                        description="Grade a CSV or JSON Lines file of student, claim, quantity, answer rows: one "
+                        "verdict row per input row, in order (right, wrong, unproved or invalid, the reason and "
+                        "the counterexample), written to --out (CSV or JSON Lines by its extension) or, without "
+                        "--out, to stdout as CSV. A summary per student and per quantity goes to stdout (to "
+                        "stderr when the results do). Each claim is derived once and each distinct answer judged "
+                        "once.")
+    gr.add_argument("answers", metavar="ANSWERS", help="a .csv or .jsonl file with columns student, claim, quantity, answer")
+    gr.add_argument("--out", metavar="RESULTS", help="the results file, .csv or .jsonl")
+    gr.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
+    gr.add_argument("--seed", type=int, default=0, help="seed of the parameter draws (default 0)")
+    gr.add_argument("--draws", type=int, default=5, help="parameter draws per answer (default 5)")
+    _executor_options(gr)
+
+    no = sub.add_parser("notes", parents=[common], help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
                         "derivations", description="Build the lecture notes: one page per topic and an index, in "
                         "every format asked for. The PDF is built where a TeX engine (latexmk or pdflatex) is "
                         "installed. A second build with nothing changed renders from the cache.")
@@ -138,6 +158,55 @@ def _parser() -> argparse.ArgumentParser:
     no.add_argument("--seed", type=int, default=0, help="seed of the checks' parameter draws (default 0)")
     no.add_argument("--draws", type=int, default=5, help="parameter draws per claim (default 5)")
     return p
+
+
+def _executor_options(parser) -> None:
+    parser.add_argument("--executor", choices=("local", "dask"), default="local",
+                        help="where the work runs: local worker processes (default) or a Dask cluster")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="the Dask scheduler, tcp://host:8786 (with --executor dask)")
+
+
+def _check_executor(args) -> None:
+    if args.jobs is not None and not 1 <= args.jobs <= 64:
+        raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
+    if args.executor == "dask" and not args.scheduler:
+        raise InputError("--executor dask needs --scheduler ADDRESS (tcp://host:8786)")
+    if args.scheduler and args.executor != "dask":
+        raise InputError("--scheduler is for --executor dask")
+
+
+def _cmd_grade(args) -> int:
+    from pathlib import Path
+
+    from .grading import _format_of, grade, read_answers, render_summary, results_text, summary, write_results
+    from .report import default_jobs
+
+    _check_executor(args)
+    if args.out:
+        _format_of(Path(args.out), "--out")
+        out = Path(args.out)
+        if out.exists() and out.is_dir():
+            raise InputError(f"--out {args.out!r}: is a folder; give a file name ending in .csv or .jsonl")
+        if Path(args.answers).resolve() == out.resolve():
+            raise InputError(f"--out {args.out!r}: is the answers file itself")
+    rows = read_answers(args.answers)
+    progress = _Progress(0, True)
+
+    def step(name, total):
+        progress.total = total
+        progress.step(name)
+
+    results = grade(rows, args.seed, args.draws, args.jobs or default_jobs(), args.executor, args.scheduler, step)
+    progress.clear()
+    text = render_summary(summary(results))
+    if args.out:
+        write_results(results, args.out)
+        _out(f"graded {len(results)} rows into {args.out}\n")
+        _out(text, end="")
+    else:
+        _out(results_text(results, "csv"), end="")
+        _err(text.rstrip())
+    return 0
 
 
 def _output_folder(out: str) -> "Path":
@@ -208,7 +277,8 @@ def _cmd_notes(args) -> int:
         progress.total = total
         progress.step(name)
 
-    data, figures = collect(args.seed, args.draws, args.jobs or default_jobs(), step)
+    data, figures = collect(args.seed, args.draws, args.jobs or default_jobs(), step, args.derivations or (),
+                            not args.no_lecture)
     progress.clear()
     files = render(data, figures, formats)
     try:
@@ -236,11 +306,10 @@ def _cmd_notes(args) -> int:
 
 
 def _cmd_list(args) -> int:
-    from .registry import find_claims
+    from .registry import listing
     from .render import render_list
-    from .report import claim_summary
 
-    summaries = [claim_summary(c) for c in find_claims(args.ids)]
+    summaries = listing(args.ids)
     _out(json.dumps(summaries, indent=2) if args.json else render_list(summaries), end="\n" if args.json else "")
     return 0
 
@@ -293,14 +362,13 @@ def _cmd_check(args) -> int:
     from .render import render_check_entry, render_check_summary
     from .report import default_jobs, plan_check, run_checks, summarize
 
-    if args.jobs is not None and not 1 <= args.jobs <= 64:
-        raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
+    _check_executor(args)
     fixed = _numbers(args.param, "--param")
     answers = _pairs(args.answer, "--answer")
     jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers)
     entries = []
     progress = _Progress(len(jobs), not args.json)
-    for entry in run_checks(jobs, args.jobs or default_jobs()):
+    for entry in run_checks(jobs, args.jobs or default_jobs(), args.executor, args.scheduler):
         entries.append(entry)
         progress.step(entry["id"])
         if not args.json:
@@ -379,7 +447,7 @@ def _cmd_simulate(args) -> int:
 
 
 COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simulate": _cmd_simulate,
-            "figures": _cmd_figures, "notes": _cmd_notes}
+            "figures": _cmd_figures, "notes": _cmd_notes, "grade": _cmd_grade}
 
 
 class _Stop(BaseException):
@@ -396,10 +464,14 @@ def main(argv=None) -> int:
         signal.signal(sig, _on_signal)
     try:
         args = _parser().parse_args(argv)
+        _load_derivations(args)
         return COMMANDS[args.command](args)
     except InputError as err:
         _err(f"controlproofs: error: {_one_line(err)}")
         return 2
+    except DerivationError as err:  # a derivation (of one's own, or a loop an analysis cannot take)
+        _err(f"controlproofs: error: could not derive: {_one_line(err)}")
+        return 1
     except (KeyboardInterrupt, _Stop) as err:
         _err(f"controlproofs: interrupted{f' by {err}' if isinstance(err, _Stop) else ''}; stopped")
         return EXIT_INTERRUPTED
@@ -417,6 +489,20 @@ def main(argv=None) -> int:
                 pass
         _err(f"controlproofs: internal error (a bug in controlproofs, please report it): {message}")
         return EXIT_BUG
+
+
+def _load_derivations(args) -> None:
+    """Add the folders of ``--derivations``; say which derivation files failed to load (the
+    others load all the same)."""
+    from .registry import add_derivations, load_errors
+
+    if args.no_lecture and not args.derivations:
+        raise InputError("--no-lecture leaves nothing to work on; give --derivations DIR too")
+    for folder in args.derivations or ():
+        add_derivations(folder, lecture=not args.no_lecture)
+    if args.derivations:
+        for error in load_errors():
+            _err(f"controlproofs: warning: a derivation file failed to load: {_one_line(error)}")
 
 
 def _one_line(err: BaseException) -> str:

@@ -65,10 +65,16 @@ def tex_engine() -> list | None:
 # --- collecting the data -------------------------------------------------------------------------
 
 
-def settings(seed: int, draws: int) -> dict:
+#: The title of notes that include the lecture, and of notes of one's own derivations alone.
+LECTURE_TITLE = "Tuning of PID & high-gain controllers: the derivations, checked"
+OWN_TITLE = "Derivations, checked"
+
+
+def settings(seed: int, draws: int, derivations=(), lecture: bool = True) -> dict:
     from importlib import metadata
 
-    return {"seed": seed, "draws": draws,
+    return {"seed": seed, "draws": draws, "title": LECTURE_TITLE if lecture else OWN_TITLE,
+            "derivations": [str(f) for f in derivations],
             "versions": dict(sorted({"controlproofs": __version__, **{lib: metadata.version(lib) for lib in LIBRARIES}}
                                     .items()))}
 
@@ -93,11 +99,12 @@ def _task(task: tuple):
                         "svg": figure_bytes(fig, "svg"), "pdf": figure_bytes(fig, "pdf")}
 
 
-def _cache_dir(seed: int, draws: int) -> Path | None:
+def _cache_dir(seed: int, draws: int, derivations=()) -> Path | None:
     from .registry import cache_folder
 
     folder = cache_folder()
-    return None if folder is None else folder / "notes" / f"seed{seed}-draws{draws}"
+    given = hashlib.sha256(repr([str(f) for f in derivations]).encode()).hexdigest()[:8]
+    return None if folder is None else folder / "notes" / f"seed{seed}-draws{draws}-{given}"
 
 
 def _load_cached(folder: Path | None):
@@ -131,11 +138,13 @@ def _store_cached(folder: Path | None, data: dict, figures: dict) -> None:
         shutil.rmtree(partial, ignore_errors=True)
 
 
-def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | None = None) -> tuple:
+def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | None = None, derivations=(),
+            lecture: bool = True) -> tuple:
     """The data of the notes and the figures' bytes: ``(data, {name: {"svg", "pdf"}})``, from the
     cache when the sources have not changed, else checked, typeset and drawn in ``jobs`` workers.
-    ``progress(name, total)`` is called as each claim or figure is done."""
-    cache = _cache_dir(seed, draws)
+    ``progress(name, total)`` is called as each claim or figure is done. ``derivations`` are the
+    folders of one's own derivations as the user gave them (the notebooks load them again)."""
+    cache = _cache_dir(seed, draws, derivations)
     cached = _load_cached(cache)
     if cached is not None:
         return cached
@@ -161,7 +170,7 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
                           "caption": f["caption"] or plain_title(f["title"])})
         t["figures"] = drawn
         del t["module"]
-    data = {"settings": settings(seed, draws), "topics": found}
+    data = {"settings": settings(seed, draws, derivations, lecture), "topics": found}
     _store_cached(cache, data, figures)
     return data, figures
 

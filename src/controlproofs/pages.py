@@ -187,7 +187,7 @@ def _settings_lines(settings: dict) -> list:
 
 
 def render_md_index(data: dict) -> str:
-    out = ["# Tuning of PID & high-gain controllers: the derivations, checked", "",
+    out = [f"# {md_prose(data['settings']['title'])}", "",
            "Built by `controlproofs notes` from the derivations; every claim is derived with SymPy and "
            "checked by simulation. Do not edit: rebuild.", ""]
     for t in data["topics"]:
@@ -365,7 +365,7 @@ def render_html_page(topic: dict, data: dict) -> str:
 
 
 def render_html_index(data: dict) -> str:
-    body = ["<h1>Tuning of PID &amp; high-gain controllers: the derivations, checked</h1>",
+    body = [f"<h1>{h(data['settings']['title'])}</h1>",
             "<p>Built by <code>controlproofs notes</code> from the derivations; every claim is derived with SymPy "
             "and checked by simulation.</p>"]
     for t in data["topics"]:
@@ -385,7 +385,7 @@ def render_html_index(data: dict) -> str:
                                            f"{h(t['title'])}</li>" for t in data["topics"]] + ["</ul>"]
     body += ["<h2>Build settings</h2>", "<ul>"] + [f"<li>{h(line)}</li>" for line in _settings_lines(data["settings"])]
     body.append("</ul>")
-    return _html_document("controlproofs notes", _nav(data, None), body)
+    return _html_document(data["settings"]["title"], _nav(data, None), body)
 
 
 # --- LaTeX ----------------------------------------------------------------------------------------
@@ -519,7 +519,7 @@ def _tex_loop_all(topic: dict) -> list:
 
 
 def render_tex_document(data: dict) -> str:
-    out = [r"\input{preamble}", r"\title{Tuning of PID \& high-gain controllers:\\ the derivations, checked}",
+    out = [r"\input{preamble}", r"\title{" + tex_prose(data["settings"]["title"]) + "}",
            r"\author{built by \texttt{controlproofs notes}}", r"\date{}", r"\begin{document}", r"\maketitle",
            r"\tableofcontents", r"\clearpage", r"\section*{The claims}", r"\addcontentsline{toc}{section}{The claims}",
            r"\begin{longtable}{@{}>{\raggedright}p{0.29\linewidth}>{\raggedright}p{0.41\linewidth}p{0.1\linewidth}"
@@ -561,7 +561,9 @@ def render_notebook(topic: dict, settings: dict) -> str:
     seed, draws = settings["seed"], settings["draws"]
     cells = [("markdown", f"# {md_prose(topic['slug'])}: {md_prose(topic['title'])}\n\n" +
               "\n\n".join(md_prose(" ".join(p.split())) for p in topic["text"].split("\n\n") if p.strip())),
-             ("code", "import controlproofs as cp")]
+             ("code", "import controlproofs as cp" + "".join(
+                 f"\ncp.add_derivations({folder!r})  # as given to controlproofs notes --derivations"
+                 for folder in settings.get("derivations", ())))]
     for c in topic["claims"]:
         cells += [("markdown", f"## `{c['id']}`\n\n> {md_prose(c['statement'])}"),
                   ("code", f"claim = cp.get_claim({c['id']!r})\nclaim"),
