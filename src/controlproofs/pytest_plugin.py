@@ -1,0 +1,104 @@
+"""The pytest plugin (entry point ``pytest11``): every claim as a test item, and a checking fixture.
+
+``pytest --claims`` collects every registered claim, and with ``--claims-dir DIR`` (repeatable)
+the claims of one's own derivation files too, each as an item named by its id
+(``pytest --claims -k first-order/pd``). ``--claims-seed`` and ``--claims-draws`` set the
+checks' parameter draws. A failed item reports the claim's verdict as ``controlproofs check``
+prints it. The fixture ``claim_checker`` checks a claim with a chosen seed and number of draws:
+
+.. code-block:: python
+
+    def test_pd_bound_for_several_seeds(claim_checker):
+        for seed in range(3):
+            assert claim_checker("first-order/pd/ultimate-bound", seed=seed, draws=8).passed
+
+Nothing of controlproofs is imported until a claim is collected or the fixture used, so the plugin
+costs nothing in test runs that do not ask for it.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+
+def pytest_addoption(parser):
+    group = parser.getgroup("controlproofs", "controlproofs claims")
+    group.addoption("--claims", action="store_true", help="collect every registered claim as a test item")
+    group.addoption("--claims-dir", action="append", default=[], metavar="DIR",
+                    help="also load the derivation files of DIR (repeatable; with --claims)")
+    group.addoption("--claims-seed", type=int, default=0, help="seed of the claims' parameter draws (default 0)")
+    group.addoption("--claims-draws", type=int, default=5, help="parameter draws per claim (default 5)")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "claim(id): a controlproofs claim collected by --claims")
+    for folder in config.getoption("claims_dir") or ():
+        from .registry import add_derivations
+
+        add_derivations(folder)
+
+
+class ClaimFailed(Exception):
+    """A claim that did not hold; carries the verdict's text."""
+
+
+class ClaimItem(pytest.Item):
+    """One claim, checked when run."""
+
+    def __init__(self, *, cid: str, **kwargs):
+        super().__init__(**kwargs)
+        self.cid = cid
+        self.add_marker(pytest.mark.claim(cid))
+
+    def runtest(self):
+        from .claims import check_claim
+        from .registry import get_claim
+        from .render import render_check_entry
+        from .report import verdict_dict
+
+        config = self.config
+        verdict = check_claim(get_claim(self.cid), config.getoption("claims_seed"), config.getoption("claims_draws"))
+        if not verdict.passed:
+            raise ClaimFailed(render_check_entry(verdict_dict(verdict)).rstrip())
+
+    def repr_failure(self, excinfo, style=None):
+        if isinstance(excinfo.value, ClaimFailed):
+            return str(excinfo.value)
+        return super().repr_failure(excinfo, style)
+
+    def reportinfo(self):
+        return self.path, None, f"claim {self.cid}"
+
+
+class ClaimsCollector(pytest.Collector):
+    """The registered claims, in lecture order (the lecture's, then those of ``--claims-dir``)."""
+
+    def collect(self):
+        from .registry import claim_ids, load_errors
+
+        for error in load_errors():
+            self.warn(pytest.PytestWarning(f"a derivation file failed to load: {error}"))
+        for cid in claim_ids():
+            yield ClaimItem.from_parent(self, name=cid, cid=cid)
+
+
+def pytest_collection_modifyitems(session, config, items):
+    if not config.getoption("claims"):
+        return
+    collector = ClaimsCollector.from_parent(session, name="claims")
+    items.extend(collector.collect())
+
+
+@pytest.fixture
+def claim_checker(request):
+    """``check(id, seed=..., draws=..., **fixed)``: the claim's verdict (a :class:`~controlproofs.Verdict`),
+    with the seed and draws of ``--claims-seed`` and ``--claims-draws`` unless given."""
+    from .claims import check_claim
+    from .registry import get_claim
+
+    def check(cid: str, seed: int | None = None, draws: int | None = None, **fixed):
+        seed = request.config.getoption("claims_seed") if seed is None else seed
+        draws = request.config.getoption("claims_draws") if draws is None else draws
+        return check_claim(get_claim(cid), seed, draws, fixed)
+
+    return check

@@ -1,0 +1,313 @@
+"""Teaching assertions for tests: a claim holds, an answer is right, two expressions agree, a
+polynomial is Hurwitz exactly when a condition holds, a bound holds along simulated trajectories,
+a formula is the solution.
+
+Each ``assert_*`` returns its evidence when the assertion holds and raises :class:`ClaimFailure`
+(an ``AssertionError``) when it does not, with a message that says what was expected, what was
+derived or measured and, for a numeric failure, the counterexample: the parameters, the
+disturbance, the time and the size of the violation. What SymPy can neither prove nor refute
+fails with a message of its own (``unproved``), unless the test allows it with
+``allow_unproved=True``.
+
+>>> from controlproofs.testing import assert_answer
+>>> assert_answer("first-order/p/ultimate-bound", "bound", "D/k_p", draws=2).grade.value
+'right'
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+import textwrap
+from typing import Mapping, Sequence
+
+import numpy as np
+import sympy as sp
+
+__all__ = ["ClaimFailure", "assert_answer", "assert_bound", "assert_claim", "assert_equivalent", "assert_hurwitz",
+           "assert_trajectory"]
+
+
+class ClaimFailure(AssertionError):
+    """A teaching assertion that does not hold; the message is the explanation."""
+
+
+def _fail(lines: Sequence[str]) -> None:
+    raise ClaimFailure("\n".join(textwrap.fill(line, 110, subsequent_indent="    ") if len(line) > 110 else line
+                                 for line in lines))
+
+
+def _claim(cid):
+    from .claims import Claim
+    from .registry import get_claim
+
+    return cid if isinstance(cid, Claim) else get_claim(cid)
+
+
+# --- claims and answers ---------------------------------------------------------------------------
+
+
+def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
+    """The claim ``cid`` (an id or a :class:`~controlproofs.Claim`) holds, symbolically and by
+    simulation, with ``fixed`` parameters (``k_p=2``) and the others drawn. Returns the verdict."""
+    from .claims import check_claim
+    from .render import render_check_entry
+    from .report import verdict_dict
+
+    verdict = check_claim(_claim(cid), seed, draws, fixed)
+    if not verdict.passed:
+        _fail([f"claim {verdict.claim.id} does not hold: {verdict.claim.statement}",
+               *render_check_entry(verdict_dict(verdict)).rstrip().splitlines()])
+    return verdict
+
+
+def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, allow_unproved: bool = False,
+                  **fixed):
+    """``expr`` (text or a SymPy expression) is right for ``quantity`` of claim ``cid``: proved
+    equal to the derived result on the admissible region and confirmed by simulation. Returns
+    the :class:`~controlproofs.claims.AnswerVerdict`."""
+    from .claims import Grade, check_answer
+
+    claim = _claim(cid)
+    answer = check_answer(claim, quantity, expr if isinstance(expr, str) else str(expr), seed, draws, fixed)
+    if answer.grade is Grade.RIGHT or (answer.grade is Grade.UNPROVED and allow_unproved):
+        return answer
+    q = claim.quantity(quantity)
+    lines = [f"{claim.id}: the answer {quantity} = {answer.given} is {answer.grade.value.upper()}",
+             f"  expected (derived): {quantity} = {q.derived}",
+             f"  given:              {quantity} = {answer.given}"]
+    if answer.grade is Grade.UNPROVED:
+        lines.append("  SymPy could neither prove nor refute it (pass allow_unproved=True to accept that)")
+    if answer.symbolic is not None:
+        lines.append(f"  symbolic: {answer.symbolic.status.value}: {answer.symbolic.reason}")
+    n = answer.numeric
+    if n is not None:
+        lines.append(f"  numeric: {n.status.value}: {n.detail}")
+        if n.status.value == "failed" and n.worst:
+            where = ", ".join(f"{k}={v:.6g}" for k, v in n.worst.items())
+            lines.append(f"  counterexample: at {where}: error {n.max_error:.3g} against tolerance {n.tolerance:g}")
+    _fail(lines)
+
+
+# --- expressions and conditions --------------------------------------------------------------------
+
+
+def _names(text: str) -> set:
+    try:
+        tree = ast.parse(text.replace("^", "**"), mode="eval")
+    except SyntaxError:
+        return set()
+    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+
+
+def _as_expr(value, symbols: Mapping | None, what: str):
+    """A SymPy object from ``value``: as it is, or text parsed by the safe parser with ``symbols``
+    (by default each name a real symbol)."""
+    from .expressions import FUNCTIONS, parse_expression
+
+    if isinstance(value, sp.Basic):
+        return value
+    if isinstance(value, (int, float)):
+        return sp.nsimplify(value)
+    if not isinstance(value, str):
+        raise TypeError(f"{what}: a SymPy expression or text, not {type(value).__name__}")
+    table = dict(symbols or {})
+    for name in _names(value) - set(table) - set(FUNCTIONS) - {"pi", "E", "I", "oo"}:
+        table[name] = sp.Symbol(name, real=True)
+    return parse_expression(value, table, what)
+
+
+def _region_of(assumptions) -> sp.Basic:
+    if assumptions is None:
+        return sp.true
+    if isinstance(assumptions, str):
+        return _as_expr(assumptions, None, "assumptions")
+    if isinstance(assumptions, (list, tuple, set)):
+        return sp.And(*[_region_of(a) for a in assumptions])
+    return sp.sympify(assumptions)
+
+
+def _rational_points(symbols, region: sp.Basic, count: int = 40, seed: int = 0) -> list:
+    """Exact points (small rationals of either sign, positive where a symbol is) in ``region``."""
+    rng = np.random.default_rng(seed)
+    points, tries = [], 0
+    while len(points) < count and tries < 50 * count:
+        tries += 1
+        point = {}
+        for x in symbols:
+            value = sp.Rational(int(rng.integers(1, 64)), int(rng.integers(1, 16)))
+            point[x] = value if x.is_positive or x.is_nonnegative or rng.random() < 0.5 else -value
+        truth = region.xreplace(point) if region is not sp.true else sp.true
+        if truth is sp.true:
+            points.append(point)
+    return points
+
+
+def _boundary_points(condition: sp.Basic, region: sp.Basic, seed: int = 1) -> list:
+    """Exact points on each boundary of ``condition`` (a relation made an equality, solved for one
+    symbol with the others at small rationals): where ``>`` and ``>=`` differ."""
+    from .analysis.conditions import relational_atoms
+    from .checks.base import _boundary_roots
+
+    out = []
+    for base in _rational_points(sorted(condition.free_symbols, key=str), region, count=3, seed=seed):
+        for rel in relational_atoms(condition):
+            g = rel.lhs - rel.rhs
+            for x in sorted(g.free_symbols, key=str):
+                for root in _boundary_roots(g, x):
+                    value = root.xreplace({k: v for k, v in base.items() if k != x})
+                    if value.is_real and (not x.is_positive or value.is_positive):
+                        out.append({**base, x: value})
+    return out
+
+
+def _show(point: Mapping) -> str:
+    return ", ".join(f"{k}={v}" for k, v in sorted(point.items(), key=lambda kv: str(kv[0])))
+
+
+def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None, allow_unproved: bool = False):
+    """``a`` and ``b`` are the same expression wherever ``assumptions`` hold (a condition such as
+    ``"k_p > 0"``, or a list of them). Text is parsed by the safe parser, each name a real
+    symbol unless ``symbols`` says otherwise. A difference is shown at an exact point."""
+    from .analysis.conditions import positives_of, simplify_given
+
+    region = _region_of(assumptions)
+    a, b = _as_expr(a, symbols, "a"), _as_expr(b, symbols, "b")
+    difference = simplify_given(sp.sympify(a) - sp.sympify(b), positives_of(region))
+    if difference == 0:
+        return True
+    free = sorted(difference.free_symbols, key=str)
+    for point in _rational_points(free, region):
+        value = sp.N(difference.xreplace(point))
+        if value.is_number and value != 0 and abs(complex(value)) > 1e-12:
+            _fail([f"not equivalent: {a} and {b} differ" + (f" where {region}" if region is not sp.true else ""),
+                   f"  at {_show(point)}: {a} = {sp.N(sp.sympify(a).xreplace(point), 6)}, "
+                   f"{b} = {sp.N(sp.sympify(b).xreplace(point), 6)}"])
+    if allow_unproved:
+        return None
+    _fail([f"unproved: SymPy could not show {a} = {b}" + (f" where {region}" if region is not sp.true else ""),
+           f"  the difference simplifies to {difference}, which vanished at every point tried"])
+
+
+def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, region=None, symbols: Mapping | None = None):
+    """The polynomial (in ``s``) or the characteristic polynomial of the matrix has all its roots
+    in the open left half-plane exactly when ``condition`` holds (Routh-Hurwitz, decided
+    symbolically with every parameter of either sign; ``region`` restricts them). A difference
+    is shown at a point, with the roots there."""
+    from .analysis.conditions import condition_clauses, positives_of
+    from .analysis.linear import derive_hurwitz, s as laplace_s
+    from .analysis.conditions import clauses_imply
+
+    s = s or laplace_s
+    where = _region_of(region)
+    if isinstance(poly_or_matrix, sp.MatrixBase):
+        poly = (s * sp.eye(poly_or_matrix.rows) - poly_or_matrix).det()
+    else:
+        poly = _as_expr(poly_or_matrix, dict(symbols or {}, s=s), "polynomial")
+    # the condition's names are the polynomial's symbols (whatever assumptions either was made with)
+    names = {x.name: x for x in poly.free_symbols}
+    expected = _as_expr(condition, {**names, **dict(symbols or {})}, "condition")
+    expected = expected.xreplace({x: names[x.name] for x in expected.free_symbols if x.name in names})
+    derived = derive_hurwitz(sp.expand(poly), region=where)["hurwitz"]
+    positives = positives_of(where)
+    same = (clauses_imply(condition_clauses(derived, positives), condition_clauses(expected, positives))
+            and clauses_imply(condition_clauses(expected, positives), condition_clauses(derived, positives)))
+    if same:
+        return derived
+    free = sorted((poly.free_symbols | expected.free_symbols) - {s}, key=str)
+    for point in _boundary_points(sp.And(derived, expected), where) + _rational_points(free, where, count=200):
+        said, truth = expected.xreplace(point), derived.xreplace(point)
+        if said in (sp.true, sp.false) and truth in (sp.true, sp.false) and said != truth:
+            roots = np.roots([complex(c) for c in sp.Poly(poly.xreplace(point), s).all_coeffs()])
+            _fail([f"the Hurwitz condition of {poly} is not {expected}",
+                   f"  derived (Routh-Hurwitz): {derived}",
+                   f"  at {_show(point)} the condition says {'stable' if said else 'unstable'}, but the roots are "
+                   f"{', '.join(f'{r:.4g}' for r in roots)}"])
+    _fail([f"unproved: could not show that {poly} is Hurwitz exactly when {expected}",
+           f"  derived (Routh-Hurwitz): {derived}; no point tried tells them apart"])
+
+
+# --- trajectories ----------------------------------------------------------------------------------
+
+
+def _disturbance(d, params: Mapping):
+    from .model import t
+
+    if isinstance(d, str):
+        return _as_expr(d, {"t": t, **{n: sp.Symbol(n, real=True) for n in params}}, "disturbance")
+    return sp.sympify(d)
+
+
+def _at(signal: sp.Basic, params: Mapping) -> str:
+    """A disturbance with the parameters' values put in: ``D*sin(3*t) (= 1.0*sin(3*t))``."""
+    values = {x: params[x.name] for x in signal.free_symbols if x.name in params}
+    return f"{signal} (= {signal.xreplace(values)})" if values else str(signal)
+
+
+def assert_bound(loop, state: str, bound, params: Mapping[str, float], disturbances: Sequence = (0,), *,
+                 x0: Mapping[str, float] | None = None, t_settle: float | None = None, window: float = 20.0,
+                 rtol: float = 1e-6, tight: bool = False):
+    """``limsup |state| <= bound`` along the loop under each of ``disturbances`` (numbers, SymPy
+    expressions or text in ``t`` and the parameters), at ``params``: measured after ``t_settle``
+    (default 20 over the slowest decay rate) over ``window`` more. With ``tight``, some
+    disturbance must also reach the bound (to ``rtol``). Returns the largest value measured.
+    A violation names the parameters, the disturbance, the time and by how much."""
+    from .checks.base import SETTLE, candidate_value, slowest_rate
+    from .simulation import simulate_loop
+
+    limit = candidate_value(sp.sympify(bound), params).real if not isinstance(bound, (int, float)) else float(bound)
+    start = SETTLE / slowest_rate(loop, params) if t_settle is None else t_settle
+    worst = (-math.inf, None, None)
+    for d in disturbances:
+        signal = _disturbance(d, params)
+        traj = simulate_loop(loop, params, x0, signal, start + window, 4001)
+        tail = traj.t >= start
+        values = np.abs(np.asarray(traj[state])[tail])
+        j = int(np.argmax(values))
+        if values[j] > worst[0]:
+            worst = (float(values[j]), signal, float(traj.t[tail][j]))
+        if values[j] > limit * (1 + rtol) + 1e-12:
+            _fail([f"the bound |{state}| <= {bound} (= {limit:.6g}) is violated",
+                   f"  at parameters {', '.join(f'{k}={v:g}' for k, v in params.items())}, under d = {_at(signal, params)}:",
+                   f"  |{state}| = {values[j]:.6g} at t = {traj.t[tail][j]:.6g}, above the bound by "
+                   f"{values[j] - limit:.3g} ({(values[j] - limit) / max(abs(limit), 1e-12):.3g} relative)"])
+    if tight and worst[0] < limit * (1 - rtol):
+        _fail([f"the bound |{state}| <= {bound} (= {limit:.6g}) holds but is not reached: the largest |{state}| "
+               f"after t = {start:.4g} is {worst[0]:.6g} (under d = {_at(worst[1], params)}, at t = {worst[2]:.6g}), "
+               f"{(limit - worst[0]) / max(abs(limit), 1e-12):.3g} below it"])
+    return worst[0]
+
+
+def assert_trajectory(loop, formula, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
+                      disturbance=0, *, state: str | None = None, t_end: float = 10.0, samples: int = 401,
+                      rtol: float = 1e-6):
+    """The closed-form ``formula`` (an expression in ``t``, the parameters and the initial values
+    ``x1_0``, ...) is the loop's solution for ``state`` (default: the first), to ``rtol`` of the
+    solution's size. Returns the largest difference. A difference names the time and its size."""
+    from .model import t
+    from .simulation import compile_expression, simulate_loop
+
+    state = state or loop.states[0].name
+    x0 = dict(x0 or {})
+    signal = _disturbance(disturbance, params)
+    traj = simulate_loop(loop, params, x0, signal, t_end, samples)
+    values = {**params, **{f"{k}_0": v for k, v in x0.items()}}
+    expr = _as_expr(formula, {"t": t, **{n: sp.Symbol(n, real=True) for n in values}}, "formula") \
+        if isinstance(formula, str) else sp.sympify(formula)
+    names = sorted(s.name for s in expr.free_symbols if s.name != "t")
+    missing = [n for n in names if n not in values]
+    if missing:
+        raise ValueError(f"the formula uses {', '.join(missing)}, which have no value")
+    fn = compile_expression(expr.xreplace({s: sp.Symbol(s.name) for s in expr.free_symbols}),
+                            [sp.Symbol("t")] + [sp.Symbol(n) for n in names], vectorized=True)
+    expected = np.broadcast_to(fn(traj.t, *[values[n] for n in names]), traj.t.shape)
+    error = np.abs(np.asarray(traj[state]) - expected)
+    scale = max(float(np.max(np.abs(traj[state]))), 1e-12)
+    j = int(np.argmax(error))
+    if error[j] > rtol * scale:
+        _fail([f"{state}(t) = {formula} is not the solution",
+               f"  at parameters {', '.join(f'{k}={v:g}' for k, v in params.items())}, from {x0 or 'the default start'}, "
+               f"under d = {signal}:",
+               f"  at t = {traj.t[j]:.6g} the simulation gives {traj[state][j]:.6g}, the formula {expected[j]:.6g}: "
+               f"off by {error[j]:.3g} ({error[j] / scale:.3g} of the solution's size, tolerance {rtol:g})"])
+    return float(error[j])
