@@ -72,3 +72,11 @@ def test_text_is_parsed_safely():
 
     with pytest.raises(ExpressionError):
         assert_equivalent("__import__('os').system('true')", "1")
+
+
+def test_the_readme_example_runs():
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = readme[readme.index("## Teaching assertions in tests"):]
+    code = section[section.index("```python") + len("```python"):]
+    code = code[:code.index("```")]
+    exec(compile(code, "README.md", "exec"), {})
