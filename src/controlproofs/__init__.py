@@ -26,6 +26,8 @@ _EXPORTS = {
     ".analysis.bounds": ("bound_ultimate", "bound_ultimate_lyapunov",),
     ".analysis.coordinates": ("derive_energy", "derive_limits", "derive_modal_coordinates", "derive_polar",
                               "rate_along",),
+    ".bridge": ("plant_from_state_space", "plant_from_transfer_function", "state_space", "to_control",
+                "transfer_function",),
     ".analysis.linear": ("classify_stability", "derive_characteristic_polynomial", "derive_eigenvalue_series",
                          "derive_eigenvalues", "derive_hurwitz", "derive_second_order_form", "routh_array", "s",),
     ".analysis.signals": ("derive_noise_through_law", "sinusoid_amplitude",),
@@ -51,7 +53,8 @@ _EXPORTS = {
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
                    "pole_locus", "steady_amplitude", "time_responses",),
     ".registry": ("add_derivations", "all_claims", "claim", "claim_ids", "find_claims", "get_claim", "topics",),
-    ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_switching", "simulate_unsolved",),
+    ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_loop", "simulate_switching",
+                    "simulate_unsolved",),
     ".symbolic": ("Comparison", "Symbolic",),
 }
 

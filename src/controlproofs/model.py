@@ -87,6 +87,21 @@ class Plant:
     def equations(self) -> tuple:
         return tuple(sp.Eq(rate(x), f) for x, f in zip(self.states, self.rhs))
 
+    @classmethod
+    def from_transfer_function(cls, G, **options) -> "Plant":
+        """The plant ``Y = G (U + D)`` of a ``sympy.physics.control`` or python-control transfer
+        function, or a SymPy expression in ``s``; see :func:`controlproofs.bridge.plant_from_transfer_function`."""
+        from .bridge import plant_from_transfer_function
+
+        return plant_from_transfer_function(G, **options)
+
+    @classmethod
+    def from_state_space(cls, A, B=None, C=None, D=None, **options) -> "Plant":
+        """The plant ``x' = A x + B (u + d)``; see :func:`controlproofs.bridge.plant_from_state_space`."""
+        from .bridge import plant_from_state_space
+
+        return plant_from_state_space(A, B, C, D, **options)
+
 
 @dataclass(frozen=True)
 class Law:
@@ -149,6 +164,24 @@ class ClosedLoop:
     def equations(self) -> tuple:
         return tuple(sp.Eq(rate(x), f) for x, f in zip(self.states, self.rhs))
 
+    def transfer_function(self, output=None):
+        """The ``sympy.physics.control.TransferFunction`` from the disturbance to ``output`` (a linear loop)."""
+        from .bridge import transfer_function
+
+        return transfer_function(self, output)
+
+    def state_space(self, output=None):
+        """The SymPy ``StateSpace`` of a linear loop (input the disturbance)."""
+        from .bridge import state_space
+
+        return state_space(self, output)
+
+    def to_control(self, params):
+        """A python-control ``StateSpace`` (linear) or ``nlsys`` (nonlinear, switching) at ``params``."""
+        from .bridge import to_control
+
+        return to_control(self, params)
+
     def replace(self, state: sp.Symbol, rhs: sp.Expr) -> "ClosedLoop":
         """The same loop with the right-hand side of one state replaced (to test a candidate)."""
         new = tuple(rhs if x == state else f for x, f in zip(self.states, self.rhs))
@@ -201,6 +234,12 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
     >>> loop.solvable
     Ne(k_d, -1)
     """
+    if not isinstance(plant, Plant):
+        raise ModelError(f"close_loop takes a Plant, not {type(plant).__module__}.{type(plant).__name__}: make one "
+                         "with Plant.from_transfer_function(G) (a sympy.physics.control or python-control transfer "
+                         "function, or an expression in s) or Plant.from_state_space(A, B)")
+    if not isinstance(law, Law):
+        raise ModelError(f"close_loop takes a Law as its second argument, not {type(law).__name__}")
     integral_states = tuple(z for z, _ in law.integrals)
     states = tuple(plant.states) + integral_states
     rates = {rate(x): x for x in states}

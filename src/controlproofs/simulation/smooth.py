@@ -63,6 +63,17 @@ class Trajectory:
         except ValueError:
             raise KeyError(f"no column {name!r}; columns are t, {', '.join(self.names)}") from None
 
+    def to_dataframe(self):
+        """The trajectory as a pandas ``DataFrame``: a column ``t`` and one per state (pandas is
+        imported only here: ``pip install pandas``)."""
+        try:
+            import pandas as pd
+        except ImportError:
+            from ..errors import InputError
+
+            raise InputError("to_dataframe needs pandas: pip install pandas (or 'controlproofs[control]')") from None
+        return pd.DataFrame({"t": self.t, **{name: self.y[i] for i, name in enumerate(self.names)}})
+
     def to_csv(self, digits: int = 12) -> str:
         rows = [",".join(("t",) + self.names)]
         for j, tj in enumerate(self.t):
