@@ -300,3 +300,38 @@ def test_grade_and_check_on_a_dask_cluster_match_the_local_run(tmp_path):
     assert local[0] == remote[0] == 0, remote[2]
     assert (tmp_path / "local.csv").read_text() == (tmp_path / "dask.csv").read_text()
     assert check_local[0] == check_dask[0] == 0 and json.loads(check_local[1]) == json.loads(check_dask[1])
+
+
+def test_an_installed_package_offers_derivations_by_entry_point(tmp_path, monkeypatch):
+    from importlib import metadata
+
+    import controlproofs as cp
+    from controlproofs import registry
+
+    (tmp_path / "course_pkg_derivations.py").write_text(textwrap.dedent('''
+        """A course's derivations, installed as a package."""
+        import sympy as sp
+        from controlproofs import Law, MatchesTrajectory, Parameter, Plant, claim, close_loop, make_claim
+
+        x, u, d = sp.symbols("x u d", real=True)
+        k = sp.Symbol("k", positive=True)
+
+        @claim("course/installed")
+        def installed():
+            loop = close_loop(Plant((x,), (u + d,), u, d), Law(-k * x, (k,)))
+            return make_claim("course/installed", "x' = -k x + d", loop, parameters=[Parameter(k, 1, 2)],
+                              quantities=[("x_dot", loop.rate(x), "-k*x + d", MatchesTrajectory(x))])
+        '''))
+    monkeypatch.syspath_prepend(str(tmp_path))
+    point = metadata.EntryPoint("course", "course_pkg_derivations", registry.ENTRY_POINT_GROUP)
+    real = metadata.entry_points
+    monkeypatch.setattr(metadata, "entry_points",
+                        lambda **kw: [point] if kw.get("group") == registry.ENTRY_POINT_GROUP else real(**kw))
+    registry._sources_changed()
+    try:
+        assert "course/installed" in cp.claim_ids()
+        assert cp.check_claim(cp.get_claim("course/installed"), draws=2).passed
+    finally:
+        monkeypatch.undo()
+        registry._BUILDERS.pop("course/installed", None)
+        registry._sources_changed()

@@ -50,7 +50,8 @@ def claim(cid: str) -> Callable:
         if old is not None and (_origin(old) != _origin(build)):
             raise ValueError(f"claim {cid} is built twice ({_origin(old)[0]}, {_origin(build)[0]})")
         _BUILDERS[cid] = build
-        get_claim.cache_clear() if old is not None else None
+        if old is not None:  # a module imported again: forget the claim its old builder made
+            get_claim.cache_clear()
         return build
 
     return register
@@ -123,7 +124,7 @@ def use_sources(folders, lecture: bool) -> None:
 
 
 def _sources_changed() -> None:
-    claim_ids.cache_clear()
+    _loaded_ids.cache_clear()
     source_key.cache_clear()
     cache_folder.cache_clear()
 
@@ -213,8 +214,8 @@ def _loaded_ids() -> tuple:
     for module in modules:
         _import(module)
     rank = {m: i for i, m in enumerate(modules)}
-    ids = list(_BUILDERS)
-    return tuple(sorted(ids, key=lambda c: (rank.get(_module_of(c), len(rank)), ids.index(c))))
+    order = {c: i for i, c in enumerate(_BUILDERS)}  # registration order within a module
+    return tuple(sorted(order, key=lambda c: (rank.get(_module_of(c), len(rank)), order[c])))
 
 
 def claim_ids() -> tuple:
@@ -230,9 +231,6 @@ def claim_ids() -> tuple:
 def in_use(module: str) -> bool:
     """Whether a module's claims and figures are part of this run (the lecture's may be left out)."""
     return _LECTURE["on"] or not module.startswith("controlproofs.derivations.")
-
-
-claim_ids.cache_clear = _loaded_ids.cache_clear  # type: ignore[attr-defined]
 
 
 def resolve(ids) -> list:
