@@ -150,14 +150,16 @@ def test_a_runaway_derivation_is_stopped_naming_its_step(monkeypatch):
     from controlproofs.limits import LimitError
 
     monkeypatch.setattr(registry, "DERIVE_SECONDS", 1.0)
+    y = sp.Symbol("y")
+    heavy = sp.Add(*[sp.sin(y * i) ** i for i in range(1, 80)])  # built fast, simplified slowly
 
     @cp.claim("late/slow")
     def slow():
-        y = sp.Symbol("y")
-        return sp.simplify(sum(sp.sin(y * i) ** i for i in range(1, 400)))
+        return sp.simplify(heavy)
 
     try:
-        with pytest.raises(LimitError, match=r"deriving late/slow took longer than 1 s; stopped in sympy's \w+, called by slow"):
+        with pytest.raises(LimitError, match=r"deriving late/slow took longer than 1 s; stopped in sympy's "
+                                             r"simplify, called by slow"):
             cp.get_claim("late/slow")
     finally:
         del registry._BUILDERS["late/slow"]

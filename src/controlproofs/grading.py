@@ -131,6 +131,8 @@ def _judge(job) -> dict:
 def plan(rows: list, seed: int, draws: int) -> tuple:
     """``(jobs, keys)``: the distinct answers to judge, and for each row its job's index or an
     ``invalid`` result. Claims are derived here, once each."""
+    import sympy as sp
+
     from .claims import validate_run
     from .registry import claim_ids, get_claim
 
@@ -156,8 +158,6 @@ def plan(rows: list, seed: int, draws: int) -> tuple:
             keys.append({"verdict": "invalid", "reason": message if message.startswith(prefix) else prefix + message,
                          "counterexample": ""})
             continue
-        import sympy as sp
-
         key = (cid, name, sp.srepr(parsed))
         if key not in index:
             index[key] = len(jobs)

@@ -45,11 +45,16 @@ def step_of(frame) -> str:
 
     inner = None
     while frame is not None:
-        module = frame.f_globals.get("__name__", "")
+        module = frame.f_globals.get("__name__", "") or ""
+        if module.startswith(("importlib", "_frozen_importlib")) or frame.f_code.co_filename.startswith("<frozen"):
+            frame = frame.f_back  # an import under way (SymPy imports lazily): not the step
+            continue
         if not module.startswith(("sympy", "mpmath")):
             here = f"{frame.f_code.co_name} ({os.path.basename(frame.f_code.co_filename)}:{frame.f_lineno})"
             return f"sympy's {inner}, called by {here}" if inner else here
-        inner = frame.f_code.co_name
+        name = frame.f_code.co_name
+        if not name.startswith("_") and not name.endswith(("wrapper", "wrapped")) and name != "inner":
+            inner = name  # the outermost public SymPy function (not a decorator's wrapper)
         frame = frame.f_back
     return inner or ""
 
