@@ -126,7 +126,8 @@ def _parser() -> argparse.ArgumentParser:
                     help="an initial state (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
-    fi = sub.add_parser("figures", parents=[common], help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
+    fi = sub.add_parser("figures", parents=[common],
+                        help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
     fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
     fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
     fi.add_argument("--list", action="store_true", help="only list the figure names")
@@ -145,7 +146,8 @@ def _parser() -> argparse.ArgumentParser:
     gr.add_argument("--draws", type=int, default=5, help="parameter draws per answer (default 5)")
     _executor_options(gr)
 
-    no = sub.add_parser("notes", parents=[common], help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
+    no = sub.add_parser("notes", parents=[common],
+                        help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
                         "derivations", description="Build the lecture notes: one page per topic and an index, in "
                         "every format asked for. The PDF is built where a TeX engine (latexmk or pdflatex) is "
                         "installed. A second build with nothing changed renders from the cache.")

@@ -83,7 +83,8 @@ def _read_csv(text: str, path: Path) -> list:
         header = reader.fieldnames or []
         missing = [c for c in COLUMNS if c not in header]
         if missing:
-            raise InputError(f"ANSWERS {str(path)!r}: the header lacks {', '.join(missing)} (columns: {', '.join(COLUMNS)})")
+            raise InputError(f"ANSWERS {str(path)!r}: the header lacks {', '.join(missing)} "
+                             f"(columns: {', '.join(COLUMNS)})")
         return [_row(i, row) for i, row in enumerate(reader, 1)]
     except csv.Error as err:
         raise InputError(f"ANSWERS {str(path)!r}: not valid CSV ({err})") from None

@@ -333,7 +333,9 @@ def write(files: dict, out: Path, pdf: bytes | None = None) -> None:
 def differences(files: dict, out: Path) -> list:
     """``(status, path)`` for every file that differs between ``files`` and the folder ``out``:
     ``changed``, ``missing`` (in the folder) or ``extra`` (only in the folder)."""
-    present = {str(p.relative_to(out)).replace(os.sep, "/") for p in out.rglob("*") if p.is_file()} if out.is_dir() else set()
+    present = set()
+    if out.is_dir():
+        present = {str(p.relative_to(out)).replace(os.sep, "/") for p in out.rglob("*") if p.is_file()}
     present -= set(UNCHECKED)
     out_list = []
     for path in sorted(set(files) | present):

@@ -217,7 +217,8 @@ nav { max-width: 52rem; margin: 0 auto; padding: .8rem 1.5rem; font-size: .9rem;
 h1 { font-size: 1.7rem; line-height: 1.25; } h2 { margin-top: 2.2rem; border-bottom: 1px solid #e4e4e4; }
 h3 { margin-top: 2rem; font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: 1.05rem; }
 code, .id { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .92em; }
-math { font-size: 1.08em; } td math { math-style: normal; } math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
+math { font-size: 1.08em; } td math { math-style: normal; }
+math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
 .statement { font-style: italic; border-left: 3px solid #999; padding-left: .8rem; }
 .verdict { font-family: system-ui, sans-serif; font-size: .9rem; padding: .35rem .6rem; border-radius: 4px; }
 .passed { background: #e8f4ea; } .failed { background: #fbe9e9; }
@@ -455,7 +456,8 @@ def _tex_display(forms: dict) -> str:
 def render_tex_claim(c: dict, level: str = "subsection") -> str:
     """One claim as a LaTeX fragment: statement, verdict, derivation, quantities, region, audit,
     notes and references (what ``derive`` prints as text)."""
-    out = [rf"\{level}{{{_tex_id(c['id'])}}}", r"\label{claim:" + c["id"] + "}", r"\emph{" + tex_prose(c["statement"]) + "}",
+    out = [rf"\{level}{{{_tex_id(c['id'])}}}", r"\label{claim:" + c["id"] + "}",
+           r"\emph{" + tex_prose(c["statement"]) + "}",
            ""]
     if _has_verdict(c):
         out += [r"\textbf{Verdict:} " + ("passed" if c["passed"] else "FAILED") + ": " + tex_prose(verdict_text(c)) + ".",
@@ -526,8 +528,8 @@ def render_tex_document(data: dict) -> str:
            r"p{0.1\linewidth}@{}}", r"\toprule claim & statement & symbolic & numeric \\ \midrule \endhead"]
     for t in data["topics"]:
         for c in t["claims"]:
-            out.append(r"\hyperref[claim:" + c["id"] + "]{" + _tex_id(c["id"]) + "} & " + tex_prose(c["statement"]) + " & " +
-                       c["symbolic"] + " & " + c["numeric"]["status"] + r" \\")
+            link = r"\hyperref[claim:" + c["id"] + "]{" + _tex_id(c["id"]) + "}"
+            out.append(" & ".join([link, tex_prose(c["statement"]), c["symbolic"], c["numeric"]["status"]]) + r" \\")
     out += [r"\bottomrule", r"\end{longtable}", r"\section*{Where the lecture is imprecise}",
             r"\addcontentsline{toc}{section}{Where the lecture is imprecise}"]
     for _, c in all_audits(data):
