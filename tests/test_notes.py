@@ -92,8 +92,8 @@ def test_html_is_self_contained(built):
         text = path.read_text()
         assert "<script" not in text and "http://" not in text.replace('xmlns="http://www.w3.org', "")
         assert "https://" not in text
-        for src in re.findall(r'src="([^"]+)"', text):
-            assert (built / src).is_file(), src
+        for src in re.findall(r'src="([^"]+)"', text) + re.findall(r'href="([^"#]+)', text):
+            assert (built / src).is_file(), src  # images, the stylesheet and the links between pages
 
 
 def test_notebooks_are_nbformat_4_and_call_the_public_api(built):

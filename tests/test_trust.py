@@ -1,7 +1,6 @@
 """Verdicts a student can trust: sound decisions, checks that fail, an answer for every input."""
 
 import json
-import math
 import os
 import signal
 import subprocess

@@ -180,12 +180,12 @@ def _check_executor(args) -> None:
 def _cmd_grade(args) -> int:
     from pathlib import Path
 
-    from .grading import _format_of, grade, read_answers, render_summary, results_text, summary, write_results
+    from .grading import format_of, grade, read_answers, render_summary, results_text, summary, write_results
     from .report import default_jobs
 
     _check_executor(args)
     if args.out:
-        _format_of(Path(args.out), "--out")
+        format_of(Path(args.out), "--out")
         out = Path(args.out)
         if out.exists() and out.is_dir():
             raise InputError(f"--out {args.out!r}: is a folder; give a file name ending in .csv or .jsonl")
@@ -211,25 +211,6 @@ def _cmd_grade(args) -> int:
     return 0
 
 
-def _output_folder(out: str) -> "Path":
-    """The folder ``figures`` writes to, checked before anything is drawn."""
-    from pathlib import Path
-
-    if not out or not out.strip():
-        raise InputError("--out '': give a folder to write to")
-    path = Path(out)
-    if any(len(part.encode()) > 255 for part in path.parts):
-        raise InputError(f"--out {out!r}: a name in the path is longer than 255 bytes")
-    if path.exists() and not path.is_dir():
-        raise InputError(f"--out {out!r}: is a file, not a folder")
-    probe = path
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir() or not os.access(probe, os.W_OK | os.X_OK):
-        raise InputError(f"--out {out!r}: {str(probe)!r} cannot be written")
-    return path
-
-
 def _cmd_figures(args) -> int:
     from .portraits import figure_names, get_figure
 
@@ -240,7 +221,9 @@ def _cmd_figures(args) -> int:
     if args.list:
         _out("\n".join(chosen))
         return 0
-    folder = _output_folder(args.out)
+    from .files import output_folder
+
+    folder = output_folder(args.out)
     from .plotting import plot_figure, save_figure
 
     for name in chosen:

@@ -13,8 +13,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Iterable
 
@@ -29,7 +27,7 @@ MAX_ROWS = 200_000
 MAX_FIELD = 2_000
 
 
-def _format_of(path: Path, what: str) -> str:
+def format_of(path: Path, what: str) -> str:
     suffix = path.suffix.lower()
     if suffix == ".csv":
         return "csv"
@@ -49,7 +47,7 @@ def read_answers(path) -> list:
         of the columns.
     """
     path = Path(path)
-    fmt = _format_of(path, "ANSWERS")
+    fmt = format_of(path, "ANSWERS")
     try:
         size = path.stat().st_size
         if size > MAX_BYTES:
@@ -197,13 +195,10 @@ def results_text(results: list, fmt: str) -> str:
 
 def write_results(results: list, path) -> None:
     """Write the results as CSV or JSON Lines (by the extension), atomically."""
+    from .files import write_atomic
+
     path = Path(path)
-    text = results_text(results, _format_of(path, "--out"))
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, prefix=f".{path.name}.", delete=False, encoding="utf-8",
-                                     newline="") as f:
-        f.write(text)
-    os.replace(f.name, path)
+    write_atomic(path, results_text(results, format_of(path, "--out")))
 
 
 def summary(results: Iterable[dict]) -> dict:

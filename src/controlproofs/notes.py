@@ -205,6 +205,7 @@ def render(data: dict, figures: dict, formats: tuple) -> dict:
         files["index.md"] = text(pages.render_md_index(data))
         files.update({f"{pages.page_name(t['slug'])}.md": text(pages.render_md_page(t)) for t in topics})
     if "html" in formats:
+        files[pages.STYLESHEET] = text(pages.CSS.lstrip())
         files["index.html"] = text(pages.render_html_index(data))
         files.update({f"{pages.page_name(t['slug'])}.html": text(pages.render_html_page(t, data)) for t in topics})
     if "tex" in formats or "pdf" in formats:
@@ -271,13 +272,12 @@ def compile_pdf(files: dict, engine: list) -> tuple:
                 raise NotesError(f"{engine[0]} failed on notes.tex: {_first_error(log, proc.stdout)}")
         pdf = (work / "notes.pdf").read_bytes()
     if cached is not None:
+        from .files import write_atomic
+
         try:
-            cached.parent.mkdir(parents=True, exist_ok=True)
-            cached.with_suffix(".log").write_text(log)
-            partial = cached.with_name(f".{cached.name}.partial")
-            partial.write_bytes(pdf)
-            os.replace(partial, cached)
-        except OSError:
+            write_atomic(cached.with_suffix(".log"), log)
+            write_atomic(cached, pdf)
+        except OSError:  # a cache that cannot be written only costs time
             pass
     return pdf, log
 
@@ -287,21 +287,12 @@ def compile_pdf(files: dict, engine: list) -> tuple:
 
 def validate_out(out: str | os.PathLike) -> Path:
     """The folder the notes go to, checked before any work: new, empty or notes built before."""
-    path = Path(out)
-    if not str(out).strip():
-        raise InputError("--out '': give a folder to write the notes to")
-    if any(len(part.encode()) > 255 for part in path.parts):
-        raise InputError(f"--out {str(out)!r}: a name in the path is longer than 255 bytes")
-    if path.exists() and not path.is_dir():
-        raise InputError(f"--out {str(out)!r}: is a file, not a folder")
+    from .files import output_folder
+
+    path = output_folder(out)
     if path.is_dir() and any(path.iterdir()) and not (path / MANIFEST).is_file():
         raise InputError(f"--out {str(out)!r}: holds files but no {MANIFEST}, so it is not a notes folder; "
                          "give a new or empty folder (the build replaces the whole folder)")
-    probe = path.resolve().parent
-    while not probe.exists():
-        probe = probe.parent
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise InputError(f"--out {str(out)!r}: {str(probe)!r} cannot be written")
     return path
 
 

@@ -210,6 +210,8 @@ def render_md_index(data: dict) -> str:
 
 # --- HTML -----------------------------------------------------------------------------------------
 
+#: The HTML pages' one stylesheet, written beside them.
+STYLESHEET = "notes.css"
 CSS = """
 body { font: 17px/1.55 Georgia, 'DejaVu Serif', serif; color: #1d1d1f; margin: 0; background: #fdfdfb; }
 main { max-width: 52rem; margin: 0 auto; padding: 1rem 1.5rem 4rem; }
@@ -244,7 +246,8 @@ def _mathml(forms: dict, display: bool = False) -> str:
 def _html_document(title: str, nav: str, body: list) -> str:
     return "\n".join(['<!DOCTYPE html>', '<html lang="en">', "<head>", '<meta charset="utf-8">',
                       '<meta name="viewport" content="width=device-width, initial-scale=1">',
-                      f"<title>{h(title)}</title>", f"<style>{CSS.strip()}</style>", "</head>", "<body>",
+                      f"<title>{h(title)}</title>", f'<link rel="stylesheet" href="{STYLESHEET}">', "</head>",
+                      "<body>",
                       f"<nav>{nav}</nav>", "<main>", *body, "</main>", "</body>", "</html>"]) + "\n"
 
 

@@ -8,7 +8,6 @@ shows more than one curve.
 
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
@@ -172,16 +171,10 @@ def figure_bytes(fig: Figure, fmt: str) -> bytes:
 
 def save_figure(fig: Figure, stem: str | Path) -> tuple:
     """Write ``stem.png`` and ``stem.svg``; return their paths."""
+    from .files import write_atomic
+
     stem = Path(stem)
-    stem.parent.mkdir(parents=True, exist_ok=True)
     paths = (stem.with_suffix(".png"), stem.with_suffix(".svg"))
     for path in paths:
-        # written beside the target and renamed into place: an interrupted run leaves no half file
-        partial = path.with_name(f".{path.name}.partial")
-        try:
-            partial.write_bytes(figure_bytes(fig, path.suffix[1:]))
-            os.replace(partial, path)
-        finally:
-            if partial.exists():
-                partial.unlink()
+        write_atomic(path, figure_bytes(fig, path.suffix[1:]))
     return paths

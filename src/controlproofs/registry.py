@@ -25,7 +25,6 @@ import os
 import pickle
 import re
 import sys
-import tempfile
 from pathlib import Path
 from typing import Callable
 
@@ -376,8 +375,12 @@ class _Pickler(pickle.Pickler):
         return NotImplemented
 
 
-def _dump(obj, f) -> None:
-    _Pickler(f, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+def _dumps(obj) -> bytes:
+    import io
+
+    buffer = io.BytesIO()
+    _Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+    return buffer.getvalue()
 
 
 def _cache_path(cid: str) -> Path | None:
@@ -419,18 +422,15 @@ def _prune(folder: Path) -> None:
 def _write(path: Path, obj) -> None:
     """Pickle ``obj`` to ``path`` atomically (beside it, then renamed); a new cache folder prunes
     the old ones. A cache that cannot be written only costs time."""
+    from .files import write_atomic
+
     try:
         if not path.parent.exists():
             path.parent.mkdir(parents=True, exist_ok=True)
             _prune(path.parent)
-        with tempfile.NamedTemporaryFile(dir=path.parent, prefix=".partial-", delete=False) as f:
-            _dump(obj, f)
-        os.replace(f.name, path)
+        write_atomic(path, _dumps(obj))
     except (OSError, pickle.PicklingError, TypeError, AttributeError):
-        try:
-            os.unlink(f.name)
-        except (OSError, NameError, UnboundLocalError):
-            pass
+        pass
 
 
 def _store(cid: str, claim) -> None:
@@ -527,12 +527,11 @@ def listing(ids=()) -> list:
                 entries.append({"id": cid, "statement": f"(could not be derived: {' '.join(str(err).split())})",
                                 "quantities": []})
         if path is not None:
+            from .files import write_atomic
+
             try:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                partial = path.with_name(f".{path.name}.partial")
-                partial.write_text(json.dumps(entries), encoding="utf-8")
-                os.replace(partial, path)
-            except OSError:
+                write_atomic(path, json.dumps(entries))
+            except OSError:  # a cache that cannot be written only costs time
                 pass
     if not ids:
         return entries
