@@ -93,6 +93,18 @@ def _heading(name: str) -> str:
     return name[:1].upper() + name[1:]
 
 
+def _own_steps(c: dict, on_page: bool) -> tuple:
+    """``(first number, steps, lead)``: on a topic page the steps that close the loop are shown
+    once under "The loop", and a claim's derivation goes on from there."""
+    skip = c.get("loop_steps", 0) if on_page else 0
+    if not skip:
+        return 1, c["steps"], ""
+    rest = c["steps"][skip:]
+    lead = (f"Steps 1 to {skip} close the loop (under the loop, above); the derivation goes on from there."
+            if rest else f"The derivation is the {skip} steps that close the loop (under the loop, above).")
+    return skip + 1, rest, lead
+
+
 def _ranges(c: dict) -> list:
     return [(p, f"{p['low']:g}", f"{p['high']:g}") for p in c["parameters"]]
 
@@ -115,16 +127,22 @@ def _md_display(forms: dict) -> str:
     return f"$$\n{forms['display']}\n$$"
 
 
-def _md_claim(c: dict) -> list:
-    out = [f"### `{c['id']}`", "", f"> {md_prose(c['statement'])}", ""]
-    if _has_verdict(c):
-        out += [f"**Verdict:** {'passed' if c['passed'] else 'FAILED'}: {md_prose(verdict_text(c))}.", ""]
-    out += ["**Derivation**", ""]
-    for i, s in enumerate(c["steps"], 1):
+def _md_steps(steps: list, first: int = 1) -> list:
+    out = []
+    for i, s in enumerate(steps, first):
         out.append(f"{i}. {md_prose(s['text'])}")
         if s["math"]:
             out += ["", "   " + _md_display(s["math"]).replace("\n", "\n   ")]
         out.append("")
+    return out
+
+
+def _md_claim(c: dict, on_page: bool = True) -> list:
+    out = [f"### `{c['id']}`", "", f"> {md_prose(c['statement'])}", ""]
+    if _has_verdict(c):
+        out += [f"**Verdict:** {'passed' if c['passed'] else 'FAILED'}: {md_prose(verdict_text(c))}.", ""]
+    first, steps, lead = _own_steps(c, on_page)
+    out += ["**Derivation**", ""] + ([lead, ""] if lead else []) + _md_steps(steps, first)
     out += ["**Quantities**", ""]
     for q in c["quantities"]:
         line = f"- `{q['name']}` = {_md_math(q['derived'])}; the lecture's form: {_md_math(q['claimed'])}"
@@ -154,10 +172,8 @@ def _md_audit(c: dict) -> list:
 
 
 def _md_loop(loop: dict) -> list:
-    out = [f"**{md_prose(_heading(loop['plant_name']))}**", ""]
-    out += [_md_display(e) for e in loop["plant"]]
-    out += ["", f"**{md_prose(_heading(loop['law_name']))}**", ""] + [_md_display(e) for e in loop["law"]]
-    out += ["", "**Closed loop**", ""] + [_md_display(e) for e in loop["closed"]]
+    out = [f"**{md_prose(_heading(loop['plant_name']))}** under the **{md_prose(loop['law_name'])}**", ""]
+    out += _md_steps(loop["steps"]) + ["**Closed loop**", ""] + [_md_display(e) for e in loop["closed"]]
     if loop["solvable"]:
         out += ["", f"solvable when {_md_math(loop['solvable'])}"]
     return out + [""]
@@ -265,15 +281,21 @@ def _html_audit(c: dict) -> list:
     return out + ["</table>", "</aside>"]
 
 
-def _html_claim(c: dict) -> list:
+def _html_steps(steps: list, first: int = 1) -> list:
+    if not steps:
+        return []
+    items = [f"<li>{h(s['text'])}" + (_mathml(s["math"], True) if s["math"] else "") + "</li>" for s in steps]
+    return [f'<ol class="steps" start="{first}">', *items, "</ol>"]
+
+
+def _html_claim(c: dict, on_page: bool = True) -> list:
     out = [f'<section id="{anchor(c["id"])}">', f"<h3>{h(c['id'])}</h3>", f'<p class="statement">{h(c["statement"])}</p>']
     if _has_verdict(c):
         status = "passed" if c["passed"] else "failed"
         out.append(f'<p class="verdict {status}"><strong>{status}</strong>: {h(verdict_text(c))}</p>')
-    out += ["<h4>Derivation</h4>", '<ol class="steps">']
-    for s in c["steps"]:
-        out.append(f"<li>{h(s['text'])}" + (_mathml(s["math"], True) if s["math"] else "") + "</li>")
-    out += ["</ol>", "<h4>Quantities</h4>", "<table><tr><th>quantity</th><th>derived</th><th>the lecture's form</th>"
+    first, steps, lead = _own_steps(c, on_page)
+    out += ["<h4>Derivation</h4>"] + ([f"<p>{h(lead)}</p>"] if lead else []) + _html_steps(steps, first)
+    out += ["<h4>Quantities</h4>", "<table><tr><th>quantity</th><th>derived</th><th>the lecture's form</th>"
             + ("<th>symbolic</th><th>numeric</th>" if _has_verdict(c) else "") + "</tr>"]
     for q in c["quantities"]:
         row = f"<tr><td><code>{h(q['name'])}</code></td><td>{_mathml(q['derived'])}</td><td>{_mathml(q['claimed'])}</td>"
@@ -295,7 +317,7 @@ def _html_claim(c: dict) -> list:
 
 def render_claim_html(c: dict) -> str:
     """One claim as an HTML fragment (its section of a page): what a notebook shows of a claim."""
-    return "\n".join(_html_claim(c)) + "\n"
+    return "\n".join(_html_claim(c, on_page=False)) + "\n"
 
 
 def render_verdict_html(c: dict, answers: dict) -> str:
@@ -331,9 +353,9 @@ def render_claim_latex_cell(c: dict) -> str:
 
 
 def _html_loop(loop: dict) -> list:
-    out = [f"<p><strong>{h(_heading(loop['plant_name']))}</strong></p>"] + [_mathml(e, True) for e in loop["plant"]]
-    out += [f"<p><strong>{h(_heading(loop['law_name']))}</strong></p>"] + [_mathml(e, True) for e in loop["law"]]
-    out += ["<p><strong>Closed loop</strong></p>"] + [_mathml(e, True) for e in loop["closed"]]
+    out = [f"<p><strong>{h(_heading(loop['plant_name']))}</strong> under the <strong>{h(loop['law_name'])}</strong></p>"]
+    out += _html_steps(loop["steps"]) + ["<p><strong>Closed loop</strong></p>"]
+    out += [_mathml(e, True) for e in loop["closed"]]
     if loop["solvable"]:
         out.append(f"<p>solvable when {_mathml(loop['solvable'])}</p>")
     return out
@@ -456,19 +478,27 @@ def _tex_display(forms: dict) -> str:
     return r"\[ \cpfit{" + forms["display"] + r"} \]"
 
 
-def render_tex_claim(c: dict, level: str = "subsection") -> str:
+def _tex_steps(steps: list, first: int = 1) -> list:
+    if not steps:
+        return []
+    out = [r"\begin{enumerate}", rf"  \setcounter{{enumi}}{{{first - 1}}}"] if first > 1 else [r"\begin{enumerate}"]
+    out += [r"  \item " + tex_prose(s["text"]) + (" " + _tex_display(s["math"]) if s["math"] else "") for s in steps]
+    return out + [r"\end{enumerate}"]
+
+
+def render_tex_claim(c: dict, level: str = "subsection", on_page: bool = False) -> str:
     """One claim as a LaTeX fragment: statement, verdict, derivation, quantities, region, audit,
-    notes and references (what ``derive`` prints as text)."""
+    notes and references (what ``derive`` prints as text). ``on_page``: within its topic's section,
+    where the steps that close the loop stand once above."""
     out = [rf"\{level}{{{_tex_id(c['id'])}}}", r"\label{claim:" + c["id"] + "}",
            r"\emph{" + tex_prose(c["statement"]) + "}",
            ""]
     if _has_verdict(c):
         out += [r"\textbf{Verdict:} " + ("passed" if c["passed"] else "FAILED") + ": " + tex_prose(verdict_text(c)) + ".",
                 ""]
-    out += [r"\textbf{Derivation}", r"\begin{enumerate}"]
-    for s in c["steps"]:
-        out.append(r"  \item " + tex_prose(s["text"]) + (" " + _tex_display(s["math"]) if s["math"] else ""))
-    out += [r"\end{enumerate}", r"\textbf{Quantities}", r"\begin{itemize}"]
+    first, steps, lead = _own_steps(c, on_page)
+    out += [r"\textbf{Derivation}"] + ([tex_prose(lead)] if lead else []) + _tex_steps(steps, first)
+    out += [r"\textbf{Quantities}", r"\begin{itemize}"]
     for q in c["quantities"]:
         line = (r"  \item \texttt{" + tex_prose(q["name"]) + "}, derived: " + _tex_display(q["derived"]) +
                 "the lecture's form: " + _tex_display(q["claimed"]))
@@ -498,8 +528,8 @@ def _tex_audit(c: dict) -> list:
 
 
 def _tex_loop(loop: dict) -> list:
-    out = [r"\textbf{" + tex_prose(_heading(loop["plant_name"])) + "}"] + [_tex_display(e) for e in loop["plant"]]
-    out += [r"\textbf{" + tex_prose(_heading(loop["law_name"])) + "}"] + [_tex_display(e) for e in loop["law"]]
+    out = [r"\textbf{" + tex_prose(_heading(loop["plant_name"])) + r"} under the \textbf{" +
+           tex_prose(loop["law_name"]) + "}"] + _tex_steps(loop["steps"])
     out += [r"\textbf{Closed loop}"] + [_tex_display(e) for e in loop["closed"]]
     if loop["solvable"]:
         out.append("solvable when " + _tex_math(loop["solvable"]))
@@ -512,7 +542,7 @@ def render_tex_topic(topic: dict) -> str:
     out += [tex_prose(" ".join(p.split())) + "\n" for p in topic["text"].split("\n\n") if p.strip()]
     out += [r"\subsection*{The loop}"] + _tex_loop_all(topic)
     for c in topic["claims"]:
-        out.append(render_tex_claim(c))
+        out.append(render_tex_claim(c, on_page=True))
     for f in topic["figures"]:
         out += [r"\begin{figure}[htbp]", r"\centering", r"\includegraphics[width=0.8\linewidth]{figures/" + f["file"] +
                 ".pdf}", r"\caption{" + tex_caption(f["title"]) + "}", r"\end{figure}", ""]

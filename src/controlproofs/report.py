@@ -313,13 +313,15 @@ def math_forms(expr) -> dict:
 
 
 def loop_dict(loop) -> dict:
-    """The plant, the law and the closed loop they make, typeset."""
-    law = [sp.Eq(loop.plant.input, loop.law.control)] + [sp.Eq(sp.Symbol(f"{z.name}_dot"), e)
-                                                           for z, e in loop.law.integrals]
+    """The plant, the law, the steps that close the loop and the closed loop, typeset."""
     return {"name": loop.name, "plant_name": loop.plant.name, "law_name": loop.law.name,
-            "plant": [math_forms(e) for e in loop.plant.equations()], "law": [math_forms(e) for e in law],
+            "steps": [_step_forms(s) for s in loop.steps],
             "closed": [math_forms(e) for e in loop.equations()],
             "solvable": None if loop.solvable == sp.true else math_forms(loop.solvable)}
+
+
+def _step_forms(step) -> dict:
+    return {"text": step.text, "math": None if step.expr is None else math_forms(step.expr)}
 
 
 def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
@@ -330,7 +332,9 @@ def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
         "id": claim.id,
         "statement": claim.statement,
         "loop": loop_dict(claim.loop),
-        "steps": [{"text": s.text, "math": None if s.expr is None else math_forms(s.expr)} for s in claim.steps],
+        "steps": [_step_forms(s) for s in claim.steps],
+        # how many of the steps close the loop (a topic page shows those once, above its claims)
+        "loop_steps": len(claim.loop.steps) if claim.steps[:len(claim.loop.steps)] == tuple(claim.loop.steps) else 0,
         "quantities": [{"name": q.name, "derived": math_forms(q.derived), "claimed": math_forms(q.claimed)}
                        for q in claim.quantities],
         "region": None if claim.region == sp.true else math_forms(claim.region),
