@@ -1,16 +1,31 @@
-"""Bounds on work that can run away: a wall-clock limit for a block of SymPy or simulation work.
+"""Bounds on work that can run away: time and memory limits that always hold.
 
-User text can ask for work without end (``simplify`` of a large answer, an integration that never
-finishes). Such work runs under :func:`time_limit`, which raises :class:`LimitError` (an input
-error: the input asked for too much) naming what was being done. The limit uses ``SIGALRM`` and so
-applies in the main thread of a process (the CLI and its worker processes); elsewhere (a thread of
-a user's program) the block runs unbounded.
+User text and user files can ask for work without end (``simplify`` of a large answer, an
+integration that never finishes, ``while True`` at the top of a derivation file) or without
+bound in memory (an expansion that grows). Two mechanisms bound it, one inside the other:
+
+- :func:`time_limit` raises :class:`LimitError` (an input error: the input asked for too much)
+  from a ``SIGALRM`` in the main thread, naming what was being done and the SymPy function it
+  was in. It is cheap, but an alarm only fires between Python bytecodes: a long call into C (a
+  huge integer power, a BLAS call) or code that catches every exception can outlast it.
+- :func:`run_bounded` runs the work in a forked child process under that alarm, with its address
+  space capped (:data:`MEMORY_BYTES` beyond what the parent holds), and kills the child when it
+  has not answered within the limit plus :data:`GRACE_SECONDS`. Before it is killed the child's
+  stack is written out by :mod:`faulthandler` on ``SIGUSR1`` (a C signal handler, which needs no
+  Python bytecode to run), so the message still names the step. Nothing can ignore this one.
+
+Where ``fork`` is not available the work runs in process under :func:`time_limit` alone.
 """
 
 from __future__ import annotations
 
 import contextlib
+import os
+import pickle
+import re
 import signal
+import struct
+import sys
 import threading
 import time
 
@@ -20,10 +35,16 @@ from .errors import InputError
 DECISION_SECONDS = 8.0
 #: Seconds one ``simulate`` command may take.
 SIMULATION_SECONDS = 20.0
+#: Seconds judging one answer may take, its symbolic decision and its simulations together.
+ANSWER_SECONDS = 60.0
+#: Seconds a bounded piece of work gets past its limit to answer the alarm before it is killed.
+GRACE_SECONDS = 2.0
+#: Bytes of memory a bounded piece of work may take beyond what its parent process holds.
+MEMORY_BYTES = 1536 * 2 ** 20
 
 
 class LimitError(InputError):
-    """Work stopped at a size or time limit; the message names the limit and what hit it."""
+    """Work stopped at a size, time or memory limit; the message names the limit and what hit it."""
 
 
 class _Alarm(BaseException):
@@ -31,6 +52,35 @@ class _Alarm(BaseException):
 
 
 _active: list = []
+
+
+def _forget_limits() -> None:
+    """A forked child has no timer armed: the limits of its parent do not run there."""
+    _active.clear()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_limits)
+
+
+def _public(name: str) -> bool:
+    return not name.startswith("_") and not name.endswith(("wrapper", "wrapped")) and name != "inner"
+
+
+def _describe(frames) -> str:
+    """``frames`` (``(module or path, function, file, line)``, innermost first) as the step:
+    the outermost public SymPy function, called from outside SymPy, and its caller."""
+    inner = None
+    for module, name, filename, line in frames:
+        if module.startswith(("importlib", "_frozen_importlib")) or filename.startswith("<frozen"):
+            continue  # an import under way (SymPy imports lazily): not the step
+        in_sympy = module.startswith(("sympy", "mpmath")) or re.search(r"[/\\](sympy|mpmath)[/\\]", filename)
+        if not in_sympy:
+            here = f"{name} ({os.path.basename(filename)}:{line})"
+            return f"sympy's {inner}, called by {here}" if inner else here
+        if _public(name):
+            inner = name  # the outermost public SymPy function (not a decorator's wrapper)
+    return inner or ""
 
 
 def step_of(frame) -> str:
@@ -41,29 +91,42 @@ def step_of(frame) -> str:
     >>> step_of(sys._getframe()).startswith("<module>") or "doctest" in step_of(sys._getframe())
     True
     """
-    import os
-
-    inner = None
+    frames = []
     while frame is not None:
-        module = frame.f_globals.get("__name__", "") or ""
-        if module.startswith(("importlib", "_frozen_importlib")) or frame.f_code.co_filename.startswith("<frozen"):
-            frame = frame.f_back  # an import under way (SymPy imports lazily): not the step
-            continue
-        if not module.startswith(("sympy", "mpmath")):
-            here = f"{frame.f_code.co_name} ({os.path.basename(frame.f_code.co_filename)}:{frame.f_lineno})"
-            return f"sympy's {inner}, called by {here}" if inner else here
-        name = frame.f_code.co_name
-        if not name.startswith("_") and not name.endswith(("wrapper", "wrapped")) and name != "inner":
-            inner = name  # the outermost public SymPy function (not a decorator's wrapper)
+        frames.append((frame.f_globals.get("__name__", "") or "", frame.f_code.co_name, frame.f_code.co_filename,
+                       frame.f_lineno))
         frame = frame.f_back
-    return inner or ""
+    return _describe(frames)
+
+
+_DUMP_LINE = re.compile(r'^\s*File "(?P<file>[^"]*)", line (?P<line>\d+) in (?P<name>\S+)')
+
+
+def step_of_dump(text: str) -> str:
+    """The step (as :func:`step_of`) of the main thread's stack in a :mod:`faulthandler` dump.
+
+    >>> step_of_dump('Thread 0x1 (most recent call first):\\n  File "/x/sympy/simplify/simplify.py", '
+    ...              'line 9 in simplify\\n  File "/u/good.py", line 21 in slow\\n')
+    "sympy's simplify, called by slow (good.py:21)"
+    """
+    blocks = [b for b in re.split(r"\n(?=(?:Current thread|Thread) 0x)", text) if b.startswith(("Current", "Thread"))]
+    main = next((b for b in blocks if b.startswith("Current thread")), blocks[0] if blocks else "")
+    frames = [("", m["name"], m["file"], m["line"]) for m in map(_DUMP_LINE.match, main.splitlines()) if m]
+    return _describe(frames)
+
+
+def _message(what: str, seconds: float, step: str, killed: bool = False) -> str:
+    where = f" in {step}" if step else ""
+    how = " (it did not answer the time limit, so it was killed)" if killed else ""
+    return f"{what} took longer than {seconds:g} s; stopped{where}{how}"
 
 
 @contextlib.contextmanager
 def time_limit(seconds: float, what: str):
     """Run the block for at most ``seconds`` of wall-clock time, else raise :class:`LimitError`.
 
-    Nested limits keep the earlier deadline.
+    Nested limits keep the earlier deadline. Outside the main thread the block runs unbounded:
+    use :func:`run_bounded` for a limit that holds everywhere.
 
     >>> with time_limit(5, "a quick sum"):
     ...     1 + 1
@@ -73,9 +136,11 @@ def time_limit(seconds: float, what: str):
     if not usable:
         yield
         return
-    deadline = time.monotonic() + seconds
+    now = time.monotonic()
+    deadline = now + seconds
     outer = _active[-1] if _active else None
-    if outer is not None and outer[0] <= deadline:
+    armed = signal.getitimer(signal.ITIMER_REAL)[0] > 0
+    if outer is not None and outer[0] <= deadline and armed:
         _active.append(outer)
         try:
             yield
@@ -94,8 +159,7 @@ def time_limit(seconds: float, what: str):
         yield
     except _Alarm as alarm:
         if alarm.args and alarm.args[0] is token:
-            step = f" in {alarm.args[1]}" if len(alarm.args) > 1 and alarm.args[1] else ""
-            raise LimitError(f"{what} took longer than {seconds:g} s; stopped{step}") from None
+            raise LimitError(_message(what, seconds, alarm.args[1] if len(alarm.args) > 1 else "")) from None
         raise
     finally:
         _active.pop()
@@ -104,3 +168,199 @@ def time_limit(seconds: float, what: str):
         if _active:
             remaining = _active[-1][0] - time.monotonic()
             signal.setitimer(signal.ITIMER_REAL, max(remaining, 1e-3))
+
+
+# --- work in a child that can be killed --------------------------------------------------------------
+
+
+class _Unpicklable(Exception):
+    """The child's result could not be sent back (a lambda in it, say)."""
+
+
+def can_fork() -> bool:
+    return hasattr(os, "fork") and sys.platform != "win32"
+
+
+def _address_space() -> int | None:
+    """Bytes of address space this process holds now (Linux), else None."""
+    try:
+        with open("/proc/self/statm") as f:
+            return int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _cap_memory(extra: int | None) -> None:
+    import resource
+
+    used = _address_space()
+    if extra is None or used is None:
+        return
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    cap = used + int(extra)
+    if hard != resource.RLIM_INFINITY:
+        cap = min(cap, hard)
+    if soft == resource.RLIM_INFINITY or cap < soft:
+        resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+
+
+def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dumps) -> None:
+    """In the forked child: run, send ``(ok, value)`` back, and end without running any cleanup
+    of the parent's (``os._exit``)."""
+    code = 0
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent is told and ends this child
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, signal.SIG_DFL)
+        try:
+            import ctypes
+
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):  # pragma: no cover - not Linux
+            pass
+        import faulthandler
+
+        # the parent asks for the stack with SIGUSR1 before it kills: the handler is C, so it
+        # runs even where Python does not get back to its bytecode (a watchdog thread would not
+        # survive a fork of this child)
+        faulthandler.register(signal.SIGUSR1, file=dump, all_threads=True)
+        try:
+            _cap_memory(memory)
+            with time_limit(seconds, what):
+                outcome = (True, fn(*args, **kwargs))
+        except MemoryError:
+            outcome = (False, LimitError(f"{what} needed more than {memory / 2 ** 30:.3g} GiB of memory; stopped"))
+        except RecursionError:
+            outcome = (False, LimitError(f"{what} nested too deeply (Python's recursion limit); stopped"))
+        except BaseException as err:  # noqa: BLE001 - every outcome goes back to the parent
+            outcome = (False, err)
+        faulthandler.unregister(signal.SIGUSR1)
+        try:
+            body = dumps(outcome)
+        except Exception as err:  # noqa: BLE001
+            body = pickle.dumps((False, _Unpicklable(f"{type(err).__name__}: {err}")))
+        view = memoryview(struct.pack("<Q", len(body)) + body)
+        while view:
+            written = os.write(result_fd, view)
+            view = view[written:]
+    except BaseException:  # noqa: BLE001 - nothing of the parent's may run in the child
+        code = 70
+    finally:
+        for stream in (sys.stdout, sys.stderr):  # what the work printed, before the child ends
+            try:
+                stream.flush()
+            except Exception:  # noqa: BLE001
+                pass
+        os._exit(code)
+
+
+def _read_all(fd: int, deadline: float) -> bytes | None:
+    """Everything the child writes to ``fd`` before it closes it, or None at ``deadline``."""
+    import select
+
+    chunks = []
+    while True:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        ready, _, _ = select.select([fd], [], [], min(left, 0.5))
+        if not ready:
+            continue
+        chunk = os.read(fd, 1 << 20)
+        if not chunk:
+            return b"".join(chunks)
+        chunks.append(chunk)
+
+
+def _ask_for_stack(pid: int, dump, wait: float = 0.5) -> None:
+    """Send SIGUSR1 (the child's faulthandler writes its stack to ``dump``) and wait until the
+    stack is written, at most ``wait`` seconds."""
+    try:
+        os.kill(pid, signal.SIGUSR1)
+    except ProcessLookupError:
+        return
+    end = time.monotonic() + wait
+    while time.monotonic() < end:
+        time.sleep(0.02)
+        if os.fstat(dump.fileno()).st_size and b"File" in os.pread(dump.fileno(), 1 << 16, 0):
+            time.sleep(0.02)
+            return
+
+
+def _reap(pid: int, kill: bool) -> int:
+    if kill:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    while True:
+        try:
+            return os.waitpid(pid, 0)[1]
+        except ChildProcessError:
+            return 0
+        except InterruptedError:  # pragma: no cover - retried by Python itself
+            continue
+
+
+def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMORY_BYTES,
+                grace: float = GRACE_SECONDS, dumps=None, in_process_fallback: bool = True, **kwargs):
+    """``fn(*args, **kwargs)``, in a forked child limited to ``seconds`` and ``memory`` bytes
+    beyond the parent's: its value, or the exception it raised (of its own type). A child that
+    does not answer within ``seconds + grace`` is killed, and :class:`LimitError` names where its
+    stack stood. A value that cannot be pickled back (with ``dumps``, by default
+    :func:`pickle.dumps`) is computed again in this process under :func:`time_limit`, having been
+    shown to end in time, unless ``in_process_fallback`` is False.
+
+    Raises
+    ------
+    LimitError
+        When the work ran past its time or memory.
+
+    Examples
+    --------
+    >>> run_bounded(sum, [1, 2, 3], seconds=5, what="a sum")
+    6
+    """
+    if not can_fork():
+        with time_limit(seconds, what):
+            return fn(*args, **kwargs)
+    import tempfile
+
+    dumps = dumps or (lambda obj: pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+    read_fd, write_fd = os.pipe()
+    with tempfile.TemporaryFile() as dump:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # pragma: no cover - runs in the child, which ends with os._exit
+            os.close(read_fd)
+            _child(fn, args, kwargs, seconds, what, memory, grace, write_fd, dump, dumps)
+        os.close(write_fd)
+        status = None
+        try:
+            body = _read_all(read_fd, time.monotonic() + seconds + grace)
+            if body is None:  # it did not answer its alarm: ask for its stack, then kill it
+                _ask_for_stack(pid, dump)
+            status = _reap(pid, kill=body is None)
+        except BaseException:  # interrupted, or an outer limit: the child goes with us
+            _reap(pid, kill=True)
+            raise
+        finally:
+            os.close(read_fd)
+        if body is None:
+            dump.seek(0)
+            step = step_of_dump(dump.read().decode("utf-8", "replace"))
+            raise LimitError(_message(what, seconds, step, killed=True))
+    if len(body) < 8 or len(body) - 8 != struct.unpack("<Q", body[:8])[0]:
+        if os.WIFSIGNALED(status):
+            name = signal.Signals(os.WTERMSIG(status)).name
+            raise LimitError(f"{what} ended the process that ran it ({name}; out of memory or stack); stopped")
+        raise LimitError(f"{what} ended the process that ran it (exit status {os.waitstatus_to_exitcode(status)}); "
+                         "stopped")
+    ok, value = pickle.loads(body[8:])
+    if ok:
+        return value
+    if isinstance(value, _Unpicklable) and in_process_fallback:
+        with time_limit(seconds, what):
+            return fn(*args, **kwargs)
+    raise value

@@ -18,7 +18,7 @@ import sympy as sp
 
 from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
                                   region_substitution, relational_atoms, simplify_given)
-from .limits import DECISION_SECONDS, LimitError, time_limit
+from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded
 
 
 class Symbolic(enum.Enum):
@@ -154,20 +154,27 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
     admissible = admissible or (lambda point: True)
     candidate, derived = sp.sympify(candidate), sp.sympify(derived)
     try:
-        with time_limit(seconds, "the symbolic decision"):
-            if comparison is Comparison.PROPORTIONAL:
-                return _decide_proportional(candidate, derived, points, tuple(variables), tuple(positive), admissible)
-            if comparison is Comparison.POLYNOMIAL:
-                return _decide_polynomial(candidate, derived, points, tuple(positive), var, admissible)
-            if comparison is Comparison.MULTISET:
-                return _decide_multiset(candidate, derived, points, tuple(positive))
-            if comparison is Comparison.CONDITION:
-                return _decide_condition(candidate, derived, points, tuple(positive), admissible)
-            if comparison is Comparison.SERIES:
-                return _decide_series(candidate, derived, points, tuple(positive), small, order)
-            return _decide_expression(candidate, derived, points, tuple(positive))
-    except LimitError:
+        return run_bounded(_decide_now, candidate, derived, comparison, points, tuple(positive), var, tuple(variables),
+                           admissible, small, order, seconds=seconds, what="the symbolic decision")
+    except LimitError as err:
+        if "memory" in str(err) or "ended the process" in str(err):
+            return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {MEMORY_BYTES / 2 ** 30:.3g} GiB of "
+                            "memory")
         return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {seconds:g} s")
+
+
+def _decide_now(candidate, derived, comparison, points, positive, var, variables, admissible, small, order) -> Decision:
+    if comparison is Comparison.PROPORTIONAL:
+        return _decide_proportional(candidate, derived, points, variables, positive, admissible)
+    if comparison is Comparison.POLYNOMIAL:
+        return _decide_polynomial(candidate, derived, points, positive, var, admissible)
+    if comparison is Comparison.MULTISET:
+        return _decide_multiset(candidate, derived, points, positive)
+    if comparison is Comparison.CONDITION:
+        return _decide_condition(candidate, derived, points, positive, admissible)
+    if comparison is Comparison.SERIES:
+        return _decide_series(candidate, derived, points, positive, small, order)
+    return _decide_expression(candidate, derived, points, positive)
 
 
 def _decide_expression(a, b, points, positive):
