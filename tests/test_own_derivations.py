@@ -96,7 +96,7 @@ def test_a_claim_registered_later_is_visible():
 
 
 def test_every_derivation_file_of_the_package_is_found():
-    from controlproofs.registry import _package_modules
+    from controlproofs.discovery import _package_modules
 
     files = sorted(p.relative_to(ROOT / "derivations").with_suffix("").as_posix().replace("/", ".")
                    for p in (ROOT / "derivations").rglob("*.py") if p.name != "__init__.py")
@@ -137,9 +137,9 @@ def test_a_broken_file_is_reported_with_its_line_and_the_others_still_load(tmp_p
     assert "passed  mine/good" in out
     assert f"FAILED  mine/raises: could not be derived: mine/raises: its derivation raised at {tmp_path / 'good.py'}:17: " \
            "ZeroDivisionError" in out
-    assert code == 1 and "Traceback" not in err
+    assert code == 2 and "Traceback" not in err  # the user's files: the others checked, and exit 2
     code, out, err = cli("list", "--derivations", str(tmp_path), "--no-lecture", env=env)
-    assert code == 0 and "mine/raises  (could not be derived:" in out
+    assert code == 2 and "mine/raises  (could not be derived:" in out
 
 
 def test_a_runaway_derivation_is_stopped_naming_its_step(monkeypatch):
@@ -147,7 +147,7 @@ def test_a_runaway_derivation_is_stopped_naming_its_step(monkeypatch):
 
     import controlproofs as cp
     from controlproofs import registry
-    from controlproofs.limits import LimitError
+    from controlproofs.errors import DerivationError
 
     monkeypatch.setattr(registry, "DERIVE_SECONDS", 1.0)
     y = sp.Symbol("y")
@@ -158,7 +158,7 @@ def test_a_runaway_derivation_is_stopped_naming_its_step(monkeypatch):
         return sp.simplify(heavy)
 
     try:
-        with pytest.raises(LimitError, match=r"deriving late/slow took longer than 1 s; stopped in sympy's "
+        with pytest.raises(DerivationError, match=r"deriving late/slow took longer than 1 s; stopped in sympy's "
                                              r"simplify, called by slow"):
             cp.get_claim("late/slow")
     finally:
@@ -308,7 +308,7 @@ def test_an_installed_package_offers_derivations_by_entry_point(tmp_path, monkey
     from importlib import metadata
 
     import controlproofs as cp
-    from controlproofs import registry
+    from controlproofs import discovery, registry
 
     (tmp_path / "course_pkg_derivations.py").write_text(textwrap.dedent('''
         """A course's derivations, installed as a package."""
@@ -325,15 +325,15 @@ def test_an_installed_package_offers_derivations_by_entry_point(tmp_path, monkey
                               quantities=[("x_dot", loop.rate(x), "-k*x + d", MatchesTrajectory(x))])
         '''))
     monkeypatch.syspath_prepend(str(tmp_path))
-    point = metadata.EntryPoint("course", "course_pkg_derivations", registry.ENTRY_POINT_GROUP)
+    point = metadata.EntryPoint("course", "course_pkg_derivations", discovery.ENTRY_POINT_GROUP)
     real = metadata.entry_points
     monkeypatch.setattr(metadata, "entry_points",
-                        lambda **kw: [point] if kw.get("group") == registry.ENTRY_POINT_GROUP else real(**kw))
-    registry._sources_changed()
+                        lambda **kw: [point] if kw.get("group") == discovery.ENTRY_POINT_GROUP else real(**kw))
+    discovery.sources_changed()
     try:
         assert "course/installed" in cp.claim_ids()
         assert cp.check_claim(cp.get_claim("course/installed"), draws=2).passed
     finally:
         monkeypatch.undo()
         registry._BUILDERS.pop("course/installed", None)
-        registry._sources_changed()
+        discovery.sources_changed()

@@ -66,16 +66,54 @@ def figure_names() -> tuple:
 def figure_modules() -> dict:
     """Each figure's name and the module that declares it, in declaration order (those of the
     derivations loaded: the lecture's are left out when it is)."""
-    from .registry import claim_ids, in_use
+    from .discovery import in_use, load_all
 
-    claim_ids()  # imports every derivation module, which registers its figures
+    load_all()  # imports every derivation module, which registers its figures
     return {name: build.__module__ for name, build in _FIGURES.items() if in_use(build.__module__)}
+
+
+#: Seconds drawing the data of one figure may take.
+FIGURE_SECONDS = 120.0
 
 
 @functools.lru_cache(maxsize=None)
 def get_figure(name: str) -> PhasePortrait:
+    """The data of figure ``name``, computed in a bounded child (:data:`FIGURE_SECONDS`).
+
+    Raises
+    ------
+    DerivationError
+        When a figure of one's own raises or runs past its limit (naming its file and line).
+    """
+    from .discovery import is_own
+    from .errors import DerivationError
+    from .limits import LimitError, run_bounded
+
     figure_names()
-    return _FIGURES[name]()
+    build = _FIGURES[name]
+    code = getattr(build, "__code__", None)
+    where = f"{code.co_filename}:{code.co_firstlineno}" if code else build.__module__
+    try:
+        return run_bounded(_draw, build, is_own(build.__module__), where, seconds=FIGURE_SECONDS,
+                           what=f"the figure {name}")
+    except LimitError as err:
+        if is_own(build.__module__):
+            raise DerivationError(f"the figure {name} at {where}: {err}") from None
+        raise
+
+
+def _draw(build: Callable, own: bool, where: str):
+    from .errors import DerivationError
+
+    try:
+        return build()
+    except SystemExit as err:
+        raise DerivationError(f"the figure at {where} called sys.exit({err.code!r})") from None
+    except Exception as err:
+        if not own:
+            raise
+        raise DerivationError(f"the figure at {where} raised {type(err).__name__}: {' '.join(str(err).split())}") \
+            from None
 
 
 @dataclass(frozen=True)

@@ -32,14 +32,31 @@ def pytest_addoption(parser):
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "claim(id): a controlproofs claim collected by --claims")
-    for folder in config.getoption("claims_dir") or ():
-        from .registry import add_derivations
+    from .draws import validate_run
+    from .errors import InputError
 
-        add_derivations(folder)
+    try:
+        validate_run(config.getoption("claims_seed"), config.getoption("claims_draws"), "--claims-seed",
+                     "--claims-draws")
+    except InputError as err:
+        raise pytest.UsageError(str(err)) from None
+    folders = config.getoption("claims_dir") or ()
+    if not folders:
+        return
+    from .discovery import add_derivations, init_error
+
+    for folder in folders:
+        try:
+            add_derivations(folder)
+        except InputError as err:
+            raise pytest.UsageError(str(err).replace("--derivations", "--claims-dir", 1)) from None
+        failed = init_error(folder)
+        if failed is not None:
+            raise pytest.UsageError(f"--claims-dir {folder!r}: its __init__.py does not load: {failed}")
 
 
 class ClaimFailed(Exception):
-    """A claim that did not hold; carries the verdict's text."""
+    """A claim that did not hold, or a derivation file that did not load; carries the text."""
 
 
 class ClaimItem(pytest.Item):
@@ -56,8 +73,14 @@ class ClaimItem(pytest.Item):
         from .render import render_check_entry
         from .report import verdict_dict
 
+        from .errors import DerivationError
+
         config = self.config
-        verdict = check_claim(get_claim(self.cid), config.getoption("claims_seed"), config.getoption("claims_draws"))
+        try:
+            claim = get_claim(self.cid)
+        except DerivationError as err:
+            raise ClaimFailed(f"{self.cid}: could not be derived: {err}") from None
+        verdict = check_claim(claim, config.getoption("claims_seed"), config.getoption("claims_draws"))
         if not verdict.passed:
             raise ClaimFailed(render_check_entry(verdict_dict(verdict)).rstrip())
 
@@ -70,14 +93,33 @@ class ClaimItem(pytest.Item):
         return self.path, None, f"claim {self.cid}"
 
 
+class LoadFailure(pytest.Item):
+    """A derivation file that did not load: a failing item, so that the run says so."""
+
+    def __init__(self, *, error, **kwargs):
+        super().__init__(**kwargs)
+        self.error = error
+
+    def runtest(self):
+        raise ClaimFailed(f"a derivation file did not load: {self.error}")
+
+    def repr_failure(self, excinfo, style=None):
+        return str(excinfo.value) if isinstance(excinfo.value, ClaimFailed) else super().repr_failure(excinfo, style)
+
+    def reportinfo(self):
+        return self.path, None, f"derivation file {self.error.where}"
+
+
 class ClaimsCollector(pytest.Collector):
-    """The registered claims, in lecture order (the lecture's, then those of ``--claims-dir``)."""
+    """The registered claims, in lecture order (the lecture's, then those of ``--claims-dir``),
+    and a failing item for each derivation file that did not load."""
 
     def collect(self):
-        from .registry import claim_ids, load_errors
+        from .discovery import load_errors
+        from .registry import claim_ids
 
         for error in load_errors():
-            self.warn(pytest.PytestWarning(f"a derivation file failed to load: {error}"))
+            yield LoadFailure.from_parent(self, name=f"load:{error.where}", error=error)
         for cid in claim_ids():
             yield ClaimItem.from_parent(self, name=cid, cid=cid)
 

@@ -11,6 +11,8 @@ def _err(x) -> str:
 
 
 def render_list(summaries) -> str:
+    if not summaries:
+        return "no claims: the derivations loaded register none\n"
     width = max(len(s["id"]) for s in summaries)
     return "\n".join(f"{s['id']:<{width}}  {s['statement']}" for s in summaries) + "\n"
 

@@ -1,0 +1,271 @@
+"""The derivation cache: built claims and what follows from them alone, kept on disk.
+
+Deriving every claim takes seconds, so built claims are pickled into a cache folder
+(``$XDG_CACHE_HOME/controlproofs``, by default ``~/.cache/controlproofs``; ``CONTROLPROOFS_CACHE``
+names another, ``CONTROLPROOFS_CACHE=off`` turns it off). Each set of sources keeps a folder of
+its own, so that work with one set never evicts another's:
+
+- ``<key>/``: the lecture's claims (and installed packages' entry points). The key is a digest
+  of every source file of the library and the derivations and of the versions of Python, SymPy,
+  NumPy, SciPy and matplotlib. The newest :data:`KEEP_VERSIONS` keys are kept.
+- ``own-<key>/``: the claims of one ``--derivations`` folder, keyed by that key and the folder's
+  files. The newest :data:`KEEP_OWN` are kept.
+- ``<key>/runs/<run>/``: what depends on the whole set loaded (the listing, the notes' data),
+  one folder per set of folders and lecture setting. The newest :data:`KEEP_RUNS` are kept.
+
+Only derivations (and what follows from them alone, such as symbolic decisions) are cached:
+numeric checks always run. The folder can be deleted at any time.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import io
+import os
+import pickle
+import re
+import shutil
+import sys
+from pathlib import Path
+from typing import Callable
+
+from . import discovery
+
+#: How many versions of the library's sources keep their folders (the newest ones).
+KEEP_VERSIONS = 3
+#: How many versions of derivation folders of one's own keep theirs.
+KEEP_OWN = 12
+#: How many sets of sources (folders given, lecture in or out) keep their run folders.
+KEEP_RUNS = 12
+
+_KEY = re.compile(r"[0-9a-f]{20}")
+
+
+@functools.lru_cache(maxsize=None)
+def base_folder() -> Path | None:
+    """The cache's root folder, or None when caching is off."""
+    setting = os.environ.get("CONTROLPROOFS_CACHE", "")
+    if setting.lower() in ("off", "0", "no", "false"):
+        return None
+    try:
+        return Path(setting) if setting else Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache") / "controlproofs"
+    except RuntimeError:  # no home folder: no cache
+        return None
+
+
+def _digest_files(digest, root: Path) -> None:
+    paths = [root] if root.is_file() else sorted(root.rglob("*.py"))
+    for path in paths:
+        try:
+            body = path.read_bytes()
+        except OSError:
+            body = b""
+        digest.update(str(path.relative_to(root.parent if root.is_file() else root)).encode() + b"\0" + body + b"\0")
+    digest.update(b"\1")
+
+
+def source_key() -> str:
+    """A digest of the library's and the lecture's sources, the installed entry points' modules
+    and the versions of Python, SymPy, NumPy, SciPy and matplotlib: what a cached lecture claim
+    depends on. Imports none of them."""
+    return _source_key(discovery.generation())
+
+
+@functools.lru_cache(maxsize=None)
+def _source_key(_generation: int) -> str:
+    from importlib import metadata, util
+
+    digest = hashlib.sha256()
+    roots = [Path(util.find_spec(m).origin).parent for m in ("controlproofs", discovery.LECTURE_PACKAGE)]
+    for module in discovery.entry_point_modules():
+        try:
+            spec = util.find_spec(module)
+        except (ImportError, ValueError):
+            spec = None
+        if spec is not None and spec.origin:
+            roots.append(Path(spec.origin).parent if spec.submodule_search_locations else Path(spec.origin))
+    for root in roots:
+        _digest_files(digest, root)
+    versions = [sys.version] + [metadata.version(lib) for lib in ("sympy", "numpy", "scipy", "matplotlib")]
+    digest.update(repr(versions).encode())
+    return digest.hexdigest()[:20]
+
+
+def _folder_key(folder: Path) -> str:
+    return _folder_key_at(folder, discovery.generation())
+
+
+@functools.lru_cache(maxsize=None)
+def _folder_key_at(folder: Path, _generation: int) -> str:
+    digest = hashlib.sha256(source_key().encode() + b"\0" + str(folder).encode() + b"\0")
+    _digest_files(digest, folder)
+    return digest.hexdigest()[:20]
+
+
+def cache_folder() -> Path | None:
+    """Where the lecture's built claims are kept for this version of the sources (None: off)."""
+    base = base_folder()
+    return None if base is None else base / source_key()
+
+
+def folder_for(module: str) -> Path | None:
+    """Where the claims built by ``module`` are kept: its derivation folder's own cache folder,
+    or the lecture's."""
+    base = base_folder()
+    if base is None:
+        return None
+    folder = discovery.folder_of(module)
+    return base / source_key() if folder is None else base / f"own-{_folder_key(folder)}"
+
+
+@functools.lru_cache(maxsize=None)
+def _run_key(generation: int) -> str:
+    given = [str(f) for f in discovery.folders()]
+    digest = hashlib.sha256(repr((given, discovery.lecture_on())).encode())
+    for folder in discovery.folders():
+        digest.update(_folder_key(folder).encode())
+    return digest.hexdigest()[:20]
+
+
+def run_folder() -> Path | None:
+    """Where what depends on the whole set of sources loaded is kept (the listing, the notes)."""
+    folder = cache_folder()
+    return None if folder is None else folder / "runs" / _run_key(discovery.generation())
+
+
+def _prune(parent: Path, keep: int, pattern: re.Pattern, exclude: Path) -> None:
+    """Delete all but the newest ``keep`` folders of ``parent`` named by ``pattern`` (never
+    ``exclude``, the one being made)."""
+    try:
+        others = [p for p in parent.iterdir() if p != exclude and p.is_dir() and pattern.fullmatch(p.name)]
+        others.sort(key=lambda p: p.stat().st_mtime, reverse=True)
+        for old in others[keep - 1:]:
+            shutil.rmtree(old, ignore_errors=True)
+    except OSError:
+        pass
+
+
+def _made(folder: Path) -> None:
+    """A new cache folder: prune its siblings of the same kind."""
+    if folder.name.startswith("own-"):
+        _prune(folder.parent, KEEP_OWN, re.compile(r"own-[0-9a-f]{20}"), folder)
+    elif folder.parent.name == "runs":
+        _prune(folder.parent, KEEP_RUNS, _KEY, folder)
+    elif _KEY.fullmatch(folder.name):
+        _prune(folder.parent, KEEP_VERSIONS, _KEY, folder)
+
+
+# --- pickling ------------------------------------------------------------------------------------
+
+
+def _relational(cls, lhs, rhs):
+    """A relation rebuilt as it was stored, without deciding it again (which is slow for ``Eq``)."""
+    return cls(lhs, rhs, evaluate=False)
+
+
+class _Pickler(pickle.Pickler):
+    """Pickles SymPy relations so that loading them does not re-run their evaluation: that was
+    most of the time of reading a claim back."""
+
+    def reducer_override(self, obj):
+        import sympy as sp
+
+        if isinstance(obj, sp.core.relational.Relational) and type(obj).__new__ is not object.__new__:
+            return _relational, (type(obj), obj.lhs, obj.rhs)
+        return NotImplemented
+
+
+def dumps(obj) -> bytes:
+    buffer = io.BytesIO()
+    _Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
+    return buffer.getvalue()
+
+
+def write(path: Path, obj) -> None:
+    """Pickle ``obj`` to ``path`` atomically; a new cache folder prunes the old ones. A cache that
+    cannot be written only costs time."""
+    from .files import write_atomic
+
+    try:
+        if not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+            _made(path.parent)
+        write_atomic(path, dumps(obj))
+    except (OSError, pickle.PicklingError, TypeError, AttributeError):
+        pass
+
+
+def read(path: Path | None):
+    """The object pickled at ``path``, or None (no file, a damaged or foreign one)."""
+    if path is None or not path.is_file():
+        return None
+    try:
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    except Exception:  # noqa: BLE001 - a damaged or foreign file is no claim: derive anew
+        return None
+
+
+def claim_path(cid: str, module: str) -> Path | None:
+    folder = folder_for(module)
+    return None if folder is None else folder / (cid.replace("/", "--") + ".pickle")
+
+
+_REMEMBERED: dict = {}
+
+
+def remember(cid: str, module: str, key: tuple, compute: Callable):
+    """``compute()``, kept in the derivation cache under ``key`` for claim ``cid`` (built by
+    ``module``): for results that follow from the derivation alone (a symbolic decision), never
+    for numeric checks. ``key`` must be picklable and say everything the result depends on."""
+    path = claim_path(cid, module)
+    path = None if path is None else path.with_suffix(".decisions.pickle")
+    memo = _REMEMBERED.get(path)
+    if memo is None:
+        loaded = read(path)
+        memo = loaded if isinstance(loaded, dict) else {}
+        _REMEMBERED[path] = memo
+    if key in memo:
+        return memo[key]
+    value = compute()
+    memo[key] = value
+    if path is not None:
+        write(path, memo)
+    return value
+
+
+def _durations_path(module: str) -> Path | None:
+    folder = folder_for(module)
+    return None if folder is None else folder / "durations"
+
+
+def record_duration(cid: str, module: str, seconds: float) -> None:
+    """Keep how long checking ``cid`` took (per draw), to start the long checks first next time.
+    One small file per claim, so that parallel workers never write the same file."""
+    folder = _durations_path(module)
+    if folder is None:
+        return
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        (folder / cid.replace("/", "--")).write_text(f"{seconds:.6f}\n")
+    except OSError:
+        pass
+
+
+def duration(cid: str, module: str) -> float:
+    """The last recorded time of checking ``cid``, per draw (0.1 s when none is known)."""
+    folder = _durations_path(module)
+    try:
+        return float((folder / cid.replace("/", "--")).read_text()) if folder is not None else 0.1
+    except (OSError, ValueError):
+        return 0.1
+
+
+def clear() -> None:
+    """Forget the keys computed in this process (the sources changed on disk: a test)."""
+    base_folder.cache_clear()
+    _source_key.cache_clear()
+    _folder_key_at.cache_clear()
+    _run_key.cache_clear()
+    _REMEMBERED.clear()
