@@ -14,8 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from controlproofs import cli, notes, pages
-from controlproofs.registry import find_claims, topics
+from controlproofs import cli, notes, notes_folder, pages
+from controlproofs.registry import find_claims
+from controlproofs.topics import topics
 
 TEXT_FORMATS = "md,html,tex,ipynb"
 ROOT = Path(__file__).resolve().parent.parent
@@ -112,16 +113,16 @@ def test_two_builds_are_byte_identical_cached_or_not(built, tmp_path, monkeypatc
     """A fresh build (empty cache, every claim checked and figure drawn) and a cached one give
     the same bytes as the module's build."""
     monkeypatch.setenv("CONTROLPROOFS_CACHE", str(tmp_path / "cache"))
-    from controlproofs import registry
+    from controlproofs import cache
 
-    registry.cache_folder.cache_clear()
+    cache.clear()
     try:
         fresh = notes.render(*notes.collect(jobs=2), notes.parse_formats(TEXT_FORMATS))
         again = notes.render(*notes.collect(jobs=2), notes.parse_formats(TEXT_FORMATS))
     finally:
-        registry.cache_folder.cache_clear()
+        cache.clear()
     assert fresh == again
-    assert notes.differences(fresh, built) == []
+    assert notes_folder.differences(fresh, built) == []
 
 
 def test_check_passes_on_the_build_and_names_what_differs(built, tmp_path, capsys):
@@ -130,20 +131,26 @@ def test_check_passes_on_the_build_and_names_what_differs(built, tmp_path, capsy
     copy = tmp_path / "copy"
     shutil.copytree(built, copy)
     (copy / "first-order--p.md").write_text("edited by hand\n")
-    (copy / "figures" / "stray.svg").write_text("<svg/>")
     (copy / "index.html").unlink()
+    # a file an earlier build wrote (its manifest lists it) that this build no longer writes
+    manifest = json.loads((copy / notes.MANIFEST).read_text())
+    manifest["files"]["figures/stale.svg"] = "0" * 64
+    (copy / notes.MANIFEST).write_text(json.dumps(manifest))
+    (copy / "figures" / "stale.svg").write_text("<svg/>")
+    (copy / "CNAME").write_text("notes.example.org\n")  # the user's own: kept, never a difference
     assert cli.main(["notes", "--check", "--out", str(copy)]) == 1
     out = capsys.readouterr().out
     assert re.search(r"changed\s+first-order--p\.md", out)
-    assert re.search(r"extra\s+figures/stray\.svg", out)
+    assert re.search(r"extra\s+figures/stale\.svg", out)
     assert re.search(r"missing\s+index\.html", out)
+    assert re.search(r"changed\s+manifest\.json", out) and "CNAME" not in out
 
 
 def test_a_changed_statement_changes_its_topic_pages_and_the_index(data):
     files = notes.render(data, notes.collect()[1], notes.FORMATS)
     edited = json.loads(json.dumps(data))
     edited["topics"][1]["claims"][0]["statement"] = "the P closed loop is v' = -2 k_p v + d"
-    changed = {path for status, path in notes.differences(notes.render(edited, notes.collect()[1], notes.FORMATS),
+    changed = {path for status, path in notes_folder.differences(notes.render(edited, notes.collect()[1], notes.FORMATS),
                                                           _as_folder(files))}
     assert {"first-order--p.md", "first-order--p.html", "notebooks/first-order--p.ipynb", "notes.tex", "index.md",
             "index.html", notes.MANIFEST} <= changed
@@ -190,7 +197,7 @@ def test_an_interrupted_write_leaves_the_previous_notes_whole(built, tmp_path):
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        notes.write(Boom(), out)
+        notes_folder.write(Boom(), out)
     assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["notes"]  # no partial folder left behind
 

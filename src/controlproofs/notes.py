@@ -8,9 +8,7 @@ same digest of the sources and library versions, so a second build with nothing 
 from the cache without loading SymPy. Every file is a function of the data: two builds give the
 same bytes, which is what ``--check`` compares.
 
-A build writes into a temporary folder beside the target and swaps it in at the end, so an
-interrupted build leaves the previous notes as they were. The target folder belongs to the build:
-it must be new, empty, or notes built before (it has a ``manifest.json``).
+Writing the folder, and what of it a build may replace, is :mod:`controlproofs.notes_folder`.
 """
 
 from __future__ import annotations
@@ -27,13 +25,10 @@ from typing import Callable
 
 from . import __version__
 from .errors import InputError
+from .notes_folder import GENERATOR, MANIFEST
 
 FORMATS = ("md", "html", "tex", "pdf", "ipynb")
 DEFAULT_OUT = "docs/notes"
-MANIFEST = "manifest.json"
-PDF = "notes.pdf"
-#: Not part of a build's committed files: the PDF depends on the TeX installation.
-UNCHECKED = (PDF,)
 LIBRARIES = ("sympy", "numpy", "scipy", "matplotlib")
 TEX_SECONDS = 300
 
@@ -100,9 +95,9 @@ def _task(task: tuple):
 
 
 def _cache_dir(seed: int, draws: int, derivations=()) -> Path | None:
-    from .registry import cache_folder
+    from .cache import run_folder
 
-    folder = cache_folder()
+    folder = run_folder()
     given = hashlib.sha256(repr([str(f) for f in derivations]).encode()).hexdigest()[:8]
     return None if folder is None else folder / "notes" / f"seed{seed}-draws{draws}-{given}"
 
@@ -148,8 +143,8 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
     cached = _load_cached(cache)
     if cached is not None:
         return cached
-    from .registry import topics
-    from .report import parallel_map
+    from .topics import topics
+    from .executor import parallel_map
 
     found = topics()
     tasks = [("claim", cid, seed, draws) for t in found for cid in t["claims"]]
@@ -221,7 +216,7 @@ def render(data: dict, figures: dict, formats: tuple) -> dict:
             if {"tex", "pdf"} & set(formats):
                 files[f"figures/{f['file']}.pdf"] = figures[f["name"]]["pdf"]
     # the PDF is left out: whether it is built depends on the TeX installation, not on the notes
-    manifest = {"generator": "controlproofs notes", "settings": data["settings"],
+    manifest = {"generator": GENERATOR, "settings": data["settings"],
                 "formats": [f for f in formats if f != "pdf"],
                 "files": {path: hashlib.sha256(body).hexdigest() for path, body in sorted(files.items())}}
     files[MANIFEST] = text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")
@@ -247,7 +242,7 @@ def compile_pdf(files: dict, engine: list) -> tuple:
     NotesError
         When TeX stops with an error; the message gives its first error line.
     """
-    from .registry import cache_folder
+    from .cache import cache_folder
 
     inputs = {p: b for p, b in files.items() if p.endswith(".tex") or (p.startswith("figures/") and p.endswith(".pdf"))}
     key = hashlib.sha256(repr((engine[0], sorted((p, hashlib.sha256(b).hexdigest()) for p, b in inputs.items())))
@@ -280,60 +275,3 @@ def compile_pdf(files: dict, engine: list) -> tuple:
         except OSError:  # a cache that cannot be written only costs time
             pass
     return pdf, log
-
-
-# --- writing and checking -------------------------------------------------------------------------
-
-
-def validate_out(out: str | os.PathLike) -> Path:
-    """The folder the notes go to, checked before any work: new, empty or notes built before."""
-    from .files import output_folder
-
-    path = output_folder(out)
-    if path.is_dir() and any(path.iterdir()) and not (path / MANIFEST).is_file():
-        raise InputError(f"--out {str(out)!r}: holds files but no {MANIFEST}, so it is not a notes folder; "
-                         "give a new or empty folder (the build replaces the whole folder)")
-    return path
-
-
-def write(files: dict, out: Path, pdf: bytes | None = None) -> None:
-    """Write ``files`` as the folder ``out``: into a temporary folder beside it, then swapped in,
-    so that the previous notes stay whole until the new ones are."""
-    out = out.resolve()
-    out.parent.mkdir(parents=True, exist_ok=True)
-    partial = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.partial-"))
-    try:
-        for path, body in files.items():
-            target = partial / path
-            target.parent.mkdir(parents=True, exist_ok=True)
-            target.write_bytes(body)
-        if pdf is not None:
-            (partial / PDF).write_bytes(pdf)
-        old = None
-        if out.exists():
-            old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
-            os.replace(out, old / "notes")
-        os.replace(partial, out)
-        if old is not None:
-            shutil.rmtree(old, ignore_errors=True)
-    finally:
-        if partial.exists():
-            shutil.rmtree(partial, ignore_errors=True)
-
-
-def differences(files: dict, out: Path) -> list:
-    """``(status, path)`` for every file that differs between ``files`` and the folder ``out``:
-    ``changed``, ``missing`` (in the folder) or ``extra`` (only in the folder)."""
-    present = set()
-    if out.is_dir():
-        present = {str(p.relative_to(out)).replace(os.sep, "/") for p in out.rglob("*") if p.is_file()}
-    present -= set(UNCHECKED)
-    out_list = []
-    for path in sorted(set(files) | present):
-        if path not in present:
-            out_list.append(("missing", path))
-        elif path not in files:
-            out_list.append(("extra", path))
-        elif (out / path).read_bytes() != files[path]:
-            out_list.append(("changed", path))
-    return out_list
