@@ -38,70 +38,176 @@ def format_of(path: Path, what: str) -> str:
 
 def read_answers(path) -> list:
     """The rows of an answers file, each ``{"row", "student", "claim", "quantity", "answer"}``
-    (``row`` counts from 1), or ``{"row", "error"}`` for a row that is not well formed.
+    (``row`` counts from 1), or with ``"error"`` for a row that is not well formed (it costs only
+    its row: a field too long, a number too large to read, brackets nested too deeply, more or
+    fewer fields than the header).
 
     Raises
     ------
     InputError
-        When the file cannot be read, is too large, is not CSV or JSON Lines, or (CSV) lacks one
-        of the columns.
+        When the file is not a regular file (a pipe, a device), cannot be read, holds more than
+        :data:`MAX_BYTES` bytes or :data:`MAX_ROWS` rows, is not UTF-8, or (CSV) its header lacks
+        a column or names one twice, or a quoted field is never closed.
     """
     path = Path(path)
     fmt = format_of(path, "ANSWERS")
     try:
-        size = path.stat().st_size
-        if size > MAX_BYTES:
-            raise InputError(f"ANSWERS {str(path)!r}: {size} bytes; at most {MAX_BYTES} are read")
-        text = path.read_bytes().decode("utf-8-sig")
-    except UnicodeDecodeError:
-        raise InputError(f"ANSWERS {str(path)!r}: not UTF-8 text") from None
-    except OSError as err:
-        raise InputError(f"ANSWERS {str(path)!r}: cannot be read ({err.strerror or err})") from None
+        text = _read_capped(path).decode("utf-8-sig")
+    except UnicodeDecodeError as err:
+        raise InputError(f"ANSWERS {str(path)!r}: not UTF-8 text (at byte {err.start})") from None
     rows = _read_csv(text, path) if fmt == "csv" else _read_jsonl(text)
     if len(rows) > MAX_ROWS:
         raise InputError(f"ANSWERS {str(path)!r}: {len(rows)} rows; at most {MAX_ROWS} are graded at once")
     return rows
 
 
+def _read_capped(path: Path) -> bytes:
+    """The bytes of a regular file, read with a cap: never a pipe or a device, whatever a stat
+    of its name reports (``/dev/zero`` behind a link, a FIFO that would block)."""
+    import os
+    import stat
+
+    shown = repr(str(path))
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
+    except OSError as err:
+        raise InputError(f"ANSWERS {shown}: cannot be read ({err.strerror or err})") from None
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):
+            kind = ("a folder" if stat.S_ISDIR(mode) else "a pipe" if stat.S_ISFIFO(mode) else
+                    "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else "a socket" if stat.S_ISSOCK(mode)
+                    else "not a file")
+            raise InputError(f"ANSWERS {shown}: is {kind}, not a regular file; give a .csv or .jsonl file")
+        chunks, total = [], 0
+        while True:
+            try:
+                chunk = os.read(fd, 1 << 20)
+            except OSError as err:
+                raise InputError(f"ANSWERS {shown}: cannot be read ({err.strerror or err})") from None
+            if not chunk:
+                return b"".join(chunks)
+            total += len(chunk)
+            if total > MAX_BYTES:
+                raise InputError(f"ANSWERS {shown}: more than {MAX_BYTES} bytes; at most {MAX_BYTES} are read")
+            chunks.append(chunk)
+    finally:
+        os.close(fd)
+
+
+def _invalid(number: int, message: str, fields: dict | None = None) -> dict:
+    fields = fields or {}
+    return {"row": number, **{c: str(fields.get(c) or "")[:80] for c in COLUMNS}, "error": f"row {number}: {message}"}
+
+
 def _row(number: int, fields: dict) -> dict:
     missing = [c for c in COLUMNS if not isinstance(fields.get(c), str) or not fields.get(c).strip()]
     if missing:
-        return {"row": number, **{c: str(fields.get(c) or "") for c in COLUMNS},
-                "error": f"row {number}: no {', '.join(missing)}"}
+        return _invalid(number, f"no {', '.join(missing)}", fields)
     long = [c for c in COLUMNS if len(fields[c]) > MAX_FIELD]
     if long:
-        return {"row": number, **{c: fields[c][:80] for c in COLUMNS},
-                "error": f"row {number}: {long[0]} longer than {MAX_FIELD} characters"}
+        return _invalid(number, f"{long[0]} longer than {MAX_FIELD} characters", fields)
     return {"row": number, **{c: fields[c].strip() for c in COLUMNS}}
 
 
 def _read_csv(text: str, path: Path) -> list:
+    shown = repr(str(path))
+    limit = csv.field_size_limit()
+    csv.field_size_limit(max(limit, MAX_BYTES))  # a long field costs its row, not the file
     try:
-        reader = csv.DictReader(io.StringIO(text))
-        header = reader.fieldnames or []
+        reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+        try:
+            header = next(reader, None)
+        except csv.Error as err:
+            raise InputError(f"ANSWERS {shown}: the header is not valid CSV ({err})") from None
+        if not header:
+            raise InputError(f"ANSWERS {shown}: empty; the header must name the columns {', '.join(COLUMNS)}")
+        header = [h.strip() for h in header]
+        twice = sorted({h for h in header if header.count(h) > 1 and h})
+        if twice:
+            raise InputError(f"ANSWERS {shown}: the header names the column {twice[0]!r} twice; each column once")
         missing = [c for c in COLUMNS if c not in header]
         if missing:
-            raise InputError(f"ANSWERS {str(path)!r}: the header lacks {', '.join(missing)} "
-                             f"(columns: {', '.join(COLUMNS)})")
-        return [_row(i, row) for i, row in enumerate(reader, 1)]
-    except csv.Error as err:
-        raise InputError(f"ANSWERS {str(path)!r}: not valid CSV ({err})") from None
+            raise InputError(f"ANSWERS {shown}: the header lacks {', '.join(missing)} (columns: {', '.join(COLUMNS)})")
+        rows, number = [], 0
+        while True:
+            start = reader.line_num + 1
+            try:
+                values = next(reader)
+            except StopIteration:
+                return rows
+            except csv.Error as err:
+                number += 1
+                if "unexpected end of data" in str(err):
+                    raise InputError(f"ANSWERS {shown}: line {start}: a quoted field opened there is never closed "
+                                     "(it would take in the rest of the file)") from None
+                rows.append(_invalid(number, f"line {start} is not valid CSV ({err})"))
+                continue
+            if not values or values == [""]:
+                continue  # a blank line
+            number += 1
+            if len(values) != len(header):
+                rows.append(_invalid(number, f"line {start} has {len(values)} fields where the header has "
+                                     f"{len(header)} (a comma inside an answer must be quoted: \"Min(k_p, k_i) > 0\")",
+                                     dict(zip(header, values))))
+                continue
+            rows.append(_row(number, dict(zip(header, values))))
+    finally:
+        csv.field_size_limit(limit)
+
+
+#: The longest line of JSON Lines that is parsed (a row, not a file).
+MAX_LINE = 100_000
 
 
 def _read_jsonl(text: str) -> list:
+    """Rows of JSON Lines: lines split at ``\n`` alone (U+2028 and U+0085 are legal inside a
+    JSON string), each parsed on its own."""
     rows = []
-    for i, line in enumerate((line for line in text.splitlines() if line.strip()), 1):
+    lines = (line.rstrip("\r") for line in text.split("\n"))
+    for i, line in enumerate((line for line in lines if line.strip()), 1):
+        if len(line) > MAX_LINE:
+            rows.append(_invalid(i, f"longer than {MAX_LINE} characters"))
+            continue
         try:
-            fields = json.loads(line)
-        except ValueError as err:
-            rows.append({"row": i, **{c: "" for c in COLUMNS}, "error": f"row {i}: not a JSON object ({err.msg})"})
+            fields = json.loads(line, object_pairs_hook=_no_duplicates)
+        except _Duplicate as err:
+            rows.append(_invalid(i, f"names the key {err.args[0]!r} twice; each key once"))
+            continue
+        except RecursionError:
+            rows.append(_invalid(i, "not a JSON object (nested too deeply)"))
+            continue
+        except ValueError as err:  # a syntax error, or an integer too long to read (no .msg)
+            rows.append(_invalid(i, f"not a JSON object ({getattr(err, 'msg', None) or err})"))
             continue
         if not isinstance(fields, dict):
-            rows.append({"row": i, **{c: "" for c in COLUMNS}, "error": f"row {i}: not a JSON object"})
+            rows.append(_invalid(i, "not a JSON object"))
             continue
-        rows.append(_row(i, {c: fields.get(c) if isinstance(fields.get(c), str) else
-                             (str(fields[c]) if isinstance(fields.get(c), (int, float)) else None) for c in COLUMNS}))
+        try:
+            rows.append(_row(i, {c: _json_text(fields.get(c)) for c in COLUMNS}))
+        except ValueError as err:  # a number too long to write as text
+            rows.append(_invalid(i, f"a value cannot be read as text ({err})"))
     return rows
+
+
+class _Duplicate(ValueError):
+    """A JSON object that names a key twice (the last would win, silently)."""
+
+
+def _no_duplicates(pairs):
+    keys = [k for k, _ in pairs]
+    twice = next((k for k in keys if keys.count(k) > 1), None)
+    if twice is not None:
+        raise _Duplicate(twice)
+    return dict(pairs)
+
+
+def _json_text(value):
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        return str(value)
+    return None
 
 
 # --- judging ---------------------------------------------------------------------------------------
@@ -168,7 +274,7 @@ def plan(rows: list, seed: int, draws: int) -> tuple:
 def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor: str = "local",
           scheduler: str | None = None, progress=None) -> list:
     """One result per row, in order: the row with ``verdict``, ``reason`` and ``counterexample``."""
-    from .report import parallel_map
+    from .executor import parallel_map
 
     jobs, keys = plan(rows, seed, draws)
     judged = []
@@ -183,14 +289,41 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
 # --- results ---------------------------------------------------------------------------------------
 
 
+#: What a spreadsheet reads as the start of a formula (or a command), in the first character of a cell.
+FORMULA_STARTS = ("=", "+", "-", "@", "\t", "\r")
+
+
+def spreadsheet_safe(cell: str) -> str:
+    """A CSV cell that a spreadsheet shows as text: one that begins as a formula would gets a
+    leading ``'`` (the convention spreadsheets' users know; ``-k_p`` reads ``'-k_p``).
+
+    >>> spreadsheet_safe("=HYPERLINK(1)"), spreadsheet_safe("D/k_p")
+    ("'=HYPERLINK(1)", 'D/k_p')
+    """
+    return "'" + cell if cell.startswith(FORMULA_STARTS) else cell
+
+
 def results_text(results: list, fmt: str) -> str:
+    """The results as JSON Lines (each value as it is) or CSV (each cell spreadsheet-safe)."""
     if fmt == "jsonl":
         return "".join(json.dumps({c: r[c] for c in RESULT_COLUMNS}, ensure_ascii=False) + "\n" for r in results)
     out = io.StringIO()
-    writer = csv.DictWriter(out, RESULT_COLUMNS, extrasaction="ignore", lineterminator="\n")
-    writer.writeheader()
-    writer.writerows(results)
+    writer = csv.writer(out, lineterminator="\n")
+    writer.writerow(RESULT_COLUMNS)
+    writer.writerows([spreadsheet_safe(str(r.get(c, ""))) for c in RESULT_COLUMNS] for r in results)
     return out.getvalue()
+
+
+def shown_name(name: str) -> str:
+    """A student's name as a terminal shows it: without control, format (bidirectional,
+    zero-width) and other invisible characters.
+
+    >>> shown_name("ann\u202e\u200bx\x1b[31m")
+    'annx[31m'
+    """
+    import unicodedata
+
+    return "".join(ch for ch in name if unicodedata.category(ch) not in ("Cc", "Cf", "Co", "Cn", "Zl", "Zp"))
 
 
 def write_results(results: list, path) -> None:
@@ -205,7 +338,8 @@ def summary(results: Iterable[dict]) -> dict:
     """Counts of each verdict per student and per ``claim quantity``."""
     students, quantities = {}, {}
     for r in results:
-        for table, key in ((students, r["student"] or "(no student)"), (quantities, f"{r['claim']} {r['quantity']}")):
+        for table, key in ((students, shown_name(r["student"]) or "(no student)"),
+                           (quantities, shown_name(f"{r['claim']} {r['quantity']}"))):
             counts = table.setdefault(key, dict.fromkeys(VERDICTS, 0))
             counts[r["verdict"]] += 1
     return {"students": students, "quantities": quantities}

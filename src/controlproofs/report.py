@@ -8,9 +8,6 @@ the SymPy object, so ``sympify`` reads them back.
 from __future__ import annotations
 
 import math
-import multiprocessing
-import os
-import signal
 from typing import Iterator, Mapping, Sequence
 
 import sympy as sp
@@ -123,19 +120,6 @@ def failed_derivation(cid: str, message: str, seed: int, draws: int) -> dict:
             "answers": {}, "passed": False, "details": [], "parameters": {}, "error": " ".join(message.split())}
 
 
-def _worker_start() -> None:
-    """A worker ignores Ctrl-C (the parent ends it) and dies with its parent (Linux)."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGHUP, signal.SIG_DFL)
-    try:
-        import ctypes
-
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except (OSError, AttributeError):  # pragma: no cover - not Linux
-        pass
-
-
 def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> list:
     """The jobs of a ``check``, validated before any check runs: one ``(id, seed, draws, fixed,
@@ -172,99 +156,11 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
     return jobs
 
 
-class _Indexed:
-    """``fn`` applied to ``(index, item)``, returning ``(index, result)`` (picklable for a pool)."""
-
-    def __init__(self, fn):
-        self.fn = fn
-
-    def __call__(self, pair):
-        index, item = pair
-        return index, self.fn(item)
-
-
-class _WithSources:
-    """``fn`` run where the derivation folders of this process are loaded too (a Dask worker)."""
-
-    def __init__(self, fn):
-        from .registry import derivation_sources
-
-        self.fn, self.sources = fn, derivation_sources()
-
-    def __call__(self, item):
-        from .registry import use_sources
-
-        use_sources(*self.sources)
-        return self.fn(item)
-
-
-EXECUTORS = ("local", "dask")
-
-
-def _dask_map(fn, items: list, scheduler: str | None, ordered: bool) -> Iterator:
-    """``fn`` of each item on a Dask distributed cluster (``scheduler`` is its address)."""
-    try:
-        from dask.distributed import Client, as_completed
-    except ImportError:
-        raise InputError("--executor dask needs Dask: pip install 'controlproofs[dask]'") from None
-    if not scheduler:
-        raise InputError("--executor dask needs --scheduler ADDRESS (tcp://host:8786)")
-    try:
-        client = Client(scheduler, timeout=10, set_as_default=False)
-    except (OSError, TimeoutError) as err:
-        raise InputError(f"--scheduler {scheduler!r}: no Dask scheduler answers there ({err})") from None
-    try:
-        futures = client.map(_WithSources(fn), items, pure=False)
-        if ordered:
-            for future in futures:
-                yield future.result()
-        else:
-            for future in as_completed(futures):
-                yield future.result()
-    finally:
-        client.close()
-
-
-def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=None, executor: str = "local",
-                 scheduler: str | None = None) -> Iterator:
-    """``fn`` of each item, in ``workers`` forked processes when ``workers > 1``: in the items'
-    order when ``ordered`` (each as soon as it and those before it are done), else as they finish.
-    ``cost(item)`` estimates each item's time: the costly ones are started first, so that no
-    worker is left with a long item at the end. ``fn`` must be a module-level function. The
-    workers ignore Ctrl-C (the parent ends them) and die with the parent. ``executor="dask"``
-    sends the work to the Dask cluster at ``scheduler`` instead."""
-    if executor == "dask":
-        yield from _dask_map(fn, items, scheduler, ordered)
-        return
-    workers = max(1, min(workers, len(items)))
-    if workers == 1 or "fork" not in multiprocessing.get_all_start_methods():
-        # without fork the workers would not inherit what this process derived: work here
-        yield from map(fn, items)
-        return
-    order = list(range(len(items)))
-    if cost is not None:
-        order.sort(key=lambda i: -cost(items[i]))
-    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
-    try:
-        done, next_index = {}, 0
-        for index, result in pool.imap_unordered(_Indexed(fn), [(i, items[i]) for i in order], chunksize=1):
-            if not ordered:
-                yield result
-                continue
-            done[index] = result
-            while next_index in done:
-                yield done.pop(next_index)
-                next_index += 1
-        pool.close()
-    finally:
-        pool.terminate()
-        pool.join()
-
-
 def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler: str | None = None) -> Iterator[dict]:
     """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
     before it are done. ``workers > 1`` checks in that many forked processes; ``executor="dask"``
     on the Dask cluster at ``scheduler``."""
+    from .executor import parallel_map
     from .registry import duration
 
     return parallel_map(_check_one, jobs, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
@@ -290,14 +186,6 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     """
     entries = list(run_checks(plan_check(ids, seed, draws, fixed, answers), jobs))
     return {"claims": entries, "summary": summarize(entries)}
-
-
-def default_jobs() -> int:
-    """Worker processes for ``check``: the cores this process may use, at most 4."""
-    try:
-        return max(1, min(4, len(os.sched_getaffinity(0))))
-    except AttributeError:  # pragma: no cover - not on Linux
-        return max(1, min(4, os.cpu_count() or 1))
 
 
 # --- the notes: a claim with its derivation typeset and its verdict ------------------------------
