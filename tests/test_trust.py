@@ -2,6 +2,7 @@
 
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -308,7 +309,6 @@ BAD = [
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=D/k_p > 0 & k_p > 0"], "expected an expression"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=[D/k_p"], "not a valid expression"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=[D, k_p]"], "expected an expression"),
-    (["check", "first-order/p/ultimate-bound", "--answer", "bound=sqrt(-D)"], "complex"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=k_p**k_p**k_p**k_p"], "tower"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=k_p**(k_p*10**9)"], "larger than 64"),
     (["check", "first-order/pi/eigenvalues", "--answer", "hurwitz=k_p + k_i"], "expected a condition"),
@@ -328,6 +328,17 @@ BAD = [
     (["figures", "double-integrator/relay", "--out", "/proc/nope/x"], "cannot"),
     (["figures", "double-integrator/relay", "--out", "x" * 300], "longer than 255"),
 ]
+
+
+@pytest.mark.parametrize("cid,answer,point", [
+    ("first-order/p/ultimate-bound", "bound=sqrt(-D)", r"at D=\d"),
+    ("double-integrator/pd/eigenvalues", "omega_n=sqrt(k2)", r"at k2=-\d"),
+    ("first-order/pi/time-varying", "amplitude=sqrt(k_p - 5)*D", r"at (D=\S+, )?k_p=\d"),
+])
+def test_a_complex_answer_to_a_real_quantity_is_wrong_at_its_point(capsys, cid, answer, point):
+    """Well formed and wrong: WRONG, with the admissible point where it is complex as the counterexample."""
+    code, out, err = run(capsys, "check", cid, "--answer", answer, "--jobs", "1")
+    assert code == 1 and "WRONG" in out and re.search("is complex " + point, " ".join(out.split())), out + err
 
 
 @pytest.mark.parametrize("argv,message", BAD)
@@ -383,10 +394,18 @@ def test_broken_pipe_exits_quietly():
 
 @pytest.mark.parametrize("how", ["SIGTERM", "SIGHUP", "Ctrl-C"])
 def test_an_interrupt_ends_the_workers_with_one_line(how):
-    proc = subprocess.Popen([sys.executable, "-m", "controlproofs.cli", "check", "--jobs", "2"],
+    """The signal is sent once the run is under way (its worker processes started), never after a
+    fixed time, so that a faster run cannot finish first: 100 draws of every claim take far longer
+    than starting the workers (and the first claim's line may come last, as the longest checks
+    start first)."""
+    proc = subprocess.Popen([sys.executable, "-m", "controlproofs.cli", "check", "--jobs", "2", "--draws", "100"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
-    time.sleep(4)
-    children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+    deadline = time.monotonic() + 300
+    children = []
+    while len(children) < 2 and time.monotonic() < deadline and proc.poll() is None:
+        children = subprocess.run(["pgrep", "-P", str(proc.pid)], capture_output=True, text=True).stdout.split()
+        time.sleep(0.02)
+    assert proc.poll() is None and len(children) >= 2, "the workers were not running"
     if how == "Ctrl-C":
         os.killpg(proc.pid, signal.SIGINT)  # the terminal sends it to the whole group
     else:

@@ -26,6 +26,7 @@ from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .checks import Measurement, NumericCheck
 from .checks.base import condition_at, near_boundary
+from .draws import DEFAULT_DRAWS, DEFAULT_SEED, MAX_DRAWS, validate_run  # noqa: F401
 from .errors import ExpressionError, InputError, ModelError
 from .expressions import is_condition, parse_expression
 from .model import ClosedLoop, t
@@ -33,8 +34,6 @@ from .symbolic import Comparison, Decision, Symbolic, decide
 from .symbolic import decide as symbolic_decide
 from .typeset import latex
 
-DEFAULT_SEED = 0
-DEFAULT_DRAWS = 5
 
 
 class Numeric(enum.Enum):
@@ -600,10 +599,11 @@ def _registered() -> tuple:
     return claim_ids()
 
 
-def _refuse_complex(setup: _Setup, q: Quantity, expr, what: str) -> None:
-    """A scalar answer to a real quantity that is complex at an admissible point is refused."""
+def _complex_at(setup: _Setup, q: Quantity, expr) -> Decision | None:
+    """A scalar answer to a real quantity that is complex at an admissible exact point is
+    refuted there (the point is the counterexample); None when no point shows it."""
     if q.kind is not Kind.SCALAR:
-        return
+        return None
     for point in setup.sample(q.given).points[:6]:
         try:
             derived = complex(sp.N(q.derived.subs(point)))
@@ -613,11 +613,15 @@ def _refuse_complex(setup: _Setup, q: Quantity, expr, what: str) -> None:
         if abs(derived.imag) <= 1e-12 * (1 + abs(derived)) and abs(value.imag) > 1e-9 * (1 + abs(value)):
             used = {k: v for k, v in point.items() if k in expr.free_symbols}
             where = ", ".join(f"{k}={v}" for k, v in sorted(used.items(), key=lambda kv: str(kv[0])))
-            raise ExpressionError(f"{what}: {expr} is complex{' at ' + where if where else ''}, and {q.name} is real")
+            shown = f"{value.imag:.6g}*I" if abs(value.real) < 1e-12 * abs(value) else f"{value.real:.6g} {value.imag:+.6g}*I"
+            return Decision(Symbolic.REFUTED, f"{expr} is complex{' at ' + where if where else ''} (it is "
+                            f"{shown}), and {q.name} is real there ({derived.real:.6g})",
+                            tuple((str(k), str(v)) for k, v in used.items()))
+    return None
 
 
 def _judge(setup: _Setup, q: Quantity, expr) -> AnswerVerdict:
-    decision = _decide(setup, q, expr)
+    decision = _complex_at(setup, q, expr) or _decide(setup, q, expr)
     numeric = _run_numeric(setup, q, expr)
     if decision.status is Symbolic.REFUTED or numeric.status is Numeric.FAILED:
         grade = Grade.WRONG
@@ -636,21 +640,6 @@ def _judge(setup: _Setup, q: Quantity, expr) -> AnswerVerdict:
     return AnswerVerdict(q.name, str(expr), grade, "; ".join(reasons), decision, numeric)
 
 
-def validate_run(seed, draws) -> None:
-    """Raise for a ``seed`` or ``draws`` that ``check_claim`` cannot use (``TypeError`` for the
-    wrong type, :class:`InputError` for a value out of range)."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise TypeError(f"seed must be a whole number, not {type(seed).__name__} {seed!r}")
-    if not 0 <= seed < 2 ** 63:
-        raise InputError(f"--seed {seed}: must be a whole number from 0 to 2**63 - 1")
-    if isinstance(draws, bool) or not isinstance(draws, (int, np.integer)):
-        raise TypeError(f"draws must be a whole number, not {type(draws).__name__} {draws!r}")
-    if not 1 <= draws <= MAX_DRAWS:
-        raise InputError(f"--draws {draws}: must be from 1 to {MAX_DRAWS}")
-
-
-#: The most draws one check may ask for (a condition check multiplies them by its draw factor).
-MAX_DRAWS = 200
 
 
 def _answer_text(name, given) -> None:
@@ -671,10 +660,7 @@ def _parse_answer(setup: _Setup, name: str, given: str):
     claim = setup.claim
     _answer_text(name, given)
     q = claim.quantity(name)
-    what = f"answer {name}"
-    expr = claim.parse(given, what, q.kind)
-    _refuse_complex(setup, q, expr, what)
-    return q, expr
+    return q, claim.parse(given, f"answer {name}", q.kind)
 
 
 def validate_answers(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -706,7 +692,21 @@ def check_answer(claim: Claim, name: str, given: str, seed: int = DEFAULT_SEED, 
     """
     setup = _prepare(claim, seed, draws, fixed)
     q, expr = _parse_answer(setup, name, given)
-    return _judge(setup, q, expr)
+    return _judge_answer(setup, q, expr)
+
+
+def _judge_answer(setup: _Setup, q: Quantity, expr) -> AnswerVerdict:
+    """A user's answer judged in a bounded child: :data:`~controlproofs.limits.ANSWER_SECONDS`
+    for its decision and simulations together, and a memory limit.
+
+    Raises
+    ------
+    LimitError
+        When judging ran past them (the answer asked for too much).
+    """
+    from .limits import ANSWER_SECONDS, run_bounded
+
+    return run_bounded(_judge, setup, q, expr, seconds=ANSWER_SECONDS, what=f"judging the answer {q.name} = {expr}")
 
 
 def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -736,5 +736,5 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     for q in claim.quantities:
         judged = _judge(setup, q, q.claimed)
         results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
-    verdicts = tuple(_judge(setup, q, expr) for q, expr in parsed)
+    verdicts = tuple(_judge_answer(setup, q, expr) for q, expr in parsed)
     return Verdict(claim, tuple(results), verdicts, setup.seed, setup.count, tuple(sorted(setup.fixed.items())))

@@ -180,17 +180,19 @@ def _check_executor(args) -> None:
 def _cmd_grade(args) -> int:
     from pathlib import Path
 
+    from .executor import connect_executor, default_jobs
+    from .files import output_file
     from .grading import format_of, grade, read_answers, render_summary, results_text, summary, write_results
-    from .report import default_jobs
 
     _check_executor(args)
-    if args.out:
-        format_of(Path(args.out), "--out")
-        out = Path(args.out)
-        if out.exists() and out.is_dir():
-            raise InputError(f"--out {args.out!r}: is a folder; give a file name ending in .csv or .jsonl")
-        if Path(args.answers).resolve() == out.resolve():
-            raise InputError(f"--out {args.out!r}: is the answers file itself")
+    if args.out is not None:  # every output error before any work
+        out = output_file(args.out, "--out")
+        format_of(out, "--out")
+        answers = Path(args.answers)
+        same = out.resolve() == answers.resolve() or (out.exists() and answers.exists() and os.path.samefile(out, answers))
+        if same:
+            raise InputError(f"--out {args.out!r}: is the answers file itself; give another file for the results")
+    connect_executor(args.executor, args.scheduler)
     rows = read_answers(args.answers)
     progress = _Progress(0, True)
 
@@ -240,9 +242,9 @@ def _cmd_notes(args) -> int:
     from pathlib import Path
 
     from .claims import validate_run
-    from .notes import FORMATS, NotesError, collect, compile_pdf, differences, parse_formats, render, tex_engine, \
-        validate_out, write
-    from .report import default_jobs
+    from .notes import FORMATS, NotesError, collect, compile_pdf, parse_formats, render, tex_engine
+    from .notes_folder import differences, validate_out, write
+    from .executor import default_jobs
 
     if args.jobs is not None and not 1 <= args.jobs <= 64:
         raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
@@ -250,9 +252,7 @@ def _cmd_notes(args) -> int:
     formats = parse_formats(args.format)
     if args.check and args.format is None:
         formats = tuple(f for f in FORMATS if f != "pdf")  # the PDF depends on the TeX installation
-    out = Path(args.out) if args.check else validate_out(args.out)
-    if args.check and not out.is_dir():
-        raise InputError(f"--out {args.out!r}: no notes folder to check against; build it with 'controlproofs notes'")
+    out = validate_out(args.out, check=args.check)
     engine = tex_engine() if "pdf" in formats else None
     if "pdf" in formats and engine is None:
         _err("controlproofs: notice: no TeX engine (latexmk or pdflatex) found, so notes.pdf is not built")
@@ -296,7 +296,7 @@ def _cmd_list(args) -> int:
 
     summaries = listing(args.ids)
     _out(json.dumps(summaries, indent=2) if args.json else render_list(summaries), end="\n" if args.json else "")
-    return 0
+    return 2 if any(s.get("error") for s in summaries) else 0
 
 
 def _cmd_derive(args) -> int:
@@ -345,9 +345,11 @@ class _Progress:
 
 def _cmd_check(args) -> int:
     from .render import render_check_entry, render_check_summary
-    from .report import default_jobs, plan_check, run_checks, summarize
+    from .executor import connect_executor, default_jobs
+    from .report import plan_check, run_checks, summarize
 
     _check_executor(args)
+    connect_executor(args.executor, args.scheduler)
     fixed = _numbers(args.param, "--param")
     answers = _pairs(args.answer, "--answer")
     jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers)
@@ -365,6 +367,8 @@ def _cmd_check(args) -> int:
         _out(json.dumps({"claims": entries, "summary": summary}, indent=2))
     else:
         _out(render_check_summary(summary), end="")
+    if any(e.get("error") for e in entries):  # a derivation of one's own did not give its claim
+        return 2
     ok = summary["failed"] == 0 and summary["answers"]["wrong"] == 0 and summary["answers"]["unproved"] == 0
     return 0 if ok else 1
 
@@ -374,7 +378,7 @@ def _cmd_simulate(args) -> int:
 
     from .claims import validate_fixed
     from .expressions import parse_expression
-    from .limits import SIMULATION_SECONDS, time_limit
+    from .limits import SIMULATION_SECONDS, run_bounded
     from .model import t
     from .registry import find_claims
     from .simulation import DivergenceError, simulate_loop, validate_disturbance
@@ -395,10 +399,22 @@ def _cmd_simulate(args) -> int:
         hint = "; give its value with --param NAME=VALUE" if "unknown name" in str(err) else ""
         raise ExpressionError(f"{err}{hint}") from None
     used = {x.name for x in disturbance.free_symbols}
+    simulated = {p.name for p in loop.parameters} | used
     for name in fixed:
-        if name not in known and name not in used:
-            raise InputError(f"--param {name}: neither {claim.id} nor the disturbance has a parameter {name!r} "
-                             f"(parameters: {', '.join(sorted(known))})")
+        if name in simulated:
+            continue
+        if name == loop.disturbance.name:
+            raise InputError(f"--param {name}: {name} is the disturbance of {claim.id}, which the simulation takes "
+                             f"from --disturbance: give --disturbance {fixed[name]:g}")
+        starts = {f"{x.name}_0": x.name for x in loop.states}
+        if name in starts:
+            raise InputError(f"--param {name}: the simulation starts from --x0; give --x0 {starts[name]}={fixed[name]:g}")
+        if name in known:
+            raise InputError(f"--param {name}: the simulation of {claim.id} does not use {name} (it uses "
+                             f"{', '.join(sorted(p.name for p in loop.parameters)) or 'no parameter'}, and the "
+                             "disturbance's); use it in --disturbance or leave it out")
+        raise InputError(f"--param {name}: neither {claim.id} nor the disturbance has a parameter {name!r} "
+                         f"(parameters: {', '.join(sorted(known))})")
     params = {p.name: (p.low + p.high) / 2 for p in claim.parameters}
     params.update(fixed)
     params.update(validate_fixed(claim, fixed))
@@ -418,15 +434,15 @@ def _cmd_simulate(args) -> int:
     if not 2 <= args.samples <= 1_000_000:
         raise InputError(f"--samples {args.samples}: must be from 2 to 1000000")
     validate_disturbance(disturbance, params, args.t_end, "--disturbance")
-    with time_limit(SIMULATION_SECONDS, f"simulating {claim.id} to t = {args.t_end:g}"):
-        try:
-            traj = simulate_loop(loop, params, x0, disturbance, args.t_end, args.samples)
-        except DivergenceError as err:
-            _out(err.partial.to_csv(), end="")
-            _err(f"controlproofs: {err}")
-            return 0
-        except SimulationError as err:  # the integrator gave up at these inputs (stiff, accumulating)
-            raise InputError(f"simulate {claim.id}: {err}") from None
+    try:
+        traj = run_bounded(simulate_loop, loop, params, x0, disturbance, args.t_end, args.samples,
+                           seconds=SIMULATION_SECONDS, what=f"simulating {claim.id} to t = {args.t_end:g}")
+    except DivergenceError as err:
+        _out(err.partial.to_csv(), end="")
+        _err(f"controlproofs: {err}")
+        return 0
+    except SimulationError as err:  # the integrator gave up at these inputs (stiff, accumulating)
+        raise InputError(f"simulate {claim.id}: {err}") from None
     _out(traj.to_csv(), end="")
     return 0
 
@@ -449,14 +465,19 @@ def main(argv=None) -> int:
         signal.signal(sig, _on_signal)
     try:
         args = _parser().parse_args(argv)
-        _load_derivations(args)
-        return COMMANDS[args.command](args)
+        failed_files = _load_derivations(args)
+        code = COMMANDS[args.command](args)
+        if failed_files and code in (0, 1):  # the user's files: the others were used, and it says so
+            _err(f"controlproofs: error: {failed_files} derivation file{'s' if failed_files > 1 else ''} of yours "
+                 "did not load (see above); the others were used")
+            return 2
+        return code
     except InputError as err:
         _err(f"controlproofs: error: {_one_line(err)}")
         return 2
-    except DerivationError as err:  # a derivation (of one's own, or a loop an analysis cannot take)
+    except DerivationError as err:  # a derivation of one's own that did not give its claim or figure
         _err(f"controlproofs: error: could not derive: {_one_line(err)}")
-        return 1
+        return 2
     except (KeyboardInterrupt, _Stop) as err:
         _err(f"controlproofs: interrupted{f' by {err}' if isinstance(err, _Stop) else ''}; stopped")
         return EXIT_INTERRUPTED
@@ -476,18 +497,21 @@ def main(argv=None) -> int:
         return EXIT_BUG
 
 
-def _load_derivations(args) -> None:
+def _load_derivations(args) -> int:
     """Add the folders of ``--derivations``; say which derivation files failed to load (the
-    others load all the same)."""
-    from .registry import add_derivations, load_errors
+    others load all the same), and return how many did."""
+    from .discovery import add_derivations, load_errors
 
     if args.no_lecture and not args.derivations:
         raise InputError("--no-lecture leaves nothing to work on; give --derivations DIR too")
     for folder in args.derivations or ():
         add_derivations(folder, lecture=not args.no_lecture)
-    if args.derivations:
-        for error in load_errors():
-            _err(f"controlproofs: warning: a derivation file failed to load: {_one_line(error)}")
+    from .discovery import entry_point_modules
+
+    errors = load_errors() if args.derivations or entry_point_modules() else []
+    for error in errors:
+        _err(f"controlproofs: warning: a derivation file failed to load: {_one_line(error)}")
+    return len(errors)
 
 
 def _one_line(err: BaseException) -> str:

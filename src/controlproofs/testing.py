@@ -33,15 +33,52 @@ class ClaimFailure(AssertionError):
 
 
 def _fail(lines: Sequence[str]) -> None:
+    __tracebackhide__ = True  # pytest shows the message, not this library's frames
     raise ClaimFailure("\n".join(textwrap.fill(line, 110, subsequent_indent="    ") if len(line) > 110 else line
                                  for line in lines))
 
 
-def _claim(cid):
+def _claim(cid, what: str = "cid"):
     from .claims import Claim
     from .registry import get_claim
 
-    return cid if isinstance(cid, Claim) else get_claim(cid)
+    if isinstance(cid, Claim):
+        return cid
+    if not isinstance(cid, str):
+        raise TypeError(f"{what}: a claim id (text such as 'first-order/p/closed-loop') or a Claim, not "
+                        f"{type(cid).__name__} {cid!r:.60}")
+    return get_claim(cid)
+
+
+def _text(value, what: str) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{what}: text, not {type(value).__name__} {value!r:.60}")
+    return value
+
+
+def _numbers(values, what: str, optional: bool = False) -> dict:
+    """A mapping of names to finite numbers, checked."""
+    if values is None and optional:
+        return {}
+    if not isinstance(values, Mapping):
+        raise TypeError(f"{what}: a mapping of names to numbers such as {{'k_p': 2.0}}, not {type(values).__name__}")
+    out = {}
+    for name, value in values.items():
+        if not isinstance(name, str):
+            raise TypeError(f"{what}: names are text, not {type(name).__name__} {name!r}")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) or \
+                not math.isfinite(value):
+            raise TypeError(f"{what}[{name!r}]: a finite number, not {type(value).__name__} {value!r:.60}")
+        out[name] = float(value)
+    return out
+
+
+def _loop(loop, what: str = "loop"):
+    from .model import ClosedLoop
+
+    if not isinstance(loop, ClosedLoop):
+        raise TypeError(f"{what}: a ClosedLoop (close_loop(...), or a claim's .loop), not {type(loop).__name__}")
+    return loop
 
 
 # --- claims and answers ---------------------------------------------------------------------------
@@ -50,11 +87,12 @@ def _claim(cid):
 def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
     """The claim ``cid`` (an id or a :class:`~controlproofs.Claim`) holds, symbolically and by
     simulation, with ``fixed`` parameters (``k_p=2``) and the others drawn. Returns the verdict."""
+    __tracebackhide__ = True
     from .claims import check_claim
     from .render import render_check_entry
     from .report import verdict_dict
 
-    verdict = check_claim(_claim(cid), seed, draws, fixed)
+    verdict = check_claim(_claim(cid), seed, draws, _numbers(fixed, "fixed parameters"))
     if not verdict.passed:
         _fail([f"claim {verdict.claim.id} does not hold: {verdict.claim.statement}",
                *render_check_entry(verdict_dict(verdict)).rstrip().splitlines()])
@@ -66,10 +104,15 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
     """``expr`` (text or a SymPy expression) is right for ``quantity`` of claim ``cid``: proved
     equal to the derived result on the admissible region and confirmed by simulation. Returns
     the :class:`~controlproofs.claims.AnswerVerdict`."""
+    __tracebackhide__ = True
     from .claims import Grade, check_answer
 
     claim = _claim(cid)
-    answer = check_answer(claim, quantity, expr if isinstance(expr, str) else str(expr), seed, draws, fixed)
+    _text(quantity, "quantity")
+    if not isinstance(expr, (str, sp.Basic, int, float)) or isinstance(expr, bool):
+        raise TypeError(f"expr: text or a SymPy expression, not {type(expr).__name__} {expr!r:.60}")
+    answer = check_answer(claim, quantity, expr if isinstance(expr, str) else str(expr), seed, draws,
+                          _numbers(fixed, "fixed parameters"))
     if answer.grade is Grade.RIGHT or (answer.grade is Grade.UNPROVED and allow_unproved):
         return answer
     q = claim.quantity(quantity)
@@ -169,6 +212,7 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
     """``a`` and ``b`` are the same expression wherever ``assumptions`` hold (a condition such as
     ``"k_p > 0"``, or a list of them). Text is parsed by the safe parser, each name a real
     symbol unless ``symbols`` says otherwise. A difference is shown at an exact point."""
+    __tracebackhide__ = True
     from .analysis.conditions import positives_of, simplify_given
 
     region = _region_of(assumptions)
@@ -194,6 +238,7 @@ def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, reg
     in the open left half-plane exactly when ``condition`` holds (Routh-Hurwitz, decided
     symbolically with every parameter of either sign; ``region`` restricts them). A difference
     is shown at a point, with the roots there."""
+    __tracebackhide__ = True
     from .analysis.conditions import condition_clauses, positives_of
     from .analysis.linear import derive_hurwitz, s as laplace_s
     from .analysis.conditions import clauses_imply
@@ -230,11 +275,20 @@ def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, reg
 # --- trajectories ----------------------------------------------------------------------------------
 
 
+def _state(loop, state) -> str:
+    names = [x.name for x in loop.states]
+    if not isinstance(state, str) or state not in names:
+        raise ValueError(f"state: one of {', '.join(names)}, not {state!r:.60}")
+    return state
+
+
 def _disturbance(d, params: Mapping):
     from .model import t
 
     if isinstance(d, str):
         return _as_expr(d, {"t": t, **{n: sp.Symbol(n, real=True) for n in params}}, "disturbance")
+    if isinstance(d, bool) or not isinstance(d, (int, float, sp.Basic)):
+        raise TypeError(f"a disturbance: a number, text or a SymPy expression in t, not {type(d).__name__} {d!r:.60}")
     return sp.sympify(d)
 
 
@@ -252,9 +306,22 @@ def assert_bound(loop, state: str, bound, params: Mapping[str, float], disturban
     (default 20 over the slowest decay rate) over ``window`` more. With ``tight``, some
     disturbance must also reach the bound (to ``rtol``). Returns the largest value measured.
     A violation names the parameters, the disturbance, the time and by how much."""
+    __tracebackhide__ = True
     from .checks.base import SETTLE, candidate_value, slowest_rate
     from .simulation import simulate_loop
 
+    loop = _loop(loop)
+    _state(loop, state)
+    params = _numbers(params, "params")
+    if isinstance(disturbances, (str, sp.Basic, int, float)) or not isinstance(disturbances, Sequence):
+        raise TypeError(f"disturbances: a list of disturbances such as [0, 'D', 'D*sin(3*t)'], not "
+                        f"{type(disturbances).__name__} {disturbances!r:.60} (wrap one in a list)")
+    if not disturbances:
+        raise ValueError("disturbances: give at least one")
+    if not isinstance(bound, (str, sp.Basic, int, float)) or isinstance(bound, bool):
+        raise TypeError(f"bound: text, a number or a SymPy expression, not {type(bound).__name__}")
+    if isinstance(bound, str):
+        bound = _as_expr(bound, {n: sp.Symbol(n, real=True) for n in params}, "bound")
     limit = candidate_value(sp.sympify(bound), params).real if not isinstance(bound, (int, float)) else float(bound)
     start = SETTLE / slowest_rate(loop, params) if t_settle is None else t_settle
     worst = (-math.inf, None, None)
@@ -284,11 +351,14 @@ def assert_trajectory(loop, formula, params: Mapping[str, float], x0: Mapping[st
     """The closed-form ``formula`` (an expression in ``t``, the parameters and the initial values
     ``x1_0``, ...) is the loop's solution for ``state`` (default: the first), to ``rtol`` of the
     solution's size. Returns the largest difference. A difference names the time and its size."""
+    __tracebackhide__ = True
     from .model import t
     from .simulation import compile_expression, simulate_loop
 
-    state = state or loop.states[0].name
-    x0 = dict(x0 or {})
+    loop = _loop(loop)
+    state = _state(loop, state or loop.states[0].name)
+    params = _numbers(params, "params")
+    x0 = _numbers(x0, "x0", optional=True)
     signal = _disturbance(disturbance, params)
     traj = simulate_loop(loop, params, x0, signal, t_end, samples)
     values = {**params, **{f"{k}_0": v for k, v in x0.items()}}

@@ -12,7 +12,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
-from .result import Result
+from .result import Result, fresh_symbol, names_in
 
 
 def saturate(value: sp.Expr, limit: sp.Symbol) -> sp.Expr:
@@ -35,7 +35,8 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
         ``limit_law``, ``slide_condition`` and ``region``.
     """
     plant = loop.plant
-    S = sp.Symbol("S", positive=True)
+    taken = names_in(loop, sigma, U, D, tau) | {"t"}
+    S = sp.Dummy("S", positive=True)
     # sat is continuous and monotone on the extended reals: its limit is sat at the argument's limit
     arg_up, arg_down = sp.limit(-S / tau, tau, 0, "+"), sp.limit(S / tau, tau, 0, "+")
     up, down = saturate(arg_up, U), saturate(arg_down, U)
@@ -49,17 +50,19 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     a = sigma_dot.subs({plant.input: 0, plant.disturbance: 0})
     b = sp.diff(sigma_dot, plant.input)
     c = sp.diff(sigma_dot, plant.disturbance)
-    steps.append(Step("Along the plant sigma' = a + b u + c d with", sp.Tuple(
-        sp.Eq(sp.Symbol("a"), a), sp.Eq(sp.Symbol("b"), b), sp.Eq(sp.Symbol("c"), c))))
+    a_, b_, c_ = (fresh_symbol(n, taken) for n in "abc")
+    u, d = plant.input, plant.disturbance
+    steps.append(Step(f"Along the plant sigma' = {a_} + {b_} {u} + {c_} {d} with", sp.Tuple(
+        sp.Eq(a_, a), sp.Eq(b_, b), sp.Eq(c_, c))))
     if not b.is_positive:
-        raise DerivationError(f"b = {b} is not positive")
+        raise DerivationError(f"{b_} = {b} is not positive")
     condition = sp.StrictGreaterThan(U, sp.expand((sp.Abs(a) + sp.Abs(c) * D) / b))
-    steps.append(Step("With u = -U sign(sigma), sigma sigma' = |sigma| (a sign(sigma) - b U + c d sign(sigma)) < 0 for "
-                      "every |d| <= D exactly when", condition))
+    steps.append(Step(f"With {u} = -{U} sign(sigma), sigma sigma' = |sigma| ({a_} sign(sigma) - {b_} {U} + {c_} {d} "
+                      f"sign(sigma)) < 0 for every |{d}| <= {D} exactly when", condition))
     (on_surface,) = sp.solve(sp.Eq(sigma, 0), velocity)
-    r = sp.Symbol("r", positive=True)
+    r = fresh_symbol("r", taken, positive=True)
     rhs = sp.simplify(condition.rhs.subs(velocity, on_surface).subs(sp.Abs(position), r).subs(position, r))
-    steps.append(Step(f"On the surface {velocity} = {on_surface}; with r = |{position}| the condition is",
+    steps.append(Step(f"On the surface {velocity} = {on_surface}; with {r} = |{position}| the condition is",
                       sp.StrictGreaterThan(U, rhs)))
     (bound,) = sp.solve(sp.Eq(rhs, U), r)
     region = sp.factor(bound)

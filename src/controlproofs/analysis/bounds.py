@@ -13,7 +13,7 @@ import sympy as sp
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step, t
 from .conditions import is_positive_given, positives_of, simplify_given
-from .result import Result
+from .result import Result, fresh_symbol, names_in
 
 
 def _scalar_coefficients(loop: ClosedLoop, region):
@@ -45,18 +45,21 @@ def bound_ultimate(loop: ClosedLoop, D: sp.Symbol, region: sp.Basic = sp.true) -
     positive = positives_of(region)
     if is_positive_given(a, positive) is not True:
         raise DerivationError(f"{loop.name}: the decay rate {a} is not positive, so there is no bound")
+    taken = names_in(loop, D) | {"t"}
     r = sp.Dummy("r", real=True)
-    A, B = sp.Symbol("a", positive=True), sp.Symbol("|b|", positive=True)
-    steps = [Step("The loop is x' = -a x + b d with", sp.Tuple(sp.Eq(sp.Symbol("a"), a), sp.Eq(sp.Symbol("b"), b)))]
+    a_, b_ = fresh_symbol("a", taken), fresh_symbol("b", taken)
+    A, B = sp.Symbol(a_.name, positive=True), sp.Symbol(f"|{b_.name}|", positive=True)
+    d = loop.disturbance
+    steps = [Step(f"The loop is {x}' = -{a_} {x} + {b_} {d} with", sp.Tuple(sp.Eq(a_, a), sp.Eq(b_, b)))]
     forced = sp.Integral(sp.exp(-A * (t - r)) * B * D, (r, 0, t))
     value = forced.doit()
-    steps.append(Step("Variation of constants; the forced part is largest for d = D sign(b):",
+    steps.append(Step(f"Variation of constants; the forced part is largest for {d} = {D} sign({b_}):",
                       sp.Eq(forced, sp.factor_terms(value))))
     generic = sp.limit(value, t, sp.oo)
     steps.append(Step("As t -> oo it tends to", generic))
     bound = simplify_given(generic.subs({A: a, B: sp.Abs(b)}), positive)
-    steps.append(Step("The free part dies out, so with this loop's a and b the bound is", bound))
-    steps.append(Step("The constant d = D sign(b) reaches it, so the bound is tight."))
+    steps.append(Step(f"The free part dies out, so with this loop's {a_} and {b_} the bound is", bound))
+    steps.append(Step(f"The constant {d} = {D} sign({b_}) reaches it, so the bound is tight."))
     return Result({"bound": bound, "decay_rate": a}, tuple(steps),
                   references=("Khalil, Nonlinear Systems, ch. 9",))
 
@@ -75,21 +78,25 @@ def bound_ultimate_lyapunov(loop: ClosedLoop, D: sp.Symbol, mu: sp.Symbol, regio
     """
     x, a, b = _scalar_coefficients(loop, region)
     positive = positives_of(region)
-    radius = sp.Symbol("r", positive=True)
+    taken = names_in(loop, D, mu) | {"t"}
+    radius = fresh_symbol("r", taken, positive=True)
+    V_, rho_ = fresh_symbol("V", taken), fresh_symbol("rho", taken)
+    r, d = radius, loop.disturbance
     V = x ** 2 / 2
     Vdot = sp.expand(V.diff(x) * loop.rhs[0])
-    steps = [Step("Take V = x^2/2; along the loop", sp.Eq(sp.Symbol("V_dot"), Vdot))]
+    steps = [Step(f"Take {V_} = {x}^2/2; along the loop", sp.Eq(sp.Symbol(f"{V_}_dot"), Vdot))]
     worst = sp.expand(-a * radius ** 2 + sp.Abs(b) * D * radius)
-    steps.append(Step("With |d| <= D and r = |x|, V_dot <= ", worst))
+    steps.append(Step(f"With |{d}| <= {D} and {r} = |{x}|, {V_}_dot <= ", worst))
     split = -(1 - mu) * a * radius ** 2 + (-mu * a * radius ** 2 + sp.Abs(b) * D * radius)
-    steps.append(Step("Split off the fraction mu of the decrease:", split))
-    roots = [simplify_given(r, positive) for r in sp.solve(-mu * a * radius ** 2 + sp.Abs(b) * D * radius, radius)]
-    rho = next((r for r in roots if r != 0), None)
+    steps.append(Step(f"Split off the fraction {mu} of the decrease:", split))
+    roots = [simplify_given(q, positive) for q in sp.solve(-mu * a * radius ** 2 + sp.Abs(b) * D * radius, radius)]
+    rho = next((q for q in roots if q != 0), None)
     if rho is None:
-        raise DerivationError(f"{loop.name}: no positive radius beyond which V decreases")
-    steps.append(Step("The bracket is <= 0 for r >= rho, with", sp.Eq(sp.Symbol("rho"), rho)))
+        raise DerivationError(f"{loop.name}: no positive radius beyond which {V_} decreases")
+    steps.append(Step(f"The bracket is <= 0 for {r} >= {rho_}, with", sp.Eq(rho_, rho)))
     alpha = sp.Lambda(radius, radius ** 2 / 2)
     bound = simplify_given(sp.solve(sp.Eq(alpha(radius), alpha(rho)), radius)[0], positive)
-    steps.append(Step("With alpha_1(r) = alpha_2(r) = r^2/2, Theorem 4.18 gives alpha_1^-1(alpha_2(rho)) =", bound))
+    steps.append(Step(f"With alpha_1({r}) = alpha_2({r}) = {r}^2/2, Theorem 4.18 gives alpha_1^-1(alpha_2({rho_})) =",
+                      bound))
     return Result({"lyapunov_bound": bound, "V": V}, tuple(steps),
                   references=("Khalil, Nonlinear Systems, sec. 4.8, Theorem 4.18",))

@@ -83,7 +83,7 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
     xs = sp.Matrix(loop.states)
     coords = []
     for k, lam in ((1, lam1), (2, lam2)):
-        a = sp.Symbol("a")
+        a = sp.Dummy("a")
         w = sp.Matrix([[a, 1]])
         (sol,) = sp.solve(list(w * A - lam * w), a, dict=True)
         w = w.subs(sol)

@@ -15,7 +15,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Plant, Step, rate, t
-from .result import Result
+from .result import Result, fresh_symbol, names_in
 
 
 @dataclass(frozen=True)
@@ -111,12 +111,12 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
     quantities["order"] = sp.Integer(len(slow))
     if len(fast) == 1 and slow:
         # the boundary layer: g in fast time t/epsilon, with the slow states frozen
-        g, G = algebraic[0], sp.Symbol("g", real=True)
+        g, G = algebraic[0], fresh_symbol("g", names_in(loop) | {"t"}, real=True)
         g_rate = sp.expand(epsilon * sum(sp.diff(g, x) * f for x, f in zip(loop.states, loop.rhs)))
         (fast_of_g,) = sp.solve(sp.Eq(g, G), fast[0])
         layer = sp.factor(sp.limit(sp.expand(g_rate.subs(fast[0], fast_of_g)), epsilon, 0))
-        steps.append(Step(f"In fast time t/{epsilon}, the manifold variable g = {g} obeys, at {epsilon} = 0 "
-                          "(the boundary layer):", sp.Eq(sp.Symbol("g_dot_fast"), layer)))
+        steps.append(Step(f"In fast time t/{epsilon}, the manifold variable {G} = {g} obeys, at {epsilon} = 0 "
+                          "(the boundary layer):", sp.Eq(sp.Symbol(f"{G}_dot_fast"), layer)))
         decay = -sp.diff(layer, G)
         if decay.is_positive and not sp.expand(layer + decay * G).has(G):
             steps.append(Step(f"It decays at rate {decay} in fast time, that is within a time O({epsilon}): "

@@ -51,3 +51,33 @@ class Result:
 
         rows = [rf"\text{{{k.replace('_', ' ')}}} &= {latex(v)}" for k, v in self.quantities.items()]
         return r"$$\begin{aligned}" + r" \\ ".join(rows) + r"\end{aligned}$$"
+
+
+def names_in(*context) -> set:
+    """The symbol names that ``context`` uses: expressions, and closed loops or plants (their
+    states, parameters, disturbance and right-hand sides)."""
+    names = set()
+    for item in context:
+        if hasattr(item, "states") and hasattr(item, "rhs"):
+            extra = [getattr(item, "disturbance", None), getattr(item, "input", None)]
+            exprs = list(item.states) + list(item.rhs) + list(getattr(item, "parameters", ())) + [e for e in extra if e]
+        else:
+            exprs = [item]
+        for e in exprs:
+            names |= {x.name for x in sp.sympify(e).free_symbols}
+    return names
+
+
+def fresh_symbol(name: str, taken: set, **assumptions) -> sp.Symbol:
+    """A symbol for a proof step, named ``name`` unless ``taken`` (the names of the system at
+    hand, :func:`names_in`) has it, then ``name_1``, ``name_2``, ...: an analysis's own names never
+    give a user's symbol a second meaning (a plant's friction ``b`` is not the analysis's ``b``).
+
+    >>> fresh_symbol("b", {"b", "J"})
+    b_1
+    """
+    chosen, k = name, 0
+    while chosen in taken:
+        k += 1
+        chosen = f"{name}_{k}"
+    return sp.Symbol(chosen, **assumptions)

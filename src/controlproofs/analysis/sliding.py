@@ -95,7 +95,7 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
 
     sigma_dot = sp.expand(rate_along(loop, sigma))
     steps = [Step("Along the loop, sigma' =", sigma_dot)]
-    w = sp.Symbol("w", real=True)
+    w = sp.Dummy("w", real=True)
     affine = sigma_dot.subs(sp.sign(sigma), w)
     rest = sp.simplify(affine.subs(w, 0) - loop.disturbance)
     if rest != 0 or affine.has(*loop.states):

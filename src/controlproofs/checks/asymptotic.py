@@ -25,7 +25,8 @@ def _slope(xs, ys) -> float:
 def _errors_against(loop, params, small, smalls, state, reduced, x0, disturbance, t_start, t_end, **tolerances):
     """``max |state(t) - reduced(t)|`` over ``[t_start, t_end]`` for each value of ``small``."""
     names = sorted(set(params) | {small.name} | {f"{k}_0" for k in x0})
-    fn = compile_expression(sp.sympify(reduced), [t] + [sp.Symbol(n) for n in names], vectorized=True)
+    reduced = sp.sympify(reduced).subs(loop.disturbance, disturbance)  # d is the disturbance applied
+    fn = compile_expression(reduced, [t] + [sp.Symbol(n) for n in names], vectorized=True)
     ts = np.linspace(t_start, t_end, 300)
     errors = []
     for eps in smalls:

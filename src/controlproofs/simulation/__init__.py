@@ -8,8 +8,8 @@
   into a second-order sliding mode (super-twisting).
 """
 
-from .smooth import (Trajectory, compile_expression, compile_signal, control_along, loop_jacobian, numeric_jacobian,
-                     simulate, simulate_unsolved)
+from .smooth import (DIVERGED, DivergenceError, Trajectory, compile_expression, compile_signal, control_along,
+                     loop_jacobian, numeric_jacobian, simulate, simulate_unsolved, stop_at_divergence)
 from .delay import simulate_delay
 from .fixed_step import simulate_fixed_step
 from .switching import SwitchingTrajectory, simulate_switching
@@ -32,20 +32,10 @@ def method_for(loop) -> str:
     return "fixed-step" if roots else "switching"
 
 
-#: Where a simulated state counts as diverged.
-DIVERGED = 1e12
 #: The most steps the fixed-step scheme takes for ``simulate`` (200 s at ``h = 1e-4``).
 MAX_FIXED_STEPS = 2_000_000
 #: The most intervals of the method of steps.
 MAX_DELAY_INTERVALS = 20_000
-
-
-class DivergenceError(SimulationError):
-    """The trajectory left every bound; ``partial`` holds it up to there."""
-
-    def __init__(self, message: str, partial: Trajectory):
-        super().__init__(message)
-        self.partial = partial
 
 
 def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, samples: int = 201) -> Trajectory:
@@ -54,7 +44,8 @@ def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, s
     Raises
     ------
     DivergenceError
-        When a state passes :data:`DIVERGED` in magnitude (with the trajectory up to then).
+        When a state passes :data:`DIVERGED` in magnitude (with the trajectory up to then), by
+        whichever method.
     InputError
         When the run would take more steps than its method allows.
     """
@@ -74,13 +65,13 @@ def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, s
                                   traj)
         return traj
     if kind == "switching":
-        return simulate_switching(loop, params, x0, disturbance, t_end, samples=samples)
+        return stop_at_divergence(simulate_switching(loop, params, x0, disturbance, t_end, samples=samples))
     if kind == "delay":
         lag = float(params[loop.delays[0][2].name])
         if t_end / lag > MAX_DELAY_INTERVALS:
             raise InputError(f"the method of steps would take {t_end / lag:.3g} intervals of h = {lag:g} (at most "
                              f"{MAX_DELAY_INTERVALS}); shorten --t-end or lengthen h")
-        return simulate_delay(loop, params, x0, disturbance, t_end, samples)
+        return simulate_delay(loop, params, x0, disturbance, t_end, samples, stop_above=DIVERGED)
     h = 1e-4
     steps = int(round(t_end / h))
     if steps > MAX_FIXED_STEPS:
@@ -89,6 +80,7 @@ def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, s
     every = max(1, steps // (4 * samples))
     traj = simulate_fixed_step(loop, params, x0, disturbance, t_end, h=h, every=every)
     ts = np.linspace(0.0, t_end, samples)
+    traj = stop_at_divergence(traj)
     y = np.array([np.interp(ts, traj.t, row) for row in traj.y])
     return Trajectory(ts, traj.names, y, traj.method, 0.0, 0.0, traj.nfev)
 
@@ -142,6 +134,6 @@ def validate_disturbance(disturbance, params, t_end: float, what: str = "disturb
                               f"({turns} turning points in {len(ts)} samples)")
 
 
-__all__ = ["DivergenceError", "validate_disturbance", "method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
+__all__ = ["DIVERGED", "DivergenceError", "stop_at_divergence", "validate_disturbance", "method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
            "loop_jacobian", "numeric_jacobian", "simulate", "simulate_fixed_step", "simulate_switching",
            "simulate_unsolved"]

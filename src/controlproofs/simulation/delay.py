@@ -15,13 +15,17 @@ from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
-from .smooth import Trajectory, _initial_state, _values, compile_expression, compile_signal, sample_arcs
+from .smooth import Trajectory, _initial_state, _values, compile_expression, compile_signal, divergence, sample_arcs
 
 
 def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
                    disturbance=0.0, t_end: float = 10.0, samples: int = 201, rtol: float = 1e-10,
-                   atol: float = 1e-12) -> Trajectory:
-    """Integrate a loop with ``delays`` from the constant history ``x(t) = x0`` for ``t <= 0``."""
+                   atol: float = 1e-12, stop_above: float | None = None) -> Trajectory:
+    """Integrate a loop with ``delays`` from the constant history ``x(t) = x0`` for ``t <= 0``.
+
+    With ``stop_above``, the run stops in the interval where a state passes it in magnitude
+    and raises :class:`~controlproofs.simulation.DivergenceError` with the rows before.
+    """
     if len(loop.delays) != 1:
         raise ModelError(f"{loop.name}: the method of steps here takes exactly one delay, not {len(loop.delays)}")
     (y, x_of, lag), = loop.delays
@@ -50,8 +54,26 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
             raise SimulationError(f"{loop.name}: the method of steps failed at t = {start:.6g}: {sol.message}")
         nfev += sol.nfev
         pieces.append((start, stop, sol.sol))
+        if stop_above is not None and np.max(np.abs(sol.y)) > stop_above:
+            _diverged(loop, pieces, sol, start, stop, samples, t_end, stop_above, rtol, atol, nfev)
         previous = (lambda tm, s=sol.sol, a=start, prev=past: s(tm)[i] if tm >= a else prev(tm))
         state, start = sol.y[:, -1], stop
     ts = np.linspace(0.0, t_end, samples)
     Y = sample_arcs(pieces, ts, len(loop.states))
     return Trajectory(ts, tuple(s.name for s in loop.states), Y, "method of steps, DOP853", rtol, atol, nfev)
+
+
+def _diverged(loop, pieces, sol, start, stop, samples, t_end, bound, rtol, atol, nfev):
+    """Raise the divergence of the interval ``[start, stop]``: where, by bisection on its dense
+    output, the largest state passes ``bound``; the rows sampled before it."""
+    size = lambda tm: float(np.max(np.abs(sol.sol(tm))))  # noqa: E731
+    low, high = start, stop
+    for _ in range(60):
+        middle = (low + high) / 2
+        low, high = (middle, high) if size(middle) <= bound else (low, middle)
+    name = loop.states[int(np.argmax(np.abs(sol.sol(high))))].name
+    ts = np.linspace(0.0, t_end, samples)
+    ts = ts[ts < high]
+    partial = Trajectory(ts, tuple(s.name for s in loop.states), sample_arcs(pieces, ts, len(loop.states)),
+                         "method of steps, DOP853", rtol, atol, nfev)
+    raise divergence(partial, name, high)

@@ -81,6 +81,44 @@ class Trajectory:
         return "\n".join(rows) + "\n"
 
 
+#: Where a simulated state counts as diverged.
+DIVERGED = 1e12
+
+
+class DivergenceError(SimulationError):
+    """The trajectory left every bound; ``partial`` holds it up to there."""
+
+    def __init__(self, message: str, partial: Trajectory):
+        super().__init__(message)
+        self.partial = partial
+
+    def __reduce__(self):  # sent back from the process that simulated
+        return type(self), (str(self), self.partial)
+
+
+def divergence(partial: Trajectory, name: str, when: float) -> DivergenceError:
+    """The error of a run whose state ``name`` passed :data:`DIVERGED` at ``when``, with the rows before."""
+    return DivergenceError(f"the trajectory diverged: |{name}| passed {DIVERGED:g} at t = {when:.6g} (the loop is "
+                           "unstable at these parameters); rows stop there", partial)
+
+
+def stop_at_divergence(traj: Trajectory) -> Trajectory:
+    """``traj``, or the :class:`DivergenceError` of its rows up to the first sample where a state
+    passes :data:`DIVERGED` or is not finite (the crossing time interpolated in the logarithm)."""
+    size = np.abs(traj.y)
+    beyond = ~np.isfinite(size) | (size > DIVERGED)
+    if not beyond.any():
+        return traj
+    j = int(np.argmax(beyond.any(axis=0)))
+    i = int(np.argmax(beyond[:, j]))
+    when = float(traj.t[j])
+    if j > 0 and np.isfinite(size[i, j]) and size[i, j - 1] > 0:
+        a, b = np.log(size[i, j - 1]), np.log(size[i, j])
+        when = float(traj.t[j - 1] + (traj.t[j] - traj.t[j - 1]) * (np.log(DIVERGED) - a) / (b - a)) if b > a else when
+    partial = Trajectory(traj.t[:j], traj.names, traj.y[:, :j], traj.method, traj.rtol, traj.atol, traj.nfev)
+    raise divergence(partial, traj.names[i], when)
+
+
 def sample_arcs(arcs, ts: np.ndarray, n_states: int) -> np.ndarray:
     """States at times ``ts`` from ``(start, stop, interpolant)`` arcs (zero outside them)."""
     Y = np.zeros((n_states, len(ts)))
@@ -108,6 +146,11 @@ def compile_expression(expr: sp.Basic, symbols, vectorized: bool = False) -> Cal
 
 @functools.lru_cache(maxsize=1024)
 def _lambdify(expr: sp.Basic, symbols: tuple, vectorized: bool) -> Callable:
+    # lambdify matches symbols by name: a name without an argument would be left symbolic
+    missing = sorted({x.name for x in expr.free_symbols} - {getattr(a, "name", None) for a in symbols})
+    if missing:
+        raise ModelError(f"{expr} uses {', '.join(missing)}, which {'has' if len(missing) == 1 else 'have'} no value "
+                         "here")
     return sp.lambdify(list(symbols), expr, modules=_ARRAY if vectorized else _SCALAR)
 
 
