@@ -2,7 +2,7 @@
 
 100 cases through the toolkit's own entry points: symbolic decisions (``simplify``, ``expand``,
 ``solve`` that run away), derivations of one's own (SymPy work, a loop that swallows the alarm,
-a regular expression that holds the interpreter in C, memory that grows), derivation files whose
+an eigenvalue problem that holds the interpreter in LAPACK, memory that grows), derivation files whose
 import never ends, and simulations that never finish. Two busy processes load both cores the
 whole time. For each case the time to the answer is measured against its limit plus the grace;
 the figures printed are the worst overrun past ``limit + grace`` (the goal: none) and the peak
@@ -47,7 +47,7 @@ def _derivation_cases(limit):
     bodies = {
         "derivation: simplify": lambda: sp.simplify(sp.Add(*[sp.sin(y * i) ** i for i in range(1, 80)])),
         "derivation: swallows the alarm": _swallow,
-        "derivation: regex in C": lambda: __import__("re").match(r"(a*)*b", "a" * 40),
+        "derivation: LAPACK in C": _lapack,
         "derivation: memory grows": _grow,
     }
     for name, body in bodies.items():
@@ -74,6 +74,12 @@ def _swallow():
             busy()
         except BaseException:  # noqa: BLE001 - this case swallows every alarm on purpose
             pass
+
+
+def _lapack():
+    import numpy as np
+
+    return np.linalg.eigvals(np.random.default_rng(0).random((2500, 2500)))  # seconds in C, no bytecode
 
 
 def _grow():

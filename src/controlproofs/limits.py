@@ -39,6 +39,8 @@ SIMULATION_SECONDS = 20.0
 ANSWER_SECONDS = 60.0
 #: Seconds a bounded piece of work gets past its limit to answer the alarm before it is killed.
 GRACE_SECONDS = 2.0
+#: Seconds of the grace given to a child to write its stack before it is killed.
+STACK_SECONDS = 0.3
 #: Bytes of memory a bounded piece of work may take beyond what its parent process holds.
 MEMORY_BYTES = 1536 * 2 ** 20
 
@@ -338,9 +340,10 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
         os.close(write_fd)
         status = None
         try:
-            body = _read_all(read_fd, time.monotonic() + seconds + grace)
+            # the stack is asked for within the grace, so that the kill comes at limit + grace
+            body = _read_all(read_fd, time.monotonic() + seconds + max(grace - STACK_SECONDS, grace / 2))
             if body is None:  # it did not answer its alarm: ask for its stack, then kill it
-                _ask_for_stack(pid, dump)
+                _ask_for_stack(pid, dump, STACK_SECONDS)
             status = _reap(pid, kill=body is None)
         except BaseException:  # interrupted, or an outer limit: the child goes with us
             _reap(pid, kill=True)

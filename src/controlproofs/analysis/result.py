@@ -57,7 +57,12 @@ def names_in(*context) -> set:
     """The symbol names that ``context`` uses: expressions, and closed loops or plants (their
     states, parameters, disturbance and right-hand sides)."""
     names = set()
+    context = list(context)
+    context += [part for item in context for part in (getattr(item, "plant", None), getattr(item, "law", None)) if part]
     for item in context:
+        if hasattr(item, "control") and hasattr(item, "integrals"):  # a law
+            names |= {x.name for x in item.parameters} | {z.name for z, _ in item.integrals}
+            continue
         if hasattr(item, "states") and hasattr(item, "rhs"):
             extra = [getattr(item, "disturbance", None), getattr(item, "input", None)]
             exprs = list(item.states) + list(item.rhs) + list(getattr(item, "parameters", ())) + [e for e in extra if e]

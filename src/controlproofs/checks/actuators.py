@@ -12,7 +12,7 @@ from ..model import t
 from ..simulation import compile_expression, control_along, simulate, simulate_delay, simulate_fixed_step, \
     simulate_switching
 from ..analysis.conditions import relational_atoms
-from .base import Measurement, NumericCheck, candidate_value
+from .base import Measurement, NumericCheck, candidate_value, values_at
 
 
 def _sigma_fn(sigma, loop):
@@ -164,8 +164,7 @@ class LayerInvariance(NumericCheck):
                 R = candidate_value(candidate, p).real
                 claimed, margin = abs(x1) < R, abs(abs(x1) - R) / max(R, 1e-12)
             else:
-                point = {s: p.get(s.name, {self.position.name: x1, self.velocity.name: x2}.get(s.name))
-                         for s in candidate.free_symbols}
+                point = values_at(candidate, {**p, self.position.name: x1, self.velocity.name: x2})
                 claimed = bool(candidate.subs(point))
                 margin = min((abs(float((r.lhs - r.rhs).subs(point))) /
                               max(abs(float(r.lhs.subs(point))) + abs(float(r.rhs.subs(point))), 1e-12)

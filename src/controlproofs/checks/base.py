@@ -86,6 +86,22 @@ def rel_error(measured: float, claimed: float) -> float:
     return abs(measured - claimed) / max(abs(measured), 1e-12)
 
 
+def values_at(expr, values) -> dict:
+    """``{symbol: value}`` for every free symbol of ``expr``, from ``values`` (by name).
+
+    Raises
+    ------
+    ModelError
+        When a symbol has no value there (an answer using a name the check cannot give a value).
+    """
+    expr = sp.sympify(expr)
+    missing = sorted(s.name for s in expr.free_symbols if values.get(s.name) is None)
+    if missing:
+        raise ModelError(f"{expr} uses {', '.join(missing)}, which {'has' if len(missing) == 1 else 'have'} no "
+                         "value here")
+    return {s: values[s.name] for s in expr.free_symbols}
+
+
 def candidate_value(expr, params) -> complex:
     """A candidate constant evaluated at a parameter draw (by name).
 

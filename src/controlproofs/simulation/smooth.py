@@ -96,27 +96,25 @@ class DivergenceError(SimulationError):
         return type(self), (str(self), self.partial)
 
 
-def divergence(partial: Trajectory, name: str, when: float) -> DivergenceError:
-    """The error of a run whose state ``name`` passed :data:`DIVERGED` at ``when``, with the rows before."""
-    return DivergenceError(f"the trajectory diverged: |{name}| passed {DIVERGED:g} at t = {when:.6g} (the loop is "
-                           "unstable at these parameters); rows stop there", partial)
+def divergence(partial: Trajectory, name: str, when: float, after: float | None = None) -> DivergenceError:
+    """The error of a run whose state ``name`` passed :data:`DIVERGED` at ``when`` (or between
+    the samples at ``after`` and ``when``), with the rows before."""
+    at = f"at t = {when:.6g}" if after is None else f"between t = {after:.6g} and t = {when:.6g}"
+    return DivergenceError(f"the trajectory diverged: |{name}| passed {DIVERGED:g} {at} (the loop is unstable at "
+                           "these parameters); rows stop there", partial)
 
 
 def stop_at_divergence(traj: Trajectory) -> Trajectory:
     """``traj``, or the :class:`DivergenceError` of its rows up to the first sample where a state
-    passes :data:`DIVERGED` or is not finite (the crossing time interpolated in the logarithm)."""
+    passes :data:`DIVERGED` or is not finite."""
     size = np.abs(traj.y)
     beyond = ~np.isfinite(size) | (size > DIVERGED)
     if not beyond.any():
         return traj
     j = int(np.argmax(beyond.any(axis=0)))
     i = int(np.argmax(beyond[:, j]))
-    when = float(traj.t[j])
-    if j > 0 and np.isfinite(size[i, j]) and size[i, j - 1] > 0:
-        a, b = np.log(size[i, j - 1]), np.log(size[i, j])
-        when = float(traj.t[j - 1] + (traj.t[j] - traj.t[j - 1]) * (np.log(DIVERGED) - a) / (b - a)) if b > a else when
     partial = Trajectory(traj.t[:j], traj.names, traj.y[:, :j], traj.method, traj.rtol, traj.atol, traj.nfev)
-    raise divergence(partial, traj.names[i], when)
+    raise divergence(partial, traj.names[i], float(traj.t[j]), float(traj.t[j - 1]) if j else None)
 
 
 def sample_arcs(arcs, ts: np.ndarray, n_states: int) -> np.ndarray:

@@ -1,0 +1,118 @@
+"""Limits that always hold: work that ignores its alarm is killed within the grace and named;
+memory is bounded; the limits nest, survive a fork, and give back values and errors as they were."""
+
+from __future__ import annotations
+
+import os
+import time
+
+import pytest
+import sympy as sp
+
+from controlproofs.limits import GRACE_SECONDS, LimitError, run_bounded, step_of_dump, time_limit
+
+needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="the killable limit needs fork")
+
+
+def _busy():
+    while True:
+        sum(range(1000))
+
+
+def _swallows():
+    while True:
+        try:
+            _busy()
+        except BaseException:  # noqa: BLE001 - swallows every alarm on purpose
+            pass
+
+
+def _lapack_in_c():
+    import numpy as np
+
+    return np.linalg.eigvals(np.random.default_rng(0).random((2500, 2500)))  # seconds in LAPACK, no bytecode
+
+
+def _grows():
+    chunks = []
+    while True:
+        chunks.append(bytearray(50_000_000))
+
+
+def _raises():
+    raise KeyError("mine")
+
+
+def _nested():
+    return run_bounded(lambda: run_bounded(sum, [1, 2], seconds=5, what="inner"), seconds=5, what="middle")
+
+
+def _stale_limits():
+    # a child of a process inside a limit starts with no limit of its own
+    with time_limit(0.5, "the child's own"):
+        _busy()
+
+
+@needs_fork
+@pytest.mark.parametrize("work,message", [
+    (_busy, r"took longer than 1 s; stopped in _busy \(test_limits.py:\d+\)$"),
+    (_swallows, r"stopped in _busy \(test_limits.py:\d+\) \(it did not answer the time limit, so it was killed\)"),
+    (_lapack_in_c, r"stopped in eigvals \(_linalg.py:\d+\) \(it did not answer the time limit"),
+])
+def test_runaway_work_is_stopped_within_the_grace_and_named(work, message):
+    start = time.monotonic()
+    with pytest.raises(LimitError, match=message):
+        run_bounded(work, seconds=1.0, what="the work")
+    assert time.monotonic() - start < 1.0 + GRACE_SECONDS + 3.0
+
+
+@needs_fork
+def test_memory_that_grows_is_stopped():
+    with pytest.raises(LimitError, match="needed more than .* GiB of memory"):
+        run_bounded(_grows, seconds=60, what="growing", memory=300 * 2 ** 20)
+
+
+@needs_fork
+def test_values_and_errors_come_back_as_they_were():
+    assert run_bounded(sp.expand, (sp.Symbol("x") + 1) ** 2, seconds=10, what="x") == sp.Symbol("x") ** 2 + 2 * sp.Symbol("x") + 1
+    with pytest.raises(KeyError, match="mine"):
+        run_bounded(_raises, seconds=10, what="raising")
+    assert run_bounded(_nested, seconds=10, what="outer") == 3
+    assert run_bounded(lambda: (lambda: 7), seconds=10, what="a lambda")() == 7  # unpicklable: computed here
+
+
+@needs_fork
+def test_a_child_inside_a_limit_gets_limits_of_its_own():
+    with time_limit(30, "the parent's"):
+        start = time.monotonic()
+        with pytest.raises(LimitError, match="the child's own took longer than 0.5 s"):
+            run_bounded(_stale_limits, seconds=20, what="the child")
+        assert time.monotonic() - start < 10
+
+
+def test_an_in_process_limit_still_names_its_step():
+    with pytest.raises(LimitError, match=r"a sum took longer than 0.3 s; stopped in _busy"):
+        with time_limit(0.3, "a sum"):
+            _busy()
+
+
+def test_a_faulthandler_dump_names_the_sympy_step_and_its_caller():
+    dump = ('Thread 0x00007f (most recent call first):\n'
+            '  File "/venv/lib/python3.11/site-packages/sympy/core/expr.py", line 9 in _eval_is_zero\n'
+            '  File "/venv/lib/python3.11/site-packages/sympy/simplify/simplify.py", line 7 in simplify\n'
+            '  File "/home/me/course/motor.py", line 21 in derive_motor\n'
+            '  File "/venv/lib/python3.11/site-packages/controlproofs/limits.py", line 3 in _child\n')
+    assert step_of_dump(dump) == "sympy's simplify, called by derive_motor (motor.py:21)"
+    assert step_of_dump("garbage") == ""
+
+
+@needs_fork
+def test_a_runaway_decision_is_unproved_not_a_hang():
+    from controlproofs.symbolic import Comparison, Symbolic, decide
+
+    x = sp.Symbol("x", positive=True)
+    heavy = sp.Add(*[sp.sin(x * i) ** i for i in range(1, 60)])
+    start = time.monotonic()
+    decision = decide(heavy, sp.Integer(0), Comparison.EXPRESSION, [], seconds=0.5)
+    assert decision.status is Symbolic.UNPROVED and "could not decide within 0.5 s" in decision.reason
+    assert time.monotonic() - start < 0.5 + GRACE_SECONDS + 3.0

@@ -1,0 +1,269 @@
+"""The notes folder: nothing a user owns is deleted or lost, modes are kept, an interrupted swap
+is repaired, and an output that cannot be written is found before the work."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import stat
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from controlproofs import cli, notes, notes_folder
+from controlproofs.errors import InputError
+
+
+def notes_files(pages: dict) -> dict:
+    """A build's files (``{path: bytes}``) with the manifest a build writes."""
+    files = {path: text.encode() for path, text in pages.items()}
+    manifest = {"generator": notes_folder.GENERATOR, "files": {p: hashlib.sha256(b).hexdigest() for p, b in files.items()}}
+    return {**files, notes_folder.MANIFEST: json.dumps(manifest).encode()}
+
+
+def tree(folder: Path) -> dict:
+    return {p.relative_to(folder).as_posix(): (p.read_bytes() if p.is_file() else None)
+            for p in sorted(folder.rglob("*"))}
+
+
+def mode(path: Path) -> int:
+    return stat.S_IMODE(path.stat().st_mode)
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """A notes build that fails if it gets as far as collecting: the refusal came first."""
+    def boom(*args, **kwargs):
+        raise AssertionError("the build started work before refusing its output")
+
+    monkeypatch.setattr(notes, "collect", boom)
+
+
+def run(capsys, *argv):
+    code = cli.main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+# --- a folder that is not ours is never replaced ----------------------------------------------------
+
+
+def test_a_browser_extension_with_a_manifest_is_refused_and_kept(tmp_path, capsys, no_work):
+    ext = tmp_path / "ext"
+    (ext / "icons").mkdir(parents=True)
+    (ext / "manifest.json").write_text('{"manifest_version": 3}')
+    (ext / "background.js").write_text("js")
+    before = tree(ext)
+    code, out, err = run(capsys, "notes", "--format", "md", "--out", str(ext))
+    assert code == 2 and out == "" and "no manifest.json written by controlproofs" in err
+    assert tree(ext) == before
+
+
+@pytest.mark.parametrize("manifest", [
+    '{"generator": "controlproofs notes"}',  # no list of files
+    '{"generator": "controlproofs notes", "files": {"../outside.txt": "0"}}',  # a path out of the folder
+    '{"generator": "controlproofs notes", "files": {"/etc/passwd": "0"}}',
+    '{"generator": "something else", "files": {}}',
+    '[1, 2]', 'not json', '',
+])
+def test_a_manifest_that_is_not_a_builds_own_is_not_trusted(tmp_path, manifest, no_work, capsys):
+    folder = tmp_path / "site"
+    folder.mkdir()
+    (folder / "manifest.json").write_text(manifest)
+    (folder / "page.html").write_text("mine")
+    assert notes_folder.read_manifest(folder) is None
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(folder))
+    assert code == 2 and (folder / "page.html").read_text() == "mine"
+
+
+@pytest.mark.parametrize("where", ["root", "home", "cwd", "parent of cwd"])
+def test_places_no_build_may_replace_are_refused(tmp_path, monkeypatch, capsys, no_work, where):
+    (tmp_path / "work" / "deep").mkdir(parents=True)
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    (tmp_path / "home").mkdir()
+    monkeypatch.chdir(tmp_path / "work" / "deep")
+    target = {"root": "/", "home": str(tmp_path / "home"), "cwd": ".", "parent of cwd": ".."}[where]
+    code, out, err = run(capsys, "notes", "--format", "md", "--out", target)
+    assert code == 2 and out == "" and "give a folder of its own" in err
+
+
+def test_check_refuses_a_folder_that_is_not_notes_at_once(tmp_path, capsys, no_work):
+    code, _, err = run(capsys, "notes", "--check", "--out", "/")
+    assert code == 2 and "root of the file system" in err
+    (tmp_path / "plain").mkdir()
+    (tmp_path / "plain" / "a.txt").write_text("x")
+    code, _, err = run(capsys, "notes", "--check", "--out", str(tmp_path / "plain"))
+    assert code == 2 and "holds no notes built by controlproofs" in err
+    code, _, err = run(capsys, "notes", "--check", "--out", str(tmp_path / "missing"))
+    assert code == 2 and "does not exist" in err
+
+
+# --- the user's files in notes are kept ------------------------------------------------------------
+
+
+def test_the_users_files_survive_a_rebuild_and_are_not_differences(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one", "figures/a.svg": "<svg/>"}), out)
+    (out / "CNAME").write_text("notes.example.org\n")
+    (out / ".nojekyll").write_text("")
+    (out / "figures" / "mine.png").write_bytes(b"png")
+    (out / "extra" / "deep").mkdir(parents=True)
+    (out / "extra" / "deep" / "x.txt").write_text("x")
+    (out / "empty").mkdir()
+    (out / "link").symlink_to("CNAME")
+    again = notes_files({"index.md": "two", "figures/b.svg": "<svg/>"})
+    notes_folder.write(again, out)
+    assert (out / "index.md").read_text() == "two"
+    assert not (out / "figures" / "a.svg").exists()  # written by the old build, no longer by this one
+    assert (out / "CNAME").read_text() == "notes.example.org\n" and (out / ".nojekyll").exists()
+    assert (out / "figures" / "mine.png").read_bytes() == b"png"
+    assert (out / "extra" / "deep" / "x.txt").read_text() == "x" and (out / "empty").is_dir()
+    assert os.readlink(out / "link") == "CNAME"
+    assert notes_folder.differences(again, out) == []
+
+
+def test_a_new_page_that_would_overwrite_a_users_file_is_refused_before_writing(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one"}), out)
+    (out / "new.md").write_text("the user's")
+    before = tree(out)
+    with pytest.raises(InputError, match="would replace your file 'new.md'"):
+        notes_folder.write(notes_files({"index.md": "one", "new.md": "generated"}), out)
+    assert tree(out) == before
+    assert [p.name for p in tmp_path.iterdir()] == ["notes"]
+
+
+def test_check_reports_stale_generated_files_but_not_the_users(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one", "old.md": "old"}), out)
+    (out / "mine.txt").write_text("mine")
+    diff = notes_folder.differences(notes_files({"index.md": "one"}), out)
+    assert ("extra", "old.md") in diff and not any(path == "mine.txt" for _, path in diff)
+
+
+# --- modes ---------------------------------------------------------------------------------------------
+
+
+def test_a_replaced_folder_and_files_keep_their_modes(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one", "figures/a.svg": "x"}), out)
+    os.chmod(out, 0o755)
+    os.chmod(out / "index.md", 0o640)
+    os.chmod(out / "figures", 0o750)
+    notes_folder.write(notes_files({"index.md": "two", "figures/a.svg": "y"}), out)
+    assert mode(out) == 0o755 and mode(out / "index.md") == 0o640 and mode(out / "figures") == 0o750
+
+
+def test_new_notes_follow_the_umask(tmp_path):
+    script = ("import os, sys; os.umask(0o027); from pathlib import Path; from controlproofs import notes_folder; "
+              "sys.path.insert(0, %r); from test_notes_folder import notes_files; "
+              "notes_folder.write(notes_files({'index.md': 'x', 'figures/a.svg': 'y'}), Path(%r))"
+              % (str(Path(__file__).parent), str(tmp_path / "new")))
+    subprocess.run([sys.executable, "-c", script], check=True)
+    new = tmp_path / "new"
+    assert mode(new) == 0o750 and mode(new / "index.md") == 0o640 and mode(new / "figures") == 0o750
+
+
+def test_grade_results_follow_the_umask_and_keep_a_replaced_files_mode(tmp_path):
+    from controlproofs.files import write_atomic
+
+    out = tmp_path / "results.csv"
+    out.write_text("old")
+    os.chmod(out, 0o664)
+    write_atomic(out, "new")
+    assert mode(out) == 0o664 and out.read_text() == "new"
+    script = f"import os; os.umask(0o022); from controlproofs.files import write_atomic; write_atomic({str(tmp_path / 'fresh.csv')!r}, 'x')"
+    subprocess.run([sys.executable, "-c", script], check=True)
+    assert mode(tmp_path / "fresh.csv") == 0o644
+
+
+# --- an interrupted swap is undone or repaired -------------------------------------------------------
+
+
+def test_an_interrupt_between_the_two_renames_puts_the_old_notes_back(tmp_path, monkeypatch):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "old"}), out)
+    (out / "CNAME").write_text("kept")
+    before = tree(out)
+    monkeypatch.setattr(notes_folder, "_exchange", lambda a, b: False)  # a system without renameat2
+    real = os.replace
+    calls = []
+
+    def interrupted(src, dst):
+        calls.append((src, dst))
+        if len(calls) == 2:  # the new notes into place: interrupted
+            raise KeyboardInterrupt
+        return real(src, dst)
+
+    monkeypatch.setattr(notes_folder.os, "replace", interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        notes_folder.write(notes_files({"index.md": "new"}), out)
+    monkeypatch.setattr(notes_folder.os, "replace", real)
+    assert tree(out) == before
+
+
+def test_notes_left_in_a_hidden_folder_are_restored_by_the_next_build(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "old"}), out)
+    hidden = tmp_path / ".notes.old-abc123"
+    hidden.mkdir()
+    os.replace(out, hidden / "notes")  # what a kill between the two renames leaves
+    (tmp_path / ".notes.partial-xyz").mkdir()
+    (tmp_path / ".notes.partial-xyz" / notes_folder.PARTIAL_MARK).write_text("")
+    (tmp_path / ".notes.old-users").mkdir()  # not ours: left alone
+    (tmp_path / ".notes.old-users" / "x").write_text("x")
+    notes_folder.validate_out(out)  # before any work
+    assert (out / "index.md").read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".notes.old-users", "notes"]
+
+
+def test_the_cli_build_keeps_a_folders_mode(tmp_path, capsys):
+    out = tmp_path / "site"
+    out.mkdir()
+    os.chmod(out, 0o755)
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    assert code == 0, err
+    assert mode(out) == 0o755 and mode(out / "index.md") == 0o666 & ~_umask()
+
+
+def _umask() -> int:
+    current = os.umask(0)
+    os.umask(current)
+    return current
+
+
+# --- an output that cannot be written is found before the work ---------------------------------------
+
+
+@pytest.fixture
+def read_only(tmp_path):
+    """A folder nothing can be written in, even by root (an immutable one), else a skip."""
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    if os.geteuid() != 0:
+        os.chmod(folder, 0o555)
+        yield folder
+        os.chmod(folder, 0o755)
+        return
+    if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
+        pytest.skip("running as root without chattr: no folder is read-only")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+
+
+def test_notes_into_a_folder_that_cannot_be_written_are_refused_first(read_only, capsys, no_work):
+    code, out, err = run(capsys, "notes", "--format", "md", "--out", str(read_only / "new"))
+    assert code == 2 and out == "" and "cannot be written" in err
+
+
+def test_notes_under_a_file_are_refused_first(tmp_path, capsys, no_work):
+    (tmp_path / "afile").write_text("x")
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(tmp_path / "afile" / "new"))
+    assert code == 2 and "is a file, not a folder" in err
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", "")
+    assert code == 2 and "give a folder" in err
