@@ -10,7 +10,7 @@ from sympy.physics.control import Feedback, TransferFunction
 import controlproofs as cp
 from controlproofs import Law, Plant, close_loop, rate
 from controlproofs.analysis.linear import derive_characteristic_polynomial, s
-from controlproofs.bridge import _linear_parts
+from controlproofs.bridge import linear_parts
 from controlproofs.claims import claim_rng, draw_parameters
 from controlproofs.errors import InputError, ModelError
 from controlproofs.registry import find_claims
@@ -20,7 +20,7 @@ def _linear_claims():
     out, seen = [], set()
     for claim in find_claims():
         try:
-            _linear_parts(claim.loop)
+            linear_parts(claim.loop)
         except ModelError:
             continue
         if claim.loop not in seen:

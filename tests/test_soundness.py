@@ -34,7 +34,7 @@ def _truth(cond, point):
 @hypothesis.settings(max_examples=120, deadline=None)
 @hypothesis.given(conditions, conditions)
 def test_condition_decisions_are_sound(c1, c2):
-    decision = decide(c1, c2, Comparison.CONDITION, POINTS[:12], admissible=lambda p: p.get(k, 1) > 0)
+    decision = decide(c1, c2, Comparison.CONDITION, POINTS[:12], admissible=lambda p: p.get(k, 1) > 0, isolated=False)
     if decision.status is Symbolic.PROVED:
         for point in POINTS:
             assert _truth(c1, point) == _truth(c2, point), (c1, c2, point)
@@ -53,7 +53,7 @@ expressions = st.recursive(terms, lambda ch: st.one_of(st.builds(lambda x, y: x 
 @hypothesis.settings(max_examples=120, deadline=None)
 @hypothesis.given(expressions, expressions)
 def test_expression_decisions_are_sound(e1, e2):
-    decision = decide(e1, e2, Comparison.EXPRESSION, POINTS[:12])
+    decision = decide(e1, e2, Comparison.EXPRESSION, POINTS[:12], isolated=False)
     if decision.status is Symbolic.PROVED:
         for point in POINTS:
             assert sp.simplify((e1 - e2).subs(point)) == 0, (e1, e2, point)

@@ -11,7 +11,9 @@ analyses (``derive_*``, ``bound_*``, ``reduce_*``) return results with their pro
 (True, 'proved', 'passed')
 
 Importing the package is cheap: each name is imported from its module on first use (PEP 562), so
-``controlproofs list`` and the cached notes build never load SciPy or matplotlib.
+``controlproofs list`` and the cached notes build never load SciPy or matplotlib. ``Plant`` and
+``ClosedLoop`` are handed out by :mod:`controlproofs.bridge`, which adds its conversions to them
+as methods (the model itself does not know the bridge).
 """
 
 from __future__ import annotations
@@ -26,8 +28,8 @@ _EXPORTS = {
     ".analysis.bounds": ("bound_ultimate", "bound_ultimate_lyapunov",),
     ".analysis.coordinates": ("derive_energy", "derive_limits", "derive_modal_coordinates", "derive_polar",
                               "rate_along",),
-    ".bridge": ("plant_from_state_space", "plant_from_transfer_function", "state_space", "to_control",
-                "transfer_function",),
+    ".bridge": ("ClosedLoop", "Plant", "close_loop", "compensator", "dc_gain", "feedback", "parallel", "pid", "plant_from_state_space",
+                "plant_from_transfer_function", "series", "state_space", "to_control", "transfer_function",),
     ".analysis.linear": ("classify_stability", "derive_characteristic_polynomial", "derive_eigenvalue_series",
                          "derive_eigenvalues", "derive_hurwitz", "derive_second_order_form", "routh_array", "s",),
     ".analysis.signals": ("derive_noise_through_law", "sinusoid_amplitude",),
@@ -48,7 +50,7 @@ _EXPORTS = {
                 "make_claim", "quantity",),
     ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),
     ".expressions": ("parse_expression",),
-    ".model": ("ClosedLoop", "Law", "Plant", "Step", "close_loop", "delayed", "rate", "t",),
+    ".model": ("Law", "Step", "delayed", "rate", "t",),
     ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
                    "pole_locus", "steady_amplitude", "time_responses",),

@@ -24,6 +24,7 @@ from .analysis.conditions import describe, positives_of
 from .analysis.linear import s as laplace_s
 from .analysis.reduction import initial_value
 from .analysis.result import Result
+from . import bridge  # noqa: F401  (the loop a claim holds offers the bridge's conversions as methods)
 from .checks import Measurement, NumericCheck
 from .checks.base import condition_at, near_boundary
 from .draws import DEFAULT_DRAWS, DEFAULT_SEED, MAX_DRAWS, validate_run  # noqa: F401

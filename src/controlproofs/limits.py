@@ -206,10 +206,16 @@ def _cap_memory(extra: int | None) -> None:
         resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
 
 
+#: Set in a bounded child: work bounded inside it runs in that child under its own alarm, the
+#: child's kill backing every limit inside it (a fork per nested step would cost more than the step).
+_IN_CHILD = [False]
+
+
 def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dumps) -> None:
     """In the forked child: run, send ``(ok, value)`` back, and end without running any cleanup
     of the parent's (``os._exit``)."""
     code = 0
+    _IN_CHILD[0] = True
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent is told and ends this child
         for sig in (signal.SIGTERM, signal.SIGHUP):
@@ -309,7 +315,8 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     """``fn(*args, **kwargs)``, in a forked child limited to ``seconds`` and ``memory`` bytes
     beyond the parent's: its value, or the exception it raised (of its own type). A child that
     does not answer within ``seconds + grace`` is killed, and :class:`LimitError` names where its
-    stack stood. A value that cannot be pickled back (with ``dumps``, by default
+    stack stood. Inside a bounded child, work runs there under its alarm (the child's own kill
+    backs it). A value that cannot be pickled back (with ``dumps``, by default
     :func:`pickle.dumps`) is computed again in this process under :func:`time_limit`, having been
     shown to end in time, unless ``in_process_fallback`` is False.
 
@@ -323,7 +330,7 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     >>> run_bounded(sum, [1, 2, 3], seconds=5, what="a sum")
     6
     """
-    if not can_fork():
+    if not can_fork() or _IN_CHILD[0]:
         with time_limit(seconds, what):
             return fn(*args, **kwargs)
     import tempfile

@@ -1,11 +1,16 @@
 """Plants, control laws and the closed loop that substitution makes of them.
 
-A :class:`Plant` is ``x' = f(x, u, d)`` with named states, one input ``u`` and one disturbance
-``d``. A :class:`Law` gives ``u`` as an expression of the states, of their rates (the symbol
-``rate(v)``, printed ``v_dot``) and of integrals of them (each a new state). :func:`close_loop`
-substitutes the law into the plant, adds the integrator states, and solves an algebraic loop
-(a law that uses ``v'`` on a plant whose ``v'`` depends on ``u``) for the rates, recording each
-move as a :class:`Step` and the condition under which the loop can be solved.
+A :class:`Plant` is ``x' = f(x, u, d)`` with named states, one input ``u``, one disturbance
+``d`` and named outputs ``y = h(x, u, d)`` (a state space's ``C x + D u``). A :class:`Law` gives
+``u`` as an expression of the states, the outputs, their rates (the symbol ``rate(v)``, printed
+``v_dot``), integrals of them (each a new state) and reference inputs. :func:`close_loop`
+substitutes the law into the plant, adds the integrator states, and solves the algebraic loops
+(a law on an output that depends on ``u`` directly; a law that uses ``v'`` on a plant whose ``v'``
+depends on ``u``), recording each move as a :class:`Step` and the condition under which the loop
+can be solved.
+
+The model knows no other tool: conversions from and to ``sympy.physics.control`` and
+python-control are :mod:`controlproofs.bridge`, the layer above.
 """
 
 from __future__ import annotations
@@ -29,6 +34,12 @@ class Step:
     expr: sp.Basic | None = None
 
 
+def _equation(lhs, rhs) -> sp.Eq:
+    """``lhs = rhs`` as a step shows it: never decided (deciding a large equation costs more than
+    the step)."""
+    return sp.Eq(lhs, rhs, evaluate=False)
+
+
 def rate(x: sp.Symbol) -> sp.Symbol:
     """The symbol that stands for ``x'`` in a law or an equation, named ``x_dot``.
 
@@ -43,6 +54,20 @@ def _check_declared(what: str, exprs, declared: set) -> None:
     if undeclared:
         names = ", ".join(sorted(s.name for s in undeclared))
         raise ModelError(f"{what} uses undeclared symbol(s) {names}; declare them as states or parameters")
+
+
+def _check_distinct(what: str, groups) -> None:
+    """Every name once across ``groups`` (``(kind, symbols)``): two symbols of one name would be
+    merged by any printer and parser, and a state named like a parameter is no state."""
+    seen = {}
+    for kind, symbols in groups:
+        for x in symbols:
+            if not isinstance(x, sp.Symbol):
+                raise ModelError(f"{what}: the {kind} {x!r} is not a symbol")
+            if x.name in seen:
+                other = seen[x.name]
+                raise ModelError(f"{what}: the name {x.name} is given twice ({other} and {kind}); give each its own")
+            seen[x.name] = kind
 
 
 @dataclass(frozen=True)
@@ -61,6 +86,12 @@ class Plant:
         The plant's constants, with their assumptions (``m`` positive, ...).
     name : str
         A short description used in the proof steps.
+    outputs : tuple of (Symbol, Expr)
+        Named outputs ``y = h(x, u, d)``; a law may use an output and its rate. An output may be
+        a state itself (``(y, y)``: a transfer function's realisation whose first state is its
+        output). None declared: the states are what is measured.
+    steps : tuple of Step
+        How the plant was made (a realisation, an interconnection), shown before the loop's.
     """
 
     states: tuple
@@ -69,38 +100,43 @@ class Plant:
     disturbance: sp.Symbol
     parameters: tuple = ()
     name: str = "plant"
+    outputs: tuple = ()
+    steps: tuple = field(default=(), compare=False)
 
     def __post_init__(self):
         if len(self.states) != len(self.rhs):
             raise ModelError(f"{self.name}: {len(self.states)} states but {len(self.rhs)} right-hand sides")
+        measured = [y for y, _ in self.outputs if y not in self.states]
+        _check_distinct(self.name, [("state", self.states), ("input", (self.input,)),
+                                    ("disturbance", (self.disturbance,)), ("parameter", self.parameters),
+                                    ("output", measured)])
         declared = set(self.states) | {self.input, self.disturbance} | set(self.parameters)
         _check_declared(self.name, self.rhs, declared)
+        for y, h in self.outputs:
+            _check_declared(f"{self.name}: the output {y}", (h,), declared)
+            if y in self.states and sp.sympify(h) != y:
+                raise ModelError(f"{self.name}: the output {y} is a state, so it is {y} itself, not {h}")
+
+    def output(self, name) -> tuple:
+        """``(y, h)``: the output named ``name`` (a name or the symbol) and its expression."""
+        for y, h in self.outputs:
+            if y == name or y.name == name:
+                return y, h
+        known = ", ".join(y.name for y, _ in self.outputs) or "none (the states are measured)"
+        raise ModelError(f"{self.name} has no output {name!r}; its outputs: {known}")
 
     def substitute(self, values: Mapping[sp.Symbol, sp.Expr]) -> "Plant":
         """The plant with some parameters replaced (``m = 1``); they leave ``parameters``."""
         rhs = tuple(sp.sympify(f).subs(values) for f in self.rhs)
+        outputs = tuple((y, sp.sympify(h).subs(values)) for y, h in self.outputs)
         params = tuple(p for p in self.parameters if p not in values)
         extra = set().union(*(sp.sympify(v).free_symbols for v in values.values())) - set(params)
         extra -= set(self.states) | {self.input, self.disturbance, t}
-        return Plant(self.states, rhs, self.input, self.disturbance, params + tuple(sorted(extra, key=str)), self.name)
+        return Plant(self.states, rhs, self.input, self.disturbance, params + tuple(sorted(extra, key=str)), self.name,
+                     outputs, self.steps)
 
     def equations(self) -> tuple:
-        return tuple(sp.Eq(rate(x), f) for x, f in zip(self.states, self.rhs))
-
-    @classmethod
-    def from_transfer_function(cls, G, **options) -> "Plant":
-        """The plant ``Y = G (U + D)`` of a ``sympy.physics.control`` or python-control transfer
-        function, or a SymPy expression in ``s``; see :func:`controlproofs.bridge.plant_from_transfer_function`."""
-        from .bridge import plant_from_transfer_function
-
-        return plant_from_transfer_function(G, **options)
-
-    @classmethod
-    def from_state_space(cls, A, B=None, C=None, D=None, **options) -> "Plant":
-        """The plant ``x' = A x + B (u + d)``; see :func:`controlproofs.bridge.plant_from_state_space`."""
-        from .bridge import plant_from_state_space
-
-        return plant_from_state_space(A, B, C, D, **options)
+        return tuple(_equation(rate(x), f) for x, f in zip(self.states, self.rhs))
 
 
 @dataclass(frozen=True)
@@ -119,6 +155,11 @@ class Law:
         A short description used in the proof steps.
     delays : tuple of (Symbol, Symbol, Symbol)
         Each ``(y, x, h)`` makes ``y`` stand for ``x(t - h)`` in the law (see :func:`delayed`).
+    inputs : tuple of Symbol
+        Reference inputs (``r``): signals from outside the loop, constant in a simulation (given
+        as parameters), and inputs of its transfer functions.
+    steps : tuple of Step
+        How the law was made (a compensator's realisation), shown after the law.
     """
 
     control: sp.Expr
@@ -126,6 +167,8 @@ class Law:
     integrals: tuple = ()
     name: str = "control law"
     delays: tuple = ()
+    inputs: tuple = ()
+    steps: tuple = field(default=(), compare=False)
 
 
 @dataclass(frozen=True)
@@ -135,7 +178,8 @@ class ClosedLoop:
     ``control`` is ``u`` along the loop, in the states and ``d``. ``solvable`` is the condition on
     the parameters under which the algebraic loop (if any) has a solution; ``True`` when there was
     none. ``steps`` are the moves that built it. ``plant`` and ``law`` are kept so that a numeric
-    check can evaluate the loop without the symbolic solution.
+    check can evaluate the loop without the symbolic solution. ``outputs`` are the plant's outputs
+    along the loop (in the states, ``d`` and the references), ``inputs`` the law's references.
     """
 
     states: tuple
@@ -149,10 +193,12 @@ class ClosedLoop:
     steps: tuple = field(default=(), compare=False)
     name: str = "closed loop"
     delays: tuple = ()
+    outputs: tuple = ()
+    inputs: tuple = ()
 
     def __post_init__(self):
         declared = set(self.states) | {self.disturbance} | set(self.parameters) | {y for y, _, _ in self.delays}
-        _check_declared(self.name, self.rhs + (self.control,), declared)
+        _check_declared(self.name, self.rhs + (self.control,) + tuple(h for _, h in self.outputs), declared)
 
     def rate(self, x: sp.Symbol) -> sp.Expr:
         """The right-hand side of ``x'``."""
@@ -162,31 +208,14 @@ class ClosedLoop:
             raise ModelError(f"{x} is not a state of {self.name}; states are {self.states}") from None
 
     def equations(self) -> tuple:
-        return tuple(sp.Eq(rate(x), f) for x, f in zip(self.states, self.rhs))
-
-    def transfer_function(self, output=None):
-        """The ``sympy.physics.control.TransferFunction`` from the disturbance to ``output`` (a linear loop)."""
-        from .bridge import transfer_function
-
-        return transfer_function(self, output)
-
-    def state_space(self, output=None):
-        """The SymPy ``StateSpace`` of a linear loop (input the disturbance)."""
-        from .bridge import state_space
-
-        return state_space(self, output)
-
-    def to_control(self, params):
-        """A python-control ``StateSpace`` (linear) or ``nlsys`` (nonlinear, switching) at ``params``."""
-        from .bridge import to_control
-
-        return to_control(self, params)
+        return tuple(_equation(rate(x), f) for x, f in zip(self.states, self.rhs))
 
     def replace(self, state: sp.Symbol, rhs: sp.Expr) -> "ClosedLoop":
         """The same loop with the right-hand side of one state replaced (to test a candidate)."""
         new = tuple(rhs if x == state else f for x, f in zip(self.states, self.rhs))
         return ClosedLoop(self.states, new, self.disturbance, self.parameters, self.control,
-                          self.plant, self.law, self.solvable, self.steps, self.name, self.delays)
+                          self.plant, self.law, self.solvable, self.steps, self.name, self.delays, self.outputs,
+                          self.inputs)
 
 
 def delayed(x: sp.Symbol, h: sp.Symbol) -> tuple:
@@ -210,20 +239,31 @@ def _solvability(det: sp.Expr, parameters) -> sp.Basic:
     return sp.Ne(det, 0)
 
 
+#: Seconds closing one loop may take (solving its algebraic loops).
+LOOP_SECONDS = 60.0
+
+
 def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
-    """Substitute ``law`` into ``plant``; add integrator states; solve an algebraic loop.
+    """Substitute ``law`` into ``plant``; add integrator states; solve the algebraic loops.
+
+    A law on an output ``y = h(x, u, d)`` uses ``h``; where ``h`` depends on ``u`` (a direct
+    feedthrough, ``D != 0``) the law is an equation in ``u``, solved with its condition. A law on
+    a rate uses the plant's equation for it, solved as the lecture's PD ``v'`` loop is. The work
+    runs under :data:`LOOP_SECONDS` and a memory limit (:func:`~controlproofs.limits.run_bounded`).
 
     Returns
     -------
     ClosedLoop
-        With the steps taken and, where the law used a rate, the condition ``solvable``.
+        With the steps taken and, where a loop had to be solved, the condition ``solvable``.
 
     Raises
     ------
     ModelError
-        When the law uses a symbol that is neither a state, a rate, an integral nor a parameter.
+        When the law uses a symbol that is neither a state, an output, a rate, an integral, a
+        reference nor a parameter.
     DerivationError
-        When the algebraic loop is not linear in the rates or has no solution.
+        When an algebraic loop is not linear or has no solution, or the law needs the rate of an
+        output that depends on ``u`` directly (it would need ``u'``).
 
     Examples
     --------
@@ -240,27 +280,41 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
                          "function, or an expression in s) or Plant.from_state_space(A, B)")
     if not isinstance(law, Law):
         raise ModelError(f"close_loop takes a Law as its second argument, not {type(law).__name__}")
+    from .limits import run_bounded
+
+    return run_bounded(_close, plant, law, name, seconds=LOOP_SECONDS,
+                       what=f"closing the loop of the {plant.name} under the {law.name}")
+
+
+def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     integral_states = tuple(z for z, _ in law.integrals)
     states = tuple(plant.states) + integral_states
     rates = {rate(x): x for x in states}
+    measured = {y: sp.sympify(h) for y, h in plant.outputs if y not in plant.states}
     declared = set(states) | set(rates) | set(law.parameters) | set(plant.parameters) | {plant.disturbance}
-    declared |= {y for y, _, _ in law.delays}
+    declared |= {y for y, _, _ in law.delays} | set(law.inputs) | set(measured) | {rate(y) for y in measured}
     _check_declared(law.name, (law.control,) + tuple(e for _, e in law.integrals), declared)
 
-    steps = [Step(f"The {plant.name}:", eq) for eq in plant.equations()]
-    steps.append(Step(f"The {law.name}:", sp.Eq(plant.input, law.control)))
+    steps = list(plant.steps) + [Step(f"The {plant.name}:", eq) for eq in plant.equations()]
+    steps.append(Step(f"The {law.name}:", _equation(plant.input, law.control)))
+    steps += list(law.steps)
     for z, e in law.integrals:
-        steps.append(Step(f"The integral {z} becomes a state:", sp.Eq(rate(z), e)))
+        steps.append(Step(f"The integral {z} becomes a state:", _equation(rate(z), e)))
     for y, x, h in law.delays:
-        steps.append(Step(f"{y} is {x} delayed by {h}:", sp.Eq(y, sp.Function(x.name)(t - h))))
+        steps.append(Step(f"{y} is {x} delayed by {h}:", _equation(y, sp.Function(x.name)(t - h))))
 
-    rhs = [sp.sympify(f).subs(plant.input, law.control) for f in plant.rhs] + [e for _, e in law.integrals]
-    equations = [sp.Eq(rate(x), f) for x, f in zip(states, rhs)]
+    control, integrals = sp.sympify(law.control), [sp.sympify(e) for _, e in law.integrals]
+    control, integrals = _use_outputs(plant, measured, control, integrals, steps)
+    solvable = sp.true
+    if control.has(plant.input):
+        control, solvable = _solve_feedthrough(plant, law, control, steps)
+
+    rhs = [sp.sympify(f).subs(plant.input, control) for f in plant.rhs + tuple(integrals)]
+    equations = [_equation(rate(x), f) for x, f in zip(states, rhs)]
     steps.append(Step("Substitute the law into the plant:", equations[0] if len(states) == 1 else sp.Matrix(
         [eq.rhs for eq in equations])))
 
     unknown = [rate(x) for x in states if any(f.has(rate(x)) for f in rhs)]
-    solvable = sp.true
     if unknown:
         names = ", ".join(map(str, unknown))
         rows = [states.index(rates[r]) for r in unknown]
@@ -271,20 +325,68 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
         det = sp.factor(jac.det())
         if det == 0:
             raise DerivationError(f"the algebraic loop in {names} has no unique solution")
-        solvable = _solvability(det, tuple(law.parameters) + tuple(plant.parameters))
+        condition = _solvability(det, tuple(law.parameters) + tuple(plant.parameters))
+        solvable = sp.And(solvable, condition)
         steps.append(Step(f"The law uses {names}, which then stands on both sides: an algebraic loop. "
                           "Collect ('absorb') the rate terms on the left; their coefficient is", det))
-        steps.append(Step("so the loop can be solved exactly when", solvable))
+        steps.append(Step("so the loop can be solved exactly when", condition))
         (solved,) = sp.solve(list(residual), unknown, dict=True)
         solved = {r: sp.factor_terms(sp.cancel(e)) for r, e in solved.items()}
         rhs = [solved.get(rate(x), sp.sympify(f).subs(solved)) for x, f in zip(states, rhs)]
         for r in unknown:
-            steps.append(Step(f"Solve for {r}:", sp.Eq(r, solved[r])))
-    control = law.control.subs({rate(x): f for x, f in zip(states, rhs)})
-    parameters = tuple(dict.fromkeys(tuple(plant.parameters) + tuple(law.parameters)))
-    used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control])) | {h for _, _, h in law.delays}
+            steps.append(Step(f"Solve for {r}:", _equation(r, solved[r])))
+    control = control.subs({rate(x): f for x, f in zip(states, rhs)})
+    outputs = tuple((y, y if y in plant.states else sp.sympify(h).subs(plant.input, control))
+                    for y, h in plant.outputs)
+    parameters = tuple(dict.fromkeys(tuple(plant.parameters) + tuple(law.parameters) + tuple(law.inputs)))
+    used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control] + [h for _, h in outputs]))
+    used |= {h for _, _, h in law.delays}
     delayed_symbols = {y for y, _, _ in law.delays}
     parameters = tuple(p for p in parameters if p in used) + tuple(
         sorted(used - set(parameters) - set(states) - delayed_symbols - {plant.disturbance, t}, key=str))
     return ClosedLoop(tuple(states), tuple(rhs), plant.disturbance, parameters, control, plant, law,
-                      solvable, tuple(steps), name or f"{plant.name} under the {law.name}", tuple(law.delays))
+                      solvable, tuple(steps), name or f"{plant.name} under the {law.name}", tuple(law.delays),
+                      outputs, tuple(law.inputs))
+
+
+def _use_outputs(plant: Plant, measured: dict, control, integrals: list, steps: list) -> tuple:
+    """The law and its integrals with each output it uses replaced by the output's expression,
+    and each output's rate by ``dh/dx x'`` (a rate of ``u`` or ``d`` is not available)."""
+    used = [y for y in measured if control.has(y, rate(y)) or any(e.has(y, rate(y)) for e in integrals)]
+    if not used:
+        return control, integrals
+    replace = {}
+    for y in used:
+        h = measured[y]
+        steps.append(Step(f"The law uses the output {y}:", _equation(y, h)))
+        if control.has(rate(y)) or any(e.has(rate(y)) for e in integrals):
+            direct = [w for w in (plant.input, plant.disturbance) if h.has(w)]
+            if direct:
+                raise DerivationError(
+                    f"the law uses {rate(y)}, but the output {y} = {h} depends on {', '.join(map(str, direct))} "
+                    f"directly, so its rate needs {', '.join(str(rate(w)) for w in direct)}, which no state gives; "
+                    "filter the derivative (k_d s/(1 + s/N)) or use a state's rate")
+            replace[rate(y)] = sum(sp.diff(h, x) * rate(x) for x in plant.states)
+            steps.append(Step("Its rate, from the states' rates:", _equation(rate(y), replace[rate(y)])))
+        replace[y] = h
+    control = sp.sympify(control).xreplace(replace)
+    integrals = [sp.sympify(e).xreplace(replace) for e in integrals]
+    return control, integrals
+
+
+def _solve_feedthrough(plant: Plant, law: Law, control, steps: list) -> tuple:
+    """``u = c(x, u)`` solved for ``u`` (the law on an output with a direct feedthrough), with its condition."""
+    u = plant.input
+    slope = sp.diff(control, u)
+    if slope.has(u):
+        raise DerivationError(f"the law {u} = {control} is not linear in {u}: the loop cannot be solved for {u}")
+    coefficient = sp.factor(1 - slope)
+    if coefficient == 0:
+        raise DerivationError(f"the law {u} = {control} leaves {u} undetermined (its coefficient is 0)")
+    condition = _solvability(coefficient, tuple(law.parameters) + tuple(plant.parameters))
+    steps.append(Step(f"The output depends on {u} directly (a feedthrough), so {u} stands on both sides: an algebraic "
+                      f"loop. Collect the {u} terms on the left; their coefficient is", coefficient))
+    steps.append(Step("so the loop can be solved exactly when", condition))
+    solved = sp.factor_terms(sp.cancel(control.subs(u, 0) / coefficient))
+    steps.append(Step(f"Solve for {u}:", _equation(u, solved)))
+    return solved, condition

@@ -18,7 +18,7 @@ import sympy as sp
 
 from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
                                   region_substitution, relational_atoms, simplify_given)
-from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded
+from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
 
 class Symbolic(enum.Enum):
@@ -119,7 +119,7 @@ def _refuted(text: str, point) -> Decision:
 def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, points: Sequence[dict],
            positive: Sequence[sp.Expr] = (), var: sp.Symbol | None = None, variables: Sequence[sp.Symbol] = (),
            admissible=None, small: sp.Symbol | None = None, order: int | None = None,
-           seconds: float = DECISION_SECONDS) -> Decision:
+           seconds: float = DECISION_SECONDS, isolated: bool = True) -> Decision:
     """Decide whether ``candidate`` is ``derived``.
 
     Parameters
@@ -142,6 +142,11 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         For ``SERIES``: the candidate must equal ``derived`` up to ``O(small**order)``.
     seconds : float
         SymPy gets this long; after it the decision is ``unproved``.
+    isolated : bool
+        Decide in a bounded child process (:func:`~controlproofs.limits.run_bounded`: its time
+        and memory limits hold even where SymPy ignores the alarm). ``False`` decides here under
+        the alarm alone: cheaper, for a caller that is bounded already or decides many small
+        things (a property test).
 
     Examples
     --------
@@ -153,9 +158,12 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
     """
     admissible = admissible or (lambda point: True)
     candidate, derived = sp.sympify(candidate), sp.sympify(derived)
+    arguments = (candidate, derived, comparison, points, tuple(positive), var, tuple(variables), admissible, small, order)
     try:
-        return run_bounded(_decide_now, candidate, derived, comparison, points, tuple(positive), var, tuple(variables),
-                           admissible, small, order, seconds=seconds, what="the symbolic decision")
+        if not isolated:
+            with time_limit(seconds, "the symbolic decision"):
+                return _decide_now(*arguments)
+        return run_bounded(_decide_now, *arguments, seconds=seconds, what="the symbolic decision")
     except LimitError as err:
         if "memory" in str(err) or "ended the process" in str(err):
             return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {MEMORY_BYTES / 2 ** 30:.3g} GiB of "

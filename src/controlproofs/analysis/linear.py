@@ -13,6 +13,7 @@ import sympy as sp
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
 from .conditions import condition_from_atoms, normalize_condition, positives_of
+from .polymatrix import characteristic_polynomial
 from .result import Result
 
 #: The Laplace variable.
@@ -43,18 +44,41 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
     """
     A = linearize(loop)
     steps = [Step("Linearise at the origin with d = 0: the Jacobian is", A)]
-    det = sp.factor(sp.together((var * sp.eye(A.shape[0]) - A).det()))
-    steps.append(Step("Its characteristic polynomial det(sI - A) is", det))
-    num, den = sp.fraction(det)
-    poly = sp.collect(sp.expand(num), var)
-    if den != 1:
-        steps.append(Step(f"Multiply by the non-zero factor {den}:", poly))
+    what = f"the characteristic polynomial of {loop.name} ({A.rows} states)"
+    num, den = bounded(characteristic_polynomial, A, var, what=what)
+    poly = sp.collect(num, var)
+    if A.rows <= SMALL_SYSTEM:  # the determinant as one fraction, then its numerator
+        det = sp.factor(num / den)
+        steps.append(Step("Its characteristic polynomial det(sI - A) is", det))
+        if sp.fraction(det)[1] != 1:
+            steps.append(Step(f"Multiply by the non-zero factor {sp.fraction(det)[1]}:", poly))
+    else:
+        steps.append(Step("Its characteristic polynomial det(sI - A), computed over the polynomials in the "
+                          "parameters (Berkowitz's algorithm), times the non-zero factor", den))
+        steps.append(Step("is", poly))
     return Result({"char_poly": poly, "A": A}, tuple(steps))
+
+
+#: Systems up to this order show det(sI - A) as one factored fraction; larger ones its numerator.
+SMALL_SYSTEM = 4
+#: Seconds one linear-algebra step on a user's system may take.
+LINEAR_SECONDS = 60.0
+
+
+def bounded(function, *args, what: str):
+    """``function(*args)`` under :data:`LINEAR_SECONDS` and a memory limit, a runaway reported as
+    a :class:`DerivationError` naming ``what``."""
+    from ..limits import LimitError, run_bounded
+
+    try:
+        return run_bounded(function, *args, seconds=LINEAR_SECONDS, what=what)
+    except LimitError as err:
+        raise DerivationError(str(err)) from None
 
 
 def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     """The roots of ``char_poly`` with their multiplicities, as a tuple (a multiset)."""
-    roots = sp.roots(sp.Poly(char_poly, var))
+    roots = bounded(_roots, char_poly, var, what=f"the roots of a degree-{sp.degree(char_poly, var)} polynomial")
     if sum(roots.values()) != sp.degree(char_poly, var):
         raise DerivationError(f"SymPy found only some roots of {char_poly}")
     values = tuple(r for r, m in roots.items() for _ in range(m))
@@ -142,6 +166,10 @@ def routh_table(char_poly: sp.Expr, var: sp.Symbol = s) -> tuple:
     return rows[: n + 1], tuple(events)
 
 
+def _roots(char_poly, var) -> dict:
+    return sp.roots(sp.Poly(char_poly, var))
+
+
 def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
     """The Routh array of ``char_poly`` (rows of symbolic entries, highest power first)."""
     return routh_table(char_poly, var)[0]
@@ -175,11 +203,11 @@ def derive_hurwitz(char_poly: sp.Expr, var: sp.Symbol = s, region: sp.Basic = sp
     >>> derive_hurwitz(s**3 + s**2 + 4*s + 4)["hurwitz"]
     False
     """
-    from ..limits import LimitError, time_limit
+    from ..limits import LimitError, run_bounded
 
     try:
-        with time_limit(ROUTH_SECONDS, f"the Routh-Hurwitz analysis of a degree-{sp.degree(char_poly, var)} polynomial"):
-            return _hurwitz(char_poly, var, region)
+        return run_bounded(_hurwitz, char_poly, var, region, seconds=ROUTH_SECONDS,
+                           what=f"the Routh-Hurwitz analysis of a degree-{sp.degree(char_poly, var)} polynomial")
     except LimitError as err:
         raise DerivationError(str(err)) from None
 

@@ -8,7 +8,7 @@
   into a second-order sliding mode (super-twisting).
 """
 
-from .smooth import (DIVERGED, DivergenceError, Trajectory, compile_expression, compile_signal, control_along,
+from .smooth import (DIVERGED, DivergenceError, Trajectory, compile_expression, compile_loop, compile_signal, control_along,
                      loop_jacobian, numeric_jacobian, simulate, simulate_unsolved, stop_at_divergence)
 from .delay import simulate_delay
 from .fixed_step import simulate_fixed_step
@@ -134,6 +134,6 @@ def validate_disturbance(disturbance, params, t_end: float, what: str = "disturb
                               f"({turns} turning points in {len(ts)} samples)")
 
 
-__all__ = ["DIVERGED", "DivergenceError", "stop_at_divergence", "validate_disturbance", "method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
+__all__ = ["DIVERGED", "DivergenceError", "compile_loop", "stop_at_divergence", "validate_disturbance", "method_for", "simulate_delay", "simulate_loop", "Trajectory", "SwitchingTrajectory", "compile_expression", "compile_signal", "control_along",
            "loop_jacobian", "numeric_jacobian", "simulate", "simulate_fixed_step", "simulate_switching",
            "simulate_unsolved"]

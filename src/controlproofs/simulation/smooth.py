@@ -171,7 +171,9 @@ def compile_signal(signal, params: Mapping[str, float]) -> Signal:
 
 
 @functools.lru_cache(maxsize=256)
-def _compile_loop(loop: ClosedLoop):
+def compile_loop(loop: ClosedLoop) -> tuple:
+    """``(rhs, control)``: the loop's right-hand side and its control as compiled functions of
+    ``(t, *states, d, *parameters)``, compiled once per loop."""
     args = [t, *loop.states, loop.disturbance, *loop.parameters]
     rhs = compile_expression(sp.Tuple(*loop.rhs), args)
     control = compile_expression(loop.control, args)
@@ -182,7 +184,7 @@ class _LoopFunction:
     """``f(t, x)`` for ``solve_ivp`` with the parameters and the disturbance bound in."""
 
     def __init__(self, loop: ClosedLoop, params: Mapping[str, float], disturbance):
-        self.rhs, self.control_fn = _compile_loop(loop)
+        self.rhs, self.control_fn = compile_loop(loop)
         self.p = _values([p.name for p in loop.parameters], params, loop.name)
         self.d = compile_signal(disturbance, params)
 

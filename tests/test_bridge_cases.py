@@ -1,0 +1,290 @@
+"""A course's own systems through the bridge: python-control's and SymPy's own test cases of
+feedback, conversion and poles, every way a system can be silently wrong, block diagrams, and
+random round trips against python-control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import controlproofs as cp
+from controlproofs import Law, close_loop, rate
+from controlproofs.bridge import compensator, dc_gain, feedback, parallel, pid, series, transfer_function
+from controlproofs.errors import DerivationError, InputError, ModelError
+
+control = pytest.importorskip("control", reason="python-control is an optional extra: pip install 'controlproofs[control]'")
+s = sp.Symbol("s")
+
+
+def coefficients(G) -> tuple:
+    """A SymPy transfer function's coefficients, normalised so its denominator is monic."""
+    num, den = sp.Poly(G.num, G.var), sp.Poly(G.den, G.var)
+    lead = den.LC()
+    return tuple(float(c / lead) for c in num.all_coeffs()), tuple(float(c / lead) for c in den.all_coeffs())
+
+
+def python_control_coefficients(sys) -> tuple:
+    tf = control.tf(sys) if not isinstance(sys, control.TransferFunction) else sys
+    num, den = np.trim_zeros(np.atleast_1d(tf.num[0][0]), "f"), np.atleast_1d(tf.den[0][0])
+    return tuple(num / den[0]), tuple(den / den[0])
+
+
+def same_function(G, sys, rtol=1e-9):
+    """Our transfer function and python-control's agree at several points of the plane."""
+    points = [0.3 + 0.7j, -1.7 + 2.1j, 2.5j, 4.0, -0.45 + 0.1j]
+    ours = sp.lambdify(G.var, G.to_expr(), "numpy")
+    for z in points:
+        theirs = complex(sys(z))
+        assert abs(complex(ours(z)) - theirs) <= rtol * (1 + abs(theirs)), (z, complex(ours(z)), theirs)
+
+
+# --- never silently wrong ----------------------------------------------------------------------------
+
+
+def test_discrete_time_is_refused_with_a_reason():
+    with pytest.raises(InputError, match=r"discrete-time transfer function \(dt = True\)"):
+        cp.Plant.from_transfer_function(control.tf(0.5, [1, -0.5], True))
+    with pytest.raises(InputError, match=r"discrete-time state space \(dt = 0.1\)"):
+        cp.Plant.from_state_space(control.ss([[0.5]], [[1]], [[1]], 0, dt=0.1))
+
+
+def test_c_and_d_of_a_state_space_are_kept():
+    plant = cp.Plant.from_state_space(control.ss([[-4, -1], [-1, -4]], [[1], [3]], [[3, 1]], 0))
+    G = plant.transfer_function()
+    assert sp.cancel(G.to_expr() - (6 * s + 14) / (s ** 2 + 8 * s + 15)) == 0
+    loop = close_loop(plant, Law(-sp.Symbol("y", real=True), ()))
+    assert sp.cancel(loop.transfer_function().to_expr() - (6 * s + 14) / (s ** 2 + 14 * s + 29)) == 0
+
+
+def test_a_sympy_transfer_function_in_another_variable_keeps_a_parameter_named_s():
+    from sympy.physics.control import TransferFunction
+
+    omega_o, zeta, p = sp.symbols("omega_o zeta p")
+    G = TransferFunction(omega_o ** 2, s ** 2 + p * omega_o * zeta * s + omega_o ** 2, omega_o)
+    plant = cp.Plant.from_transfer_function(G)
+    assert sp.Symbol("s") in plant.parameters and len(plant.states) == 2
+    assert plant.rhs[1] != 0  # realised as x2' = 0 when s was merged with the variable
+    H = transfer_function(plant)
+    assert H.var.name == "s_1"  # the parameter s keeps its name; the variable takes another
+    back = H.to_expr().subs(H.var, omega_o)
+    assert sp.cancel(back - G.to_expr()) == 0
+
+
+@pytest.mark.parametrize("G,dc", [(3 * (10 + s) / (2 + s), 15), ((s + 3) * (s - 1) / ((s - 1) * (s + 5)), sp.Rational(3, 5)),
+                                  (2 / (s + sp.Rational(1, 2)), 4), (1 / (s * (s + 1)), sp.oo)])
+def test_biproper_and_cancelled_plants_export_their_real_output(G, dc):
+    plant = cp.Plant.from_transfer_function(G)
+    assert dc_gain(plant) == dc
+    sys = plant.to_control({})
+    assert sys.output_labels[0] == "y" and sys.input_labels == ["u", "d"]
+    if dc != sp.oo:
+        assert abs(control.dcgain(sys[0, 0]) - float(dc)) < 1e-12
+    gm, pm, _, _ = control.margin(sys[0, 0])
+    theirs = control.margin(control.tf(*[[float(c) for c in sp.Poly(part, s).all_coeffs()]
+                                          for part in sp.fraction(sp.cancel(G))]))
+    for ours_, theirs_ in zip((gm, pm), theirs[:2]):  # an infinite margin comes out huge from a state space
+        assert (np.isinf(theirs_) and (np.isinf(ours_) or ours_ > 1e12)) or np.isclose(ours_, theirs_, equal_nan=True)
+
+
+@pytest.mark.parametrize("make,message", [
+    (lambda: cp.Plant.from_transfer_function(control.tf([1, float("nan")], [1, 2])), "not a finite number"),
+    (lambda: cp.Plant.from_transfer_function(control.tf([1], [1, float("inf")])), "not a finite number"),
+    (lambda: cp.Plant.from_state_space([[1j]], [[1]]), "not a real number"),
+    (lambda: cp.Plant.from_state_space([[float("nan")]], [[1]]), "not a finite number"),
+    (lambda: cp.Plant.from_state_space(sp.Matrix([[sp.oo]]), sp.Matrix([[1]])), "not a finite number"),
+    (lambda: cp.Plant.from_transfer_function(1 / (s + sp.oo)), r"the denominator s \+ oo is not finite"),
+    (lambda: cp.Plant.from_transfer_function(1 / (s + sp.I)), "not a real number"),
+    (lambda: cp.Plant.from_state_space([[0, 1], [0, 0]], [[0], [1]], states=["k_p", "k_p"]), "given twice"),
+    (lambda: cp.Plant.from_state_space(sp.Matrix([[-sp.Symbol("k_p")]]), sp.Matrix([[1]]), states=["k_p"]),
+     "the name k_p is given twice"),
+    (lambda: cp.Plant.from_transfer_function(s ** 2 + 2 * s + 1), r"\(s\*\*2 \+ 2\*s \+ 1\)/\(1\) is not proper"),
+    (lambda: cp.Plant.from_transfer_function(sp.exp(-s) / (s + 1)), "not a ratio of polynomials"),
+    (lambda: cp.Plant.from_transfer_function(control.tf([[[1], [1]]], [[[1, 1], [1, 2]]])), "one input and one output"),
+    (lambda: cp.Plant.from_state_space(control.ss([[-1]], [[1, 1]], [[1]], [[0, 0]])), "one control input"),
+])
+def test_bad_systems_are_refused_at_entry_naming_the_value(make, message):
+    with pytest.raises((InputError, ModelError), match=message):
+        make()
+
+
+def test_to_control_at_a_singular_or_complex_point_is_refused_naming_it():
+    loop = cp.get_claim("first-order/pd/ultimate-bound").loop
+    with pytest.raises(InputError, match=r"at k_d=-1 the loop cannot be closed: it needs Ne\(k_d, -1\)"):
+        loop.to_control({"k_p": 2.0, "k_d": -1.0})
+    with pytest.raises(InputError, match="not a finite number"):
+        loop.to_control({"k_p": float("nan"), "k_d": 1.0})
+
+
+# --- outputs, feedthrough, references, blocks --------------------------------------------------------
+
+
+def test_a_law_on_a_feedthrough_output_solves_its_algebraic_loop():
+    """python-control's testSSSS2: D = -2 and a dynamic feedback path with D = 3."""
+    sys3 = control.ss([[-1., 4.], [2., -3]], [[2.], [3.]], [[-3., 1.]], [[-2.]])
+    sys4 = control.ss([[-3., -2.], [1., 4.]], [[-2.], [-6.]], [[2., -3.]], [[3.]])
+    loop = feedback(cp.Plant.from_state_space(sys3), sys4)
+    assert loop.solvable == sp.true or loop.solvable  # a number: solvable
+    for sign in (-1, 1):
+        ours = feedback(cp.Plant.from_state_space(sys3), sys4, sign=sign)
+        G = ours.transfer_function("y", "r")
+        same_function(G, control.feedback(sys3, sys4, sign=sign))
+        poles = np.sort_complex(np.asarray(ours.to_control({}).poles(), dtype=complex))
+        theirs = np.sort_complex(control.feedback(sys3, sys4, sign=sign).poles())
+        assert np.allclose(poles, theirs, rtol=1e-9, atol=1e-12)
+
+
+def test_a_symbolic_feedthrough_loop_keeps_its_condition():
+    k = sp.Symbol("k", real=True)
+    plant = cp.Plant.from_transfer_function(3 * (10 + s) / (2 + s))
+    loop = close_loop(plant, Law(-k * sp.Symbol("y", real=True), (k,)))
+    assert loop.solvable == sp.Ne(k, -sp.Rational(1, 3))
+    assert sp.cancel(loop.transfer_function().to_expr() - (3 * s + 30) / ((3 * k + 1) * s + 30 * k + 2)) == 0
+
+
+def test_the_rate_of_a_feedthrough_output_is_refused_with_the_fix():
+    plant = cp.Plant.from_transfer_function(s / (s + 1))
+    y = sp.Symbol("y", real=True)
+    with pytest.raises(DerivationError, match=r"depends on u, d directly.*filter the derivative"):
+        close_loop(plant, Law(-rate(y), ()))
+
+
+@pytest.mark.parametrize("G,H", [
+    (control.tf([1, 2], [1, 2, 3]), 2.5),
+    (control.tf([1, 2], [1, 2, 3]), control.tf([1, 2], [1, 2, 3])),
+    (control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]]), -3.0),
+    (control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]]),
+     control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]])),
+    (control.ss([[-1.]], [[1.]], [[1.]], [[0.]]), control.tf([1], [1, 1])),
+    (control.tf(2.5, 1), -3.0),  # scalar with scalar (bdalg testScalarScalar)
+    (control.tf(2.5, 1), control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]])),
+])
+@pytest.mark.parametrize("sign", [-1, 1])
+def test_feedback_agrees_with_python_control(G, H, sign):
+    """bdalg_test.py's TestFeedback cases: r -> y of our loop is control.feedback(G, H, sign)."""
+    plant = cp.Plant.from_state_space(G) if isinstance(G, control.StateSpace) else cp.Plant.from_transfer_function(G)
+    H_ours = float(H) if isinstance(H, float) else (H if isinstance(H, control.TransferFunction) else control.tf(H))
+    loop = feedback(plant, H_ours, sign=sign)
+    same_function(loop.transfer_function("y", "r"), control.feedback(G, H, sign=sign))
+
+
+def test_series_and_parallel_agree_with_python_control():
+    g1, g2 = control.tf([1, 2], [1, 2, 3]), control.tf([3], [1, 1])
+    same_function(series(g1, g2).transfer_function(), control.series(g1, g2))
+    same_function(parallel(g1, g2).transfer_function(), control.parallel(g1, g2))
+    same_function(series(g1, g2, control.tf([1, 0.5], [1, 4])).transfer_function(),
+                  control.series(g1, g2, control.tf([1, 0.5], [1, 4])))
+
+
+def test_sympy_block_diagrams_are_accepted():
+    """SymPy's test_lti: Series, Parallel, Feedback and a 1x1 TransferFunctionMatrix."""
+    from sympy.physics.control import Feedback, Parallel, Series, TransferFunction, TransferFunctionMatrix
+
+    tf1, tf2 = TransferFunction(s + 1, s ** 2 + 3 * s + 2, s), TransferFunction(2, s + 5, s)
+    for system in (Series(tf1, tf2), Parallel(tf1, tf2), Feedback(tf1, tf2), TransferFunctionMatrix([[tf1]])):
+        expected = system.doit().to_expr() if not isinstance(system, TransferFunctionMatrix) else tf1.to_expr()
+        G = cp.Plant.from_transfer_function(system).transfer_function()
+        assert sp.cancel(G.to_expr() - expected) == 0, system
+
+
+def test_sympy_pid_controller_on_a_biproper_plant():
+    """SymPy's PIDController as the compensator of s/(s + 1): the feedthrough loop is solved."""
+    from sympy.physics.control import Feedback, PIDController, TransferFunction
+
+    kp, ki, kd, tf = sp.Rational(2), sp.Rational(1), sp.Rational(1, 2), sp.Rational(1, 10)
+    controller = PIDController(kp, ki, kd, tf, s)
+    plant_tf = TransferFunction(s, s + 1, s)
+    loop = close_loop(cp.Plant.from_transfer_function(plant_tf), compensator(controller, reference="r"))
+    expected = Feedback(controller.doit() * plant_tf, TransferFunction(1, 1, s)).doit().to_expr()
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - expected) == 0
+
+
+def test_a_static_gain_is_a_plant_with_no_state():
+    for system in (control.tf(23, 46), control.ss(control.tf(23, 46))):
+        plant = cp.Plant.from_transfer_function(system) if isinstance(system, control.TransferFunction) \
+            else cp.Plant.from_state_space(system)
+        assert plant.states == () and dc_gain(plant) == sp.Rational(1, 2)
+    k_i = sp.Symbol("k_i", real=True)
+    loop = close_loop(cp.Plant.from_transfer_function(control.tf(23, 46)), pid(0, k_i, 0, reference="r"))
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - k_i / (2 * s + k_i)) == 0
+
+
+def test_pid_with_a_derivative_filter_and_a_reference():
+    k_p, k_i, k_d, N = sp.symbols("k_p k_i k_d N", real=True)
+    plant = cp.Plant.from_transfer_function(1 / (s ** 2 + s))
+    loop = close_loop(plant, pid(k_p, k_i, k_d, N, reference="r"))
+    C = k_p + k_i / s + k_d * s / (1 + s / N)
+    G = 1 / (s ** 2 + s)
+    for output, input, expected in (("y", "r", C * G / (1 + C * G)), ("u", "r", C / (1 + C * G)),
+                                    ("y", "d", G / (1 + C * G))):
+        got = loop.transfer_function(output, input).to_expr()
+        assert sp.cancel(got - expected) == 0, (output, input)
+    assert dc_gain(loop, "y", "r") == 1 and dc_gain(loop, "y", "d") == 0
+
+
+def test_refusals_say_what_is_supported():
+    with pytest.raises(InputError, match="improper by 2 degrees"):
+        compensator(s ** 3 / (s + 1))
+    with pytest.raises(ModelError, match="is not an input of"):
+        cp.get_claim("first-order/p/closed-loop").loop.transfer_function("v", "r")
+    with pytest.raises(ModelError, match="is not an output of"):
+        cp.get_claim("first-order/p/closed-loop").loop.transfer_function("nope")
+
+
+# --- random round trips against python-control --------------------------------------------------------
+
+
+def _random_system(rng, order: int):
+    """A random state space of ``order`` states with an output and a feedthrough."""
+    A = rng.normal(size=(order, order)) - 2.0 * np.eye(order)
+    B = rng.normal(size=(order, 1))
+    C = rng.normal(size=(1, order))
+    D = rng.normal(size=(1, 1)) * 0.5
+    return control.ss(np.round(A, 3), np.round(B, 3), np.round(C, 3), np.round(D, 3))
+
+
+def test_random_plants_under_filtered_pid_match_control_feedback():
+    """100 random plants of orders 1 to 6, with outputs and feedthrough, under PID with a
+    derivative filter: our loop's poles are python-control's feedback poles, to 1e-9 relative."""
+    rng = np.random.default_rng(20261215)
+    print("seed 20261215")
+    gains = {"k_p": 1.3, "k_i": 0.7, "k_d": 0.4, "N": 8.0}
+    law = pid(*(sp.nsimplify(gains[k]) for k in ("k_p", "k_i", "k_d", "N")), reference="r")
+    worst = 0.0
+    for case in range(100):
+        sys = _random_system(rng, 1 + case % 6)
+        loop = close_loop(cp.Plant.from_state_space(sys), law)
+        ours = np.sort_complex(np.asarray(loop.to_control({}).poles(), dtype=complex))
+        C = control.tf([gains["k_d"] * gains["N"] + gains["k_p"], gains["k_p"] * gains["N"] + gains["k_i"],
+                        gains["k_i"] * gains["N"]], [1, gains["N"], 0])
+        theirs = np.sort_complex(control.feedback(control.series(C, sys), 1).poles())
+        assert len(ours) == len(theirs), case
+        for p in ours:
+            j = int(np.argmin(np.abs(theirs - p)))
+            error = abs(theirs[j] - p) / max(abs(theirs[j]), 1.0)
+            worst = max(worst, error)
+            theirs = np.delete(theirs, j)
+    assert worst <= 1e-9, worst
+
+
+def test_the_readme_bridge_examples_run():
+    """The README's state space with an output, block diagram with a filter and margin."""
+    import re
+    from pathlib import Path
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    readme = (Path(__file__).resolve().parent.parent / "README.md").read_text()
+    section = readme[readme.index("## python-control and SymPy's control systems"):readme.index("## Lecture notes")]
+    blocks = re.findall(r"```python\n(.*?)```", section, re.S)
+    assert len(blocks) == 2
+    first, second = {}, {}
+    exec(compile(blocks[0], "README.md", "exec"), first)
+    exec(compile(blocks[1], "README.md", "exec"), second)
+    plt.close("all")
+    k = sp.Symbol("k", real=True)
+    assert sp.cancel(first["loop"].transfer_function("y", "d").to_expr() - (6 * s + 14) / (s ** 2 + (6 * k + 8) * s + 14 * k + 15)) == 0
+    assert second["info"]["RiseTime"] > 0 and np.isinf(second["gm"]) and np.isinf(second["pm"])
