@@ -288,3 +288,22 @@ def test_the_readme_bridge_examples_run():
     k = sp.Symbol("k", real=True)
     assert sp.cancel(first["loop"].transfer_function("y", "d").to_expr() - (6 * s + 14) / (s ** 2 + (6 * k + 8) * s + 14 * k + 15)) == 0
     assert second["info"]["RiseTime"] > 0 and np.isinf(second["gm"]) and np.isinf(second["pm"])
+
+
+@pytest.mark.parametrize("states", [1, 2, 3, 5])
+def test_conversions_round_trip_as_python_controls_convert_tests_do(states):
+    """convert_test.py's round trips: a random state space (an output, a feedthrough) and its
+    transfer function give one function and one set of poles, through our plant and back."""
+    rng = np.random.default_rng(states)
+    print("seed", states)
+    for _ in range(5):
+        sys = control.ss(np.round(rng.normal(size=(states, states)) - 3 * np.eye(states), 2),
+                         np.round(rng.normal(size=(states, 1)), 2), np.round(rng.normal(size=(1, states)), 2),
+                         np.round(rng.normal(size=(1, 1)), 2))
+        from_ss = cp.Plant.from_state_space(sys)
+        same_function(from_ss.transfer_function(), sys)
+        from_tf = cp.Plant.from_transfer_function(control.tf(sys))
+        same_function(from_tf.transfer_function(), sys, rtol=1e-7)
+        back = from_ss.to_control({})["y", "u"]
+        assert np.allclose(np.sort_complex(back.poles()), np.sort_complex(sys.poles()), rtol=1e-9)
+        assert np.allclose(control.dcgain(back), control.dcgain(sys), rtol=1e-9)
