@@ -354,6 +354,7 @@ def test_mathml_dots_rates_draws_piecewise_as_cases_and_escapes_relations():
 
 def test_jupyter_shows_claims_verdicts_answers_and_results():
     import controlproofs as cp
+    import controlproofs.views  # noqa: F401  (what a notebook session imports on the first name it uses)
 
     claim = cp.get_claim("first-order/p/ultimate-bound")
     assert "<math" in claim._repr_html_() and "$$" in claim._repr_latex_()

@@ -102,10 +102,10 @@ def test_series_are_compared_as_series(name, text, grade):
 
 
 def test_unproved_is_never_right(monkeypatch, capsys):
-    from controlproofs import claims
+    from controlproofs.answers import judge
     from controlproofs.symbolic import Decision
 
-    monkeypatch.setattr(claims, "decide", lambda *a, **k: Decision(cp.Symbolic.UNPROVED, "SymPy gave up"))
+    monkeypatch.setattr(judge, "decide", lambda *a, **k: Decision(cp.Symbolic.UNPROVED, "SymPy gave up"))
     a = answer("first-order/p/ultimate-bound", "bound", "D/k_p")
     assert a.grade is cp.Grade.UNPROVED and not a.right
     assert "consistent with simulation, not proved" in a.reason
@@ -253,7 +253,7 @@ def test_every_check_class_is_under_contract():
 @pytest.mark.parametrize("cid,name,cls", CONTRACT)
 def test_contract_perturbed_candidates_fail_by_measurement(cid, name, cls):
     """The true value passes (test_claims); perturbed ones fail numerically, symbolic half off."""
-    from controlproofs.claims import _prepare, _run_numeric
+    from controlproofs.answers.judge import _run_numeric, prepare as _prepare
 
     claim = cp.get_claim(cid)
     q = claim.quantity(name)

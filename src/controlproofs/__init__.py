@@ -19,6 +19,7 @@ as methods (the model itself does not know the bridge).
 from __future__ import annotations
 
 import importlib
+import sys
 
 __version__ = "0.1.0"
 
@@ -46,8 +47,8 @@ _EXPORTS = {
                 "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter",
                 "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition", "TikhonovSlope",
                 "UltimateBound", "VanishingAfterLayer",),
-    ".claims": ("Claim", "Grade", "Kind", "Numeric", "Parameter", "Verdict", "check_answer", "check_claim",
-                "make_claim", "quantity",),
+    ".claims": ("Claim", "Parameter", "Verdict", "check_claim", "make_claim", "quantity",),
+    ".answers": ("AnswerVerdict", "Grade", "Kind", "Numeric", "check_answer",),
     ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),
     ".expressions": ("parse_expression",),
     ".model": ("Law", "Step", "delayed", "rate", "t",),
@@ -72,6 +73,8 @@ def __getattr__(name: str):
         raise AttributeError(f"module 'controlproofs' has no attribute {name!r}")
     value = getattr(importlib.import_module(module, __name__), name)
     globals()[name] = value
+    if "IPython" in sys.modules and "controlproofs.views" not in sys.modules:
+        importlib.import_module(".views", __name__)  # a notebook: claims and verdicts display themselves
     return value
 
 

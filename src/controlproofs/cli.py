@@ -239,9 +239,7 @@ def _cmd_figures(args) -> int:
 
 
 def _cmd_notes(args) -> int:
-    from pathlib import Path
-
-    from .claims import validate_run
+    from .draws import validate_run
     from .notes import FORMATS, NotesError, collect, compile_pdf, parse_formats, render, tex_engine
     from .notes_folder import differences, validate_out, write
     from .executor import default_jobs
@@ -376,7 +374,7 @@ def _cmd_check(args) -> int:
 def _cmd_simulate(args) -> int:
     import sympy as sp
 
-    from .claims import validate_fixed
+    from .sampling import validate_fixed
     from .expressions import parse_expression
     from .limits import SIMULATION_SECONDS, run_bounded
     from .model import t

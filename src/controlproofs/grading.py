@@ -215,7 +215,7 @@ def _json_text(value):
 
 def _judge(job) -> dict:
     """One distinct answer, judged in a worker: ``{"verdict", "reason", "counterexample"}``."""
-    from .claims import check_answer
+    from .answers import check_answer
     from .registry import get_claim
 
     cid, quantity, text, seed, draws = job
@@ -238,7 +238,7 @@ def plan(rows: list, seed: int, draws: int) -> tuple:
     ``invalid`` result. Claims are derived here, once each."""
     import sympy as sp
 
-    from .claims import validate_run
+    from .draws import validate_run
     from .registry import claim_ids, get_claim
 
     validate_run(seed, draws)

@@ -105,7 +105,7 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
     equal to the derived result on the admissible region and confirmed by simulation. Returns
     the :class:`~controlproofs.claims.AnswerVerdict`."""
     __tracebackhide__ = True
-    from .claims import Grade, check_answer
+    from .answers import Grade, check_answer
 
     claim = _claim(cid)
     _text(quantity, "quantity")

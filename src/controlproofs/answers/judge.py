@@ -1,0 +1,234 @@
+"""The answer judge: a user's answer for a quantity, decided symbolically and checked by
+simulation, as the claim's own statement is; the verdict and its evidence.
+
+One judge serves ``check --answer``, ``grade``, the testing API and the claims' own statements:
+:func:`judge` decides an expression against the derived value (:mod:`controlproofs.symbolic`) at
+the claim's exact points and measures it with the quantity's numeric check at its draws
+(:mod:`controlproofs.sampling`). An answer is ``right`` only when proved and not contradicted by
+simulation, ``wrong`` when refuted or failed, else ``unproved``. A user's answer is judged in a
+bounded child (time and memory, :func:`~controlproofs.limits.run_bounded`).
+"""
+
+from __future__ import annotations
+
+import enum
+import zlib
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import sympy as sp
+
+from ..analysis.conditions import positives_of
+from ..analysis.linear import s as laplace_s
+from ..checks import Measurement
+from ..draws import DEFAULT_DRAWS, DEFAULT_SEED, validate_run
+from ..sampling import _condition, _exact_point_ok, _Setup, validate_fixed
+from ..symbolic import Decision, Symbolic, decide
+from ..symbolic import decide as symbolic_decide
+from .reading import Kind
+
+
+class Numeric(enum.Enum):
+    """The outcome of a numeric check; the value is what reports print."""
+
+    PASSED = "passed"
+    FAILED = "failed"
+    SKIPPED = "skipped"
+
+
+class Grade(enum.Enum):
+    """The verdict on an answer; the value is what reports and JSON print."""
+
+    RIGHT = "right"
+    WRONG = "wrong"
+    UNPROVED = "unproved"
+
+
+@dataclass(frozen=True)
+class NumericVerdict:
+    status: Numeric
+    max_error: float | None = None
+    tolerance: float | None = None
+    draws: int = 0
+    seed: int | None = None
+    detail: str = ""
+    worst: Mapping | None = None
+
+
+@dataclass(frozen=True)
+class AnswerVerdict:
+    """A user's answer for one quantity: right, wrong or unproved, and why (both checks' evidence).
+
+    ``given`` is the answer as the toolkit read it (the parsed expression), never the raw text.
+    ``right`` holds only when SymPy proved the answer and simulation did not contradict it; an
+    answer SymPy could neither prove nor refute is ``UNPROVED``, never right.
+    """
+
+    name: str
+    given: str
+    grade: Grade
+    reason: str
+    symbolic: Decision | None = None
+    numeric: NumericVerdict | None = None
+
+    @property
+    def right(self) -> bool:
+        return self.grade is Grade.RIGHT
+
+
+
+def _run_numeric(setup: _Setup, q, candidate) -> NumericVerdict:
+    claim, seed = setup.claim, setup.seed
+    if q.check is None:
+        return NumericVerdict(Numeric.SKIPPED, seed=seed)
+    draws = setup.sample(q.given).draws
+    extra = setup.extra_draws(q, len(draws) * (q.check.draw_factor - 1)) if q.check.draw_factor > 1 else []
+    samples = list(draws) + extra
+    rngs = [np.random.default_rng([seed, zlib.crc32(claim.id.encode()), i]) for i in range(len(samples))]
+    measurements: list[Measurement] = q.check.run(claim.loop, candidate, samples, rngs)
+    j = int(np.argmax([m.error for m in measurements]))
+    worst = measurements[j]
+    status = Numeric.PASSED if all(m.error <= q.check.tolerance for m in measurements) else Numeric.FAILED
+    return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail,
+                          samples[min(j, len(samples) - 1)])
+
+
+def _decide(setup: _Setup, q, expr) -> Decision:
+    """The symbolic decision on ``expr`` for ``q``: deterministic given the claim, the seed and the
+    draws (which pick the exact points tried), so it is kept in the derivation cache."""
+    from ..registry import remember
+
+    claim = setup.claim
+
+    def compute() -> Decision:
+        sample = setup.sample(q.given)
+        condition = _condition(claim, q.given)
+        return decide(expr, q.derived, q.comparison, sample.points, positives_of(condition), laplace_s,
+                      claim.loop.states, admissible=lambda point: _exact_point_ok(claim, point, q.given),
+                      small=q.small, order=q.order)
+
+    if claim.id not in _registered() or decide is not symbolic_decide:
+        # a claim of one's own (nothing to key it by), or a decision procedure replaced (by a test)
+        return compute()
+    key = ("decide", q.name, sp.srepr(expr), sp.srepr(q.derived), q.comparison.value, sp.srepr(q.given), str(q.small),
+           q.order, sp.srepr(claim.region), tuple((p.name, p.low, p.high) for p in claim.parameters),
+           sp.srepr(sp.Tuple(*claim.loop.states)), setup.seed, setup.count, tuple(sorted(setup.fixed.items())))
+    return remember(claim.id, key, compute)
+
+
+def _registered() -> tuple:
+    from ..registry import claim_ids
+
+    return claim_ids()
+
+
+def _complex_at(setup: _Setup, q, expr) -> Decision | None:
+    """A scalar answer to a real quantity that is complex at an admissible exact point is
+    refuted there (the point is the counterexample); None when no point shows it."""
+    if q.kind is not Kind.SCALAR:
+        return None
+    for point in setup.sample(q.given).points[:6]:
+        try:
+            derived = complex(sp.N(q.derived.subs(point)))
+            value = complex(sp.N(expr.subs(point)))
+        except (TypeError, ValueError, ZeroDivisionError, AttributeError):
+            continue
+        if abs(derived.imag) <= 1e-12 * (1 + abs(derived)) and abs(value.imag) > 1e-9 * (1 + abs(value)):
+            used = {k: v for k, v in point.items() if k in expr.free_symbols}
+            where = ", ".join(f"{k}={v}" for k, v in sorted(used.items(), key=lambda kv: str(kv[0])))
+            shown = f"{value.imag:.6g}*I" if abs(value.real) < 1e-12 * abs(value) else f"{value.real:.6g} {value.imag:+.6g}*I"
+            return Decision(Symbolic.REFUTED, f"{expr} is complex{' at ' + where if where else ''} (it is "
+                            f"{shown}), and {q.name} is real there ({derived.real:.6g})",
+                            tuple((str(k), str(v)) for k, v in used.items()))
+    return None
+
+
+def judge_candidate(setup: _Setup, q, expr) -> AnswerVerdict:
+    decision = _complex_at(setup, q, expr) or _decide(setup, q, expr)
+    numeric = _run_numeric(setup, q, expr)
+    if decision.status is Symbolic.REFUTED or numeric.status is Numeric.FAILED:
+        grade = Grade.WRONG
+    elif decision.status is Symbolic.PROVED:
+        grade = Grade.RIGHT
+    else:
+        grade = Grade.UNPROVED
+    reasons = [f"symbolically {decision.status.value}: {decision.reason}"]
+    if grade is Grade.UNPROVED:
+        reasons[0] += (" (consistent with simulation, not proved)" if numeric.status is Numeric.PASSED
+                       else " (not proved, and not checked by simulation)")
+    if numeric.status is not Numeric.SKIPPED:
+        where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
+        reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
+                       f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:.3g})")
+    return AnswerVerdict(q.name, str(expr), grade, "; ".join(reasons), decision, numeric)
+
+
+
+
+def _answer_text(name, given) -> None:
+    if not isinstance(name, str):
+        raise TypeError(f"the quantity name must be text, not {type(name).__name__}")
+    if not isinstance(given, str):
+        raise TypeError(f"the answer for {name} must be text, not {type(given).__name__}")
+
+
+def prepare(claim, seed, draws, fixed) -> _Setup:
+    """The draws and points of one run of ``claim``, its seed, draws and fixed values checked."""
+    if not (hasattr(claim, "quantities") and hasattr(claim, "parse")):
+        raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
+    validate_run(seed, draws)
+    return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
+
+
+def parse_answer(setup: _Setup, name: str, given: str):
+    claim = setup.claim
+    _answer_text(name, given)
+    q = claim.quantity(name)
+    return q, claim.parse(given, f"answer {name}", q.kind)
+
+
+def validate_answers(claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                     fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> None:
+    """Raise the input error :func:`check_claim` would raise, without checking anything."""
+    setup = prepare(claim, seed, draws, fixed)
+    for name, text in (answers or {}).items():
+        parse_answer(setup, name, text)
+
+
+def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
+                 fixed: Mapping[str, float] | None = None) -> AnswerVerdict:
+    """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.
+
+    Raises
+    ------
+    InputError
+        On an unknown quantity, a malformed, unsafe or meaningless expression (of another kind
+        than the quantity, not finite, complex where the quantity is real), a bad ``seed``,
+        ``draws`` or ``fixed``.
+    TypeError
+        When an argument is not of the documented type.
+
+    Examples
+    --------
+    >>> from controlproofs.registry import get_claim
+    >>> check_answer(get_claim("first-order/p/ultimate-bound"), "bound", "D/(2*k_p)", draws=2).grade.value
+    'wrong'
+    """
+    setup = prepare(claim, seed, draws, fixed)
+    q, expr = parse_answer(setup, name, given)
+    return judge_answer(setup, q, expr)
+
+
+def judge_answer(setup: _Setup, q, expr) -> AnswerVerdict:
+    """A user's answer judged in a bounded child: :data:`~controlproofs.limits.ANSWER_SECONDS`
+    for its decision and simulations together, and a memory limit.
+
+    Raises
+    ------
+    LimitError
+        When judging ran past them (the answer asked for too much).
+    """
+    from ..limits import ANSWER_SECONDS, run_bounded
+
+    return run_bounded(judge_candidate, setup, q, expr, seconds=ANSWER_SECONDS, what=f"judging the answer {q.name} = {expr}")
