@@ -60,7 +60,7 @@ def test_unproved_fails_with_its_own_message_unless_allowed():
 
 
 def test_equivalence_needs_its_assumptions():
-    with pytest.raises(ClaimFailure, match=r"differ\n  at x=-"):
+    with pytest.raises(ClaimFailure, match=r"differ\n  differs from x: at x=-"):
         assert_equivalent("sqrt(x**2)", "x")
     with pytest.raises(ClaimFailure, match="unproved"):
         assert_equivalent("sqrt(x + 2*sqrt(x - 1))", "sqrt(x - 1) + 1", "x > 1")

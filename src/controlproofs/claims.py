@@ -147,8 +147,10 @@ class Claim:
         """
         return symbol_table(self.id, self.loop, [q.derived for q in self.quantities], self.parameters)
 
-    def parse(self, text: str, what: str, kind: "Kind | None" = None) -> sp.Basic:
-        """Parse ``text`` with the claim's symbols and definitions (``K`` stands for ``D + eta``).
+    def parse(self, text: str, what: str, kind: "Kind | None" = None, decimals: dict | None = None) -> sp.Basic:
+        """Parse ``text`` with the claim's symbols and definitions (``K`` stands for ``D + eta``);
+        with ``decimals``, a decimal written in it is kept as a symbol of its own (see
+        :func:`~controlproofs.expressions.parse_expression`).
 
         Raises
         ------
@@ -157,7 +159,7 @@ class Claim:
         """
         names = dict(self.symbols)
         names.update(dict(self.definitions))
-        expr = parse_expression(text, names, what)
+        expr = parse_expression(text, names, what, decimals)
         if kind is not None and kind_of(expr) is not kind:
             raise ExpressionError(f"{what}: expected {kind.value}, not {kind_of(expr).value}")
         if kind is Kind.SCALAR and expr.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
@@ -275,7 +277,8 @@ def _ratio(n: NumericVerdict) -> float:
 
 
 def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
-                fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> Verdict:
+                fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
+                exact: bool = False, rtol: float | None = None) -> Verdict:
     """Check every quantity of ``claim`` symbolically and numerically; check ``answers`` too.
 
     Parameters
@@ -288,6 +291,9 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
         Parameters fixed instead of drawn, in every draw (validated against the admissible range).
     answers : mapping of quantity name to text
         A user's expressions, parsed safely and checked like the claim's own.
+    exact, rtol : bool, float
+        How a decimal answer is judged: at its written figures by default, exactly with
+        ``exact``, within the relative tolerance ``rtol`` when given.
 
     Raises
     ------
@@ -303,5 +309,5 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     for q in claim.quantities:
         judged = judge_candidate(setup, q, q.claimed)
         results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
-    verdicts = tuple(judge_answer(setup, q, expr) for q, expr in parsed)
+    verdicts = tuple(judge_answer(setup, q, expr, decimals, exact, rtol) for q, expr, decimals in parsed)
     return Verdict(claim, tuple(results), verdicts, setup.seed, setup.count, tuple(sorted(setup.fixed.items())))

@@ -113,6 +113,9 @@ def _parser() -> argparse.ArgumentParser:
     ch.add_argument("--seed", type=int, default=0, help="seed of the random parameter draws (default 0)")
     ch.add_argument("--draws", type=int, default=5, help="random admissible parameter draws (default 5)")
     ch.add_argument("--answer", action="append", metavar="NAME=EXPR", help="check your expression for a quantity")
+    _tolerance_options(ch)
+    ch.add_argument("--plot", metavar="FILE.svg", help="draw the claim's simulated trajectory at the counterexample "
+                    "point against what the answer predicts")
     ch.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     ch.add_argument("--json", action="store_true", help="print JSON")
     _executor_options(ch)
@@ -144,6 +147,13 @@ def _parser() -> argparse.ArgumentParser:
     gr.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     gr.add_argument("--seed", type=int, default=0, help="seed of the parameter draws (default 0)")
     gr.add_argument("--draws", type=int, default=5, help="parameter draws per answer (default 5)")
+    _tolerance_options(gr)
+    gr.add_argument("--weights", metavar="FILE", help="a rubric: CSV or JSON Lines of claim, quantity, weight and "
+                    "optionally exact, rtol (partial credit, and how decimals are judged, per quantity)")
+    gr.add_argument("--format", choices=("csv", "jsonl", "gradescope"), default=None,
+                    help="the results' format (default: by the extension of --out; gradescope writes Gradescope's "
+                    "autograder results.json, one file per student into a folder when there are several)")
+    gr.add_argument("--figures", metavar="DIR", help="draw each wrong answer's counterexample into DIR (SVG)")
     _executor_options(gr)
 
     no = sub.add_parser("notes", parents=[common],
@@ -160,6 +170,21 @@ def _parser() -> argparse.ArgumentParser:
     no.add_argument("--seed", type=int, default=0, help="seed of the checks' parameter draws (default 0)")
     no.add_argument("--draws", type=int, default=5, help="parameter draws per claim (default 5)")
     return p
+
+
+def _tolerance_options(parser) -> None:
+    parser.add_argument("--exact", action="store_true", help="require exact answers: a decimal is not accepted for "
+                        "the exact value it rounds (by default a decimal is judged at the figures written)")
+    parser.add_argument("--rtol", type=float, default=None, metavar="R",
+                        help="judge decimals within this relative tolerance instead of their written figures")
+
+
+def _tolerance(args) -> dict:
+    if args.exact and args.rtol is not None:
+        raise InputError("--exact and --rtol say different things; give one")
+    if args.rtol is not None and not (math.isfinite(args.rtol) and 0 < args.rtol < 1):
+        raise InputError(f"--rtol {args.rtol:g}: a relative tolerance between 0 and 1 (1e-3)")
+    return {"exact": args.exact, "rtol": args.rtol}
 
 
 def _executor_options(parser) -> None:
@@ -181,17 +206,28 @@ def _cmd_grade(args) -> int:
     from pathlib import Path
 
     from .executor import connect_executor, default_jobs
-    from .files import output_file
-    from .grading import format_of, grade, read_answers, render_summary, results_text, summary, write_results
+    from .files import output_file, output_folder
+    from .grading import (format_of, grade, gradescope, read_answers, read_rubric, render_summary, results_text, summary,
+                          write_results)
 
     _check_executor(args)
+    tolerance = _tolerance(args)
+    fmt = args.format
     if args.out is not None:  # every output error before any work
-        out = output_file(args.out, "--out")
-        format_of(out, "--out")
+        if fmt == "gradescope" and (Path(args.out).is_dir() or not str(args.out).endswith(".json")):
+            out = output_folder(args.out, "--out")
+        else:
+            out = output_file(args.out, "--out")
+            if fmt is None:
+                fmt = format_of(out, "--out")
         answers = Path(args.answers)
         same = out.resolve() == answers.resolve() or (out.exists() and answers.exists() and os.path.samefile(out, answers))
         if same:
             raise InputError(f"--out {args.out!r}: is the answers file itself; give another file for the results")
+    elif fmt == "gradescope":
+        raise InputError("--format gradescope writes results.json: give --out results.json (or a folder)")
+    figures = output_folder(args.figures, "--figures") if args.figures is not None else None
+    rubric = read_rubric(args.weights, **tolerance) if args.weights else None
     connect_executor(args.executor, args.scheduler)
     rows = read_answers(args.answers)
     progress = _Progress(0, True)
@@ -200,17 +236,66 @@ def _cmd_grade(args) -> int:
         progress.total = total
         progress.step(name)
 
-    results = grade(rows, args.seed, args.draws, args.jobs or default_jobs(), args.executor, args.scheduler, step)
+    results = grade(rows, args.seed, args.draws, args.jobs or default_jobs(), args.executor, args.scheduler, step,
+                    rubric=rubric or _rubric(tolerance), figures=figures is not None)
     progress.clear()
+    if figures is not None:
+        _write_figures(results, figures)
     text = render_summary(summary(results))
-    if args.out:
-        write_results(results, args.out)
-        _out(f"graded {len(results)} rows into {args.out}\n")
-        _out(text, end="")
-    else:
-        _out(results_text(results, "csv"), end="")
+    if args.out is None:
+        _out(results_text(results, fmt or "csv"), end="")
         _err(text.rstrip())
+        return 0
+    if fmt == "gradescope":
+        _write_gradescope(results, Path(args.out), gradescope)
+    else:
+        write_results(results, args.out) if fmt == format_of(Path(args.out), "--out") else \
+            write_results_as(results, args.out, fmt)
+    _out(f"graded {len(results)} rows into {args.out}\n")
+    _out(text, end="")
     return 0
+
+
+def _rubric(tolerance: dict):
+    from .grading import Rubric
+
+    return Rubric(exact=tolerance["exact"], rtol=tolerance["rtol"])
+
+
+def write_results_as(results, path, fmt) -> None:
+    from .files import write_atomic
+    from .grading import results_text
+
+    write_atomic(path, results_text(results, fmt))
+
+
+def _write_gradescope(results, out, gradescope) -> None:
+    """One results.json (one student) or one file per student in a folder."""
+    from .files import write_atomic
+
+    students = list(dict.fromkeys(r["student"] for r in results))
+    if out.suffix == ".json" and not out.is_dir():
+        if len(students) > 1:
+            raise InputError(f"--out {str(out)!r}: the answers hold {len(students)} students; Gradescope's results "
+                             "are one student's: give a folder for one file each")
+        write_atomic(out, json.dumps(gradescope(results), indent=1) + "\n")
+        return
+    for student in students:
+        name = re.sub(r"[^A-Za-z0-9._-]+", "_", student) or "student"
+        write_atomic(out / f"{name}.json", json.dumps(gradescope([r for r in results if r["student"] == student]),
+                                                      indent=1) + "\n")
+
+
+def _write_figures(results, folder) -> None:
+    """Each wrong row's counterexample as ``row-N.svg``; the results name the file."""
+    from .files import write_atomic
+
+    for r in results:
+        svg = r.pop("figure", None)
+        if svg is not None:
+            path = folder / f"row-{r['row']:05d}.svg"
+            write_atomic(path, svg)
+            r["figure"] = str(path)
 
 
 def _cmd_figures(args) -> int:
@@ -350,7 +435,16 @@ def _cmd_check(args) -> int:
     connect_executor(args.executor, args.scheduler)
     fixed = _numbers(args.param, "--param")
     answers = _pairs(args.answer, "--answer")
-    jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers)
+    tolerance = _tolerance(args)
+    if args.plot is not None:
+        from .files import output_file
+
+        if not answers:
+            raise InputError("--plot draws an answer's counterexample: give --answer NAME=EXPR too")
+        if not str(args.plot).lower().endswith(".svg"):
+            raise InputError(f"--plot {args.plot!r}: give a file name ending in .svg")
+        output_file(args.plot, "--plot")
+    jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers, **tolerance)
     entries = []
     progress = _Progress(len(jobs), not args.json)
     for entry in run_checks(jobs, args.jobs or default_jobs(), args.executor, args.scheduler):
@@ -365,10 +459,31 @@ def _cmd_check(args) -> int:
         _out(json.dumps({"claims": entries, "summary": summary}, indent=2))
     else:
         _out(render_check_summary(summary), end="")
+    if args.plot is not None:
+        _plot_counterexample(entries, answers, args)
     if any(e.get("error") for e in entries):  # a derivation of one's own did not give its claim
         return 2
     ok = summary["failed"] == 0 and summary["answers"]["wrong"] == 0 and summary["answers"]["unproved"] == 0
     return 0 if ok else 1
+
+
+def _plot_counterexample(entries, answers, args) -> None:
+    """The first answer's counterexample (or its worst draw) drawn into ``--plot``."""
+    from .counterexamples import counterexample_svg
+    from .files import write_atomic
+    from .registry import get_claim
+
+    for entry in entries:
+        for name, answer in entry["answers"].items():
+            claim = get_claim(entry["id"])
+            point = answer.get("counterexample") or next(
+                (q["worst_parameters"] for q in entry["details"] if q["name"] == name and q["worst_parameters"]), {})
+            svg = counterexample_svg(claim, name, answers[name], point)
+            write_atomic(args.plot, svg)
+            _err(f"controlproofs: drew {entry['id']} {name} at "
+                 f"{', '.join(f'{k}={v:.4g}' for k, v in sorted(point.items())) or 'the middle of its ranges'} "
+                 f"into {args.plot}")
+            return
 
 
 def _cmd_simulate(args) -> int:

@@ -25,21 +25,90 @@ import io
 import math
 import operator
 import tokenize
+from dataclasses import dataclass
 from typing import Mapping
 
 import sympy as sp
 
 from .errors import ExpressionError
 
-#: Functions a user expression may call.
+#: Functions a user expression may call (``ln`` is ``log``; the reciprocal and hyperbolic
+#: functions and their inverses as students write them).
 FUNCTIONS = {
-    "sqrt": sp.sqrt, "exp": sp.exp, "log": sp.log, "sin": sp.sin, "cos": sp.cos, "tan": sp.tan,
-    "asin": sp.asin, "acos": sp.acos, "atan": sp.atan, "sinh": sp.sinh, "cosh": sp.cosh, "tanh": sp.tanh,
+    "sqrt": sp.sqrt, "exp": sp.exp, "log": sp.log, "ln": sp.log, "sin": sp.sin, "cos": sp.cos, "tan": sp.tan,
+    "sec": sp.sec, "csc": sp.csc, "cot": sp.cot, "asin": sp.asin, "acos": sp.acos, "atan": sp.atan,
+    "asec": sp.asec, "acsc": sp.acsc, "acot": sp.acot, "arcsin": sp.asin, "arccos": sp.acos, "arctan": sp.atan,
+    "sinh": sp.sinh, "cosh": sp.cosh, "tanh": sp.tanh, "sech": sp.sech, "csch": sp.csch, "coth": sp.coth,
+    "asinh": sp.asinh, "acosh": sp.acosh, "atanh": sp.atanh, "asech": sp.asech, "acsch": sp.acsch,
+    "acoth": sp.acoth, "arcsinh": sp.asinh, "arccosh": sp.acosh, "arctanh": sp.atanh,
     "Abs": sp.Abs, "abs": sp.Abs, "sign": sp.sign, "Max": sp.Max, "Min": sp.Min, "Eq": sp.Eq, "Ne": sp.Ne,
     "re": sp.re, "im": sp.im, "Heaviside": sp.Heaviside,
 }
-#: Constants a user expression may name.
-CONSTANTS = {"pi": sp.pi, "E": sp.E, "I": sp.I, "oo": sp.oo}
+#: Constants a user expression may name (``True``/``False``: a condition that always or never holds).
+CONSTANTS = {"pi": sp.pi, "E": sp.E, "I": sp.I, "oo": sp.oo, "True": sp.true, "False": sp.false}
+
+#: Pasted typography, as it is meant.
+_TYPOGRAPHY = {"\u2212": "-", "\u2013": "-", "\u00d7": "*", "\u00b7": "*", "\u22c5": "*", "\u2219": "*",
+               "\u00f7": "/", "\u2215": "/", "\u2264": "<=", "\u2265": ">=", "\u2260": "!=", "\u2227": "&",
+               "\u2228": "|", "\u00ac": "~", "\u221e": "oo", "\u03c0": "pi", "\u2192": "->", "\u00a0": " "}
+#: Greek letters typed as letters, read as their names.
+_GREEK = {"\u03b1": "alpha", "\u03b2": "beta", "\u03b3": "gamma", "\u03b4": "delta", "\u03b5": "epsilon",
+          "\u03b6": "zeta", "\u03b7": "eta", "\u03b8": "theta", "\u03ba": "kappa", "\u03bb": "lambda",
+          "\u03bc": "mu", "\u03bd": "nu", "\u03be": "xi", "\u03c1": "rho", "\u03c3": "sigma", "\u03c4": "tau",
+          "\u03c6": "phi", "\u03d5": "phi", "\u03c7": "chi", "\u03c8": "psi", "\u03c9": "omega"}
+_SUPERSCRIPT = {"\u2070": "0", "\u00b9": "1", "\u00b2": "2", "\u00b3": "3", "\u2074": "4", "\u2075": "5",
+                "\u2076": "6", "\u2077": "7", "\u2078": "8", "\u2079": "9", "\u207b": "-", "\u207a": "+"}
+_SUBSCRIPT = {chr(0x2080 + i): str(i) for i in range(10)}
+
+
+def read_typed(text: str) -> str:
+    """Text as students type and paste it, in the parser's syntax: U+2212 minus, ``×`` and ``·``,
+    ``π``, ``√x`` and ``√(x + 1)``, superscript powers (``k²``), subscript digits (``k₁``), Greek
+    letters, ``≤ ≥ ≠``, ``&&`` and ``||``.
+
+    >>> read_typed("2\u00b7\u03c0/\u221a(k\u2081) \u2212 x\u00b2")
+    '2*pi/sqrt(k1) - x**(2)'
+    """
+    out = text
+    for typed, meant in _TYPOGRAPHY.items():
+        out = out.replace(typed, meant)
+    out = out.replace("&&", "&").replace("||", "|")
+    for letter, name in _GREEK.items():  # a letter alone (τ) or in a name (τ_1)
+        out = out.replace(letter, name)
+    out = "".join(_SUBSCRIPT.get(ch, ch) for ch in out)
+    # superscripts: a run of them is one exponent, k²³ is k**(23), x⁻¹ is x**(-1)
+    pieces, run = [], ""
+    for ch in out + "\0":
+        if ch in _SUPERSCRIPT:
+            run += _SUPERSCRIPT[ch]
+            continue
+        if run:
+            pieces.append(f"**({run})")
+            run = ""
+        pieces.append(ch)
+    out = "".join(pieces[:-1])
+    # the square root sign: √(...) and √name or √number
+    result, i = [], 0
+    while i < len(out):
+        if out[i] == "\u221a":
+            before = "".join(result).rstrip()
+            if before and (before[-1].isalnum() or before[-1] in "_)"):
+                result.append("*")  # 2√k is 2*sqrt(k)
+            j = i + 1
+            if j < len(out) and out[j] == "(":
+                result.append("sqrt")
+            else:
+                k = j
+                while k < len(out) and (out[k].isalnum() or out[k] in "_."):
+                    k += 1
+                result.append(f"sqrt({out[j:k]})")
+                i = k
+                continue
+            i = j
+            continue
+        result.append(out[i])
+        i += 1
+    return "".join(result)
 
 MAX_LENGTH = 1000
 #: Nesting depth; a flat chain ``a + b + c + ...`` counts as one level.
@@ -74,7 +143,24 @@ def _not_scalar(x) -> bool:
     return isinstance(x, sp.Tuple) or is_condition(x)
 
 
-def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "expression") -> sp.Basic:
+@dataclass(frozen=True)
+class Decimal:
+    """A decimal number as written (``1.5708``): its exact value and its significant figures."""
+
+    text: str
+    value: sp.Rational
+    figures: int
+
+
+def _figures(text: str) -> int:
+    """Significant figures of a decimal as written: ``1.5708`` 5, ``0.0012`` 2, ``1.50`` 3, ``2e-3`` 1."""
+    mantissa = text.lower().split("e")[0].lstrip("+-")
+    digits = mantissa.replace(".", "").lstrip("0")
+    return max(len(digits), 1)
+
+
+def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "expression",
+                     decimals: dict | None = None) -> sp.Basic:
     """Parse ``text`` into a SymPy object using only ``symbols``, numbers and :data:`FUNCTIONS`.
 
     Parameters
@@ -86,6 +172,11 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
         a name bound to an expression (a definition, ``K = D + eta``) stands for it.
     what : str
         How to name the expression in an error message (``"answer bound"``).
+    decimals : dict, optional
+        When given, each decimal number written in the text stands in the result for a symbol of
+        its own, and this dict maps that symbol to its :class:`Decimal` (the figures it was
+        written with), so that an answer can be judged at the precision it was written with.
+        Without it, a decimal is the exact rational it spells (``0.5`` is ``1/2``).
 
     Raises
     ------
@@ -112,23 +203,38 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
         raise ExpressionError(f"{what}: empty expression")
     if len(text) > MAX_LENGTH:
         raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
-    source = _rewrite_operators(text, what)
+    source = _rewrite_operators(read_typed(text), what)
     try:
         tree = ast.parse(source, mode="eval")
     except SyntaxError as err:
         raise ExpressionError(f"{what}: not a valid expression ({err.msg})") from None
     except (ValueError, MemoryError, RecursionError):
         raise ExpressionError(f"{what}: not a valid expression") from None
-    return _Builder(symbols, what).build(tree.body, 0)
+    result = _Builder(symbols, what, decimals, source).build(tree.body, 0)
+    if isinstance(result, sp.Tuple) and result and all(is_condition(e) for e in result):
+        result = sp.And(*result)  # a comma between comparisons means "and"
+    return result
 
 
 def _rewrite_operators(text: str, what: str) -> str:
-    """``^`` as ``**``, ``&``/``|``/``~`` as ``and``/``or``/``not``; comments and line breaks dropped."""
+    """``^`` as ``**``, ``&``/``|``/``~`` as ``and``/``or``/``not``, ``=`` as ``==`` (an answer
+    assigns nothing: ``2*x = 4`` is an equation); comments and line breaks dropped."""
     out = []
     try:
+        brackets, previous = [], None
         for tok in tokenize.generate_tokens(io.StringIO(text.strip()).readline):
+            if tok.type == tokenize.OP and tok.string in "([{":
+                called = tok.string == "(" and previous is not None and (previous.type == tokenize.NAME or
+                                                                         previous.string in ")]")
+                brackets.append("call" if called else tok.string)
+            elif tok.type == tokenize.OP and tok.string in ")]}" and brackets:
+                brackets.pop()
+            if tok.type not in (tokenize.NL, tokenize.NEWLINE, tokenize.COMMENT):
+                previous = tok
             if tok.type == tokenize.OP and tok.string in _REWRITE:
                 out.append(f" {_REWRITE[tok.string]} ")
+            elif tok.type == tokenize.OP and tok.string == "=" and (not brackets or brackets[-1] != "call"):
+                out.append(" == ")  # an answer assigns nothing: an equation (a keyword argument is refused)
             elif tok.type in (tokenize.COMMENT, tokenize.NL, tokenize.NEWLINE, tokenize.INDENT, tokenize.DEDENT,
                               tokenize.ENDMARKER):
                 continue
@@ -160,9 +266,12 @@ def _tower(expr: sp.Basic) -> int:
 
 
 class _Builder:
-    def __init__(self, symbols: Mapping[str, sp.Basic], what: str):
+    def __init__(self, symbols: Mapping[str, sp.Basic], what: str, decimals: dict | None = None, source: str = ""):
         self.symbols = dict(symbols)
         self.what = what
+        self.decimals = decimals
+        self.source = source
+        self.exponent = 0  # inside an exponent a decimal is the exact number it spells (k**0.5 is sqrt(k))
 
     def fail(self, message: str):
         raise ExpressionError(f"{self.what}: {message}")
@@ -171,7 +280,9 @@ class _Builder:
         if depth > MAX_DEPTH:
             self.fail(f"nested deeper than {MAX_DEPTH} levels")
         if isinstance(node, ast.Constant):
-            return self._number(node.value)
+            if isinstance(node.value, bool):
+                return sp.true if node.value else sp.false
+            return self._number(node.value, ast.get_source_segment(self.source, node) or repr(node.value))
         if isinstance(node, ast.Name):
             if node.id in self.symbols:
                 return self.symbols[node.id]
@@ -212,13 +323,19 @@ class _Builder:
             return self._call(node, depth)
         self.fail(f"{type(node).__name__} is not allowed in an expression")
 
-    def _number(self, value):
+    def _number(self, value, written: str = ""):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(f"only numbers are allowed as constants, not {value!r}")
         if isinstance(value, float) and not math.isfinite(value):
             self.fail("a number is not finite (too large to be a float)")
         number = sp.Integer(value) if isinstance(value, int) else sp.Rational(repr(value))
-        return self._checked(number)
+        number = self._checked(number)
+        if isinstance(value, float) and self.decimals is not None and not self.exponent and not number.is_Integer:
+            written = written.strip() or repr(value)
+            mark = sp.Dummy(f"decimal{len(self.decimals)}", real=True)
+            self.decimals[mark] = Decimal(written, number, _figures(written))
+            return mark
+        return number
 
     def _checked(self, value):
         """Refuse a number too large to handle (a size limit on the result, not on the text)."""
@@ -234,7 +351,13 @@ class _Builder:
         # a flat chain a + b + c (or a*b*c) is one level, however long
         chained = family is not None and isinstance(node.left, ast.BinOp) and _FAMILY.get(type(node.left.op)) == family
         left = self.build(node.left, depth if chained else depth + 1)
-        right = self.build(node.right, depth + 1)
+        if op is operator.pow:
+            self.exponent += 1
+        try:
+            right = self.build(node.right, depth + 1)
+        finally:
+            if op is operator.pow:
+                self.exponent -= 1
         for side in (left, right):
             if _not_scalar(side):
                 self.fail("arithmetic takes expressions, not conditions or lists")

@@ -19,7 +19,7 @@ from typing import Iterable
 from .errors import InputError
 
 COLUMNS = ("student", "claim", "quantity", "answer")
-RESULT_COLUMNS = COLUMNS + ("verdict", "reason", "counterexample")
+RESULT_COLUMNS = COLUMNS + ("verdict", "reason", "counterexample", "diagnosis", "score")
 VERDICTS = ("right", "wrong", "unproved", "invalid")
 #: Bounds on an answers file: a class, not a denial of service.
 MAX_BYTES = 50_000_000
@@ -214,76 +214,179 @@ def _json_text(value):
 
 
 def _judge(job) -> dict:
-    """One distinct answer, judged in a worker: ``{"verdict", "reason", "counterexample"}``."""
+    """One distinct answer, judged in a worker: ``{"verdict", "reason", "counterexample",
+    "diagnosis"}`` (and the counterexample's SVG, ``"figure"``, when asked for)."""
     from .answers import check_answer
     from .registry import get_claim
 
-    cid, quantity, text, seed, draws = job
+    cid, quantity, text, seed, draws, exact, rtol, figure = job
     try:
-        answer = check_answer(get_claim(cid), quantity, text, seed, draws)
+        answer = check_answer(get_claim(cid), quantity, text, seed, draws, exact=exact, rtol=rtol)
     except InputError as err:  # too costly to decide, complex where real: the row is invalid
-        return {"verdict": "invalid", "reason": " ".join(str(err).split()), "counterexample": ""}
+        return {"verdict": "invalid", "reason": " ".join(str(err).split()), "counterexample": "", "diagnosis": ""}
     n = answer.numeric
-    counterexample = ""
+    counterexample, point = "", {}
     if n is not None and n.status.value == "failed" and n.worst:
-        counterexample = json.dumps({"parameters": {k: round(float(v), 9) for k, v in n.worst.items()},
-                                     "error": n.max_error, "tolerance": n.tolerance, "evidence": n.detail})
+        point = {k: round(float(v), 9) for k, v in n.worst.items()}
+        counterexample = json.dumps({"parameters": point, "error": n.max_error, "tolerance": n.tolerance,
+                                     "evidence": n.detail})
     elif answer.symbolic is not None and answer.symbolic.status.value == "refuted":
         counterexample = answer.symbolic.reason
-    return {"verdict": answer.grade.value, "reason": answer.reason, "counterexample": counterexample}
+    out = {"verdict": answer.grade.value, "reason": answer.reason, "counterexample": counterexample,
+           "diagnosis": answer.diagnosis}
+    if figure and answer.grade.value == "wrong":
+        from .counterexamples import counterexample_svg
+
+        try:
+            out["figure"] = counterexample_svg(get_claim(cid), quantity, text, point)
+        except Exception as err:  # noqa: BLE001 - a counterexample that cannot be drawn is said so
+            out["figure_error"] = f"{type(err).__name__}: {' '.join(str(err).split())}"[:200]
+    return out
 
 
-def plan(rows: list, seed: int, draws: int) -> tuple:
-    """``(jobs, keys)``: the distinct answers to judge, and for each row its job's index or an
-    ``invalid`` result. Claims are derived here, once each."""
-    import sympy as sp
+def _invalid_result(reason: str) -> dict:
+    return {"verdict": "invalid", "reason": reason, "counterexample": "", "diagnosis": ""}
 
+
+def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figures: bool = False) -> tuple:
+    """``(jobs, keys)``: the distinct answers to judge (as written: ``1.5708`` and ``3927/2500``
+    are judged apart), and for each row its job's index or an ``invalid`` result. Claims are
+    derived here, once each."""
+    from .answers.judge import _as_written, parse_answer, prepare
     from .draws import validate_run
     from .registry import claim_ids, get_claim
 
     validate_run(seed, draws)
+    rubric = rubric or Rubric()
     known = set(claim_ids())
-    jobs, index, keys = [], {}, []
+    jobs, index, keys, setups = [], {}, [], {}
     for row in rows:
         if "error" in row:
-            keys.append({"verdict": "invalid", "reason": row["error"], "counterexample": ""})
+            keys.append(_invalid_result(row["error"]))
             continue
         cid, name = row["claim"], row["quantity"]
         if cid not in known:
-            keys.append({"verdict": "invalid", "reason": f"row {row['row']}: unknown claim id {cid!r}",
-                         "counterexample": ""})
+            keys.append(_invalid_result(f"row {row['row']}: unknown claim id {cid!r}"))
             continue
         try:
-            claim = get_claim(cid)
-            q = claim.quantity(name)
-            parsed = claim.parse(row["answer"], f"row {row['row']}: answer {name}", q.kind)
+            if cid not in setups:
+                setups[cid] = prepare(get_claim(cid), seed, draws, {})
+            _, parsed, decimals = parse_answer(setups[cid], name, row["answer"])
         except InputError as err:
-            message = " ".join(str(err).split())
+            message = " ".join(str(err).split()).replace("answer ", f"row {row['row']}: answer ", 1)
             prefix = f"row {row['row']}: "
-            keys.append({"verdict": "invalid", "reason": message if message.startswith(prefix) else prefix + message,
-                         "counterexample": ""})
+            keys.append(_invalid_result(message if message.startswith(prefix) else prefix + message))
             continue
-        key = (cid, name, sp.srepr(parsed))
+        exact, rtol = rubric.tolerance(cid, name)
+        key = (cid, name, _as_written(parsed, decimals), exact, rtol)
         if key not in index:
             index[key] = len(jobs)
-            jobs.append((cid, name, row["answer"], seed, draws))
+            jobs.append((cid, name, row["answer"], seed, draws, exact, rtol, figures))
         keys.append(index[key])
     return jobs, keys
 
 
 def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor: str = "local",
-          scheduler: str | None = None, progress=None) -> list:
-    """One result per row, in order: the row with ``verdict``, ``reason`` and ``counterexample``."""
+          scheduler: str | None = None, progress=None, rubric: "Rubric | None" = None, figures: bool = False) -> list:
+    """One result per row, in order: the row with ``verdict``, ``reason``, ``counterexample``,
+    ``diagnosis`` and ``score`` (the quantity's weight when right, else 0); with ``figures``, a
+    wrong row's counterexample drawn (``"figure"``: SVG bytes)."""
     from .executor import parallel_map
 
-    jobs, keys = plan(rows, seed, draws)
+    rubric = rubric or Rubric()
+    jobs, keys = plan(rows, seed, draws, rubric, figures)
     judged = []
     for result in parallel_map(_judge, jobs, workers, executor=executor, scheduler=scheduler):
         judged.append(result)
         if progress:
             progress(f"{len(judged)} distinct answers judged", len(jobs))
-    return [{**{c: row.get(c, "") for c in COLUMNS}, **(judged[key] if isinstance(key, int) else key)}
-            for row, key in zip(rows, keys)]
+    out = []
+    for row, key in zip(rows, keys):
+        result = {**{c: row.get(c, "") for c in COLUMNS}, **(judged[key] if isinstance(key, int) else key),
+                  "row": row.get("row")}
+        weight = rubric.weight(result["claim"], result["quantity"])
+        result["max_score"] = weight
+        result["score"] = weight if result["verdict"] == "right" else 0
+        out.append(result)
+    return out
+
+
+# --- a rubric: weights and how decimals are judged, per quantity ------------------------------------
+
+
+class Rubric:
+    """Per ``(claim, quantity)``: its weight (partial credit; 1 by default) and how a decimal
+    answer is judged (at its figures, ``exact``, or within ``rtol``), with defaults for the rest."""
+
+    def __init__(self, rows: dict | None = None, exact: bool = False, rtol: float | None = None):
+        self.rows, self.exact, self.rtol = dict(rows or {}), exact, rtol
+
+    def weight(self, cid: str, quantity: str) -> float:
+        return self.rows.get((cid, quantity), {}).get("weight", 1.0)
+
+    def tolerance(self, cid: str, quantity: str) -> tuple:
+        row = self.rows.get((cid, quantity), {})
+        return row.get("exact", self.exact), row.get("rtol", self.rtol)
+
+
+def read_rubric(path, exact: bool = False, rtol: float | None = None) -> Rubric:
+    """A rubric file (CSV or JSON Lines) of ``claim, quantity, weight`` and, optionally,
+    ``exact`` (true/false) and ``rtol`` per row.
+
+    Raises
+    ------
+    InputError
+        Naming the row and the value that is wrong.
+    """
+    path = Path(path)
+    fmt = format_of(path, "--weights")
+    text = _read_capped(path).decode("utf-8-sig")
+    if fmt == "csv":
+        reader = csv.DictReader(io.StringIO(text))
+        header = [h.strip() for h in reader.fieldnames or []]
+        missing = [c for c in ("claim", "quantity") if c not in header]
+        if missing:
+            raise InputError(f"--weights {str(path)!r}: the header lacks {', '.join(missing)} (columns: claim, "
+                             "quantity, weight, exact, rtol)")
+        entries = [{k.strip(): v for k, v in row.items() if k} for row in reader]
+    else:
+        entries = []
+        for i, line in enumerate((line for line in text.split("\n") if line.strip()), 1):
+            try:
+                entry = json.loads(line)
+            except (ValueError, RecursionError):
+                raise InputError(f"--weights {str(path)!r}: line {i} is not a JSON object") from None
+            if not isinstance(entry, dict):
+                raise InputError(f"--weights {str(path)!r}: line {i} is not a JSON object")
+            entries.append(entry)
+    rows = {}
+    for i, entry in enumerate(entries, 1):
+        where = f"--weights {str(path)!r}: row {i}"
+        cid, quantity = str(entry.get("claim") or "").strip(), str(entry.get("quantity") or "").strip()
+        if not cid or not quantity:
+            raise InputError(f"{where}: give claim and quantity")
+        row = {}
+        if entry.get("weight") not in (None, ""):
+            try:
+                row["weight"] = float(entry["weight"])
+            except (TypeError, ValueError):
+                raise InputError(f"{where}: weight {entry['weight']!r} is not a number") from None
+            if not (row["weight"] >= 0 and row["weight"] < float("inf")):
+                raise InputError(f"{where}: weight {entry['weight']!r} must be a finite number, at least 0")
+        if entry.get("exact") not in (None, ""):
+            value = str(entry["exact"]).strip().lower()
+            if value not in ("true", "false", "1", "0", "yes", "no"):
+                raise InputError(f"{where}: exact {entry['exact']!r} is not true or false")
+            row["exact"] = value in ("true", "1", "yes")
+        if entry.get("rtol") not in (None, ""):
+            try:
+                row["rtol"] = float(entry["rtol"])
+            except (TypeError, ValueError):
+                raise InputError(f"{where}: rtol {entry['rtol']!r} is not a number") from None
+            if not 0 < row["rtol"] < 1:
+                raise InputError(f"{where}: rtol {entry['rtol']!r} must lie between 0 and 1")
+        rows[(cid, quantity)] = row
+    return Rubric(rows, exact, rtol)
 
 
 # --- results ---------------------------------------------------------------------------------------
@@ -306,7 +409,8 @@ def spreadsheet_safe(cell: str) -> str:
 def results_text(results: list, fmt: str) -> str:
     """The results as JSON Lines (each value as it is) or CSV (each cell spreadsheet-safe)."""
     if fmt == "jsonl":
-        return "".join(json.dumps({c: r[c] for c in RESULT_COLUMNS}, ensure_ascii=False) + "\n" for r in results)
+        return "".join(json.dumps({c: r.get(c, "") for c in RESULT_COLUMNS}, ensure_ascii=False) + "\n"
+                       for r in results)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(RESULT_COLUMNS)
@@ -334,14 +438,33 @@ def write_results(results: list, path) -> None:
     write_atomic(path, results_text(results, format_of(path, "--out")))
 
 
+def gradescope(results: list) -> dict:
+    """Gradescope's autograder results (``results.json``) of one student's rows: a test per row
+    (``name``, ``score``, ``max_score``, ``output`` with the verdict, the diagnosis and the
+    reason) and the total ``score``."""
+    tests = []
+    for r in results:
+        output = [f"{r['verdict'].upper()}: {r['quantity']} = {r['answer']}"]
+        if r.get("diagnosis"):
+            output.append(f"diagnosis: {r['diagnosis']}")
+        output.append(r["reason"])
+        tests.append({"name": f"{r['claim']} {r['quantity']}", "score": r["score"], "max_score": r["max_score"],
+                      "output": "\n".join(output), "visibility": "visible"})
+    return {"score": sum(t["score"] for t in tests), "tests": tests,
+            "output": f"{sum(r['verdict'] == 'right' for r in results)} of {len(results)} answers right"}
+
+
 def summary(results: Iterable[dict]) -> dict:
-    """Counts of each verdict per student and per ``claim quantity``."""
+    """Counts of each verdict per student and per ``claim quantity``, and the points scored of
+    the points possible (the rubric's weights; one a quantity by default)."""
     students, quantities = {}, {}
     for r in results:
         for table, key in ((students, shown_name(r["student"]) or "(no student)"),
                            (quantities, shown_name(f"{r['claim']} {r['quantity']}"))):
-            counts = table.setdefault(key, dict.fromkeys(VERDICTS, 0))
+            counts = table.setdefault(key, {**dict.fromkeys(VERDICTS, 0), "points": 0.0, "of": 0.0})
             counts[r["verdict"]] += 1
+            counts["points"] += float(r.get("score", r["verdict"] == "right"))
+            counts["of"] += float(r.get("max_score", 1))
     return {"students": students, "quantities": quantities}
 
 
@@ -351,8 +474,7 @@ def render_summary(s: dict) -> str:
         width = max([len(title)] + [len(k) for k in table])
         lines.append(f"{title:<{width}}  " + "  ".join(f"{v:>8}" for v in VERDICTS) + "     score")
         for key, counts in table.items():
-            total = sum(counts.values())
             lines.append(f"{key:<{width}}  " + "  ".join(f"{counts[v]:>8}" for v in VERDICTS)
-                         + f"  {counts['right']:>4}/{total}")
+                         + f"  {counts['points']:>4g}/{counts['of']:g}")
         lines.append("")
     return "\n".join(lines)

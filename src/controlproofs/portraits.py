@@ -263,3 +263,58 @@ def steady_amplitude(loop: ClosedLoop, params: Mapping[str, float], state: str, 
     traj = simulate_loop(loop, params, {x.name: 0.0 for x in loop.states}, disturbance, periods * period, 40 * periods)
     tail = traj.t >= (periods - 5) * period
     return float(np.max(np.abs(np.asarray(traj[state])[tail])))
+
+
+def counterexample(claim, quantity, answer: sp.Basic, point: Mapping[str, float], t_end: float | None = None) -> LinePlot:
+    """The claim's loop simulated at ``point`` against what ``answer`` predicts there: a rate
+    (``v_dot``) as the trajectory of the loop it would make, a function of ``t`` as its curve, a
+    constant (a bound, a final value) as a level beside the derived one, a condition as what it
+    says of stability; the derived quantity beside it."""
+    from .checks.base import candidate_value
+    from .expressions import is_condition
+
+    loop = claim.loop
+    check = quantity.check
+    state = getattr(check, "state", None) or loop.states[0]
+    state = state.name if hasattr(state, "name") else str(state)
+    names = {p.name for p in loop.parameters}
+    disturbance = getattr(check, "disturbance", None)
+    if disturbance is None:
+        disturbance = sp.Symbol("D", positive=True) if "D" in point else sp.Integer(0)
+    params = {k: float(v) for k, v in point.items()}
+    x0 = {x.name: params.get(f"{x.name}_0", 1.0 if i == 0 else 0.0) for i, x in enumerate(loop.states)}
+    horizon = t_end or 10.0
+    where = ", ".join(f"{k}={v:.4g}" for k, v in sorted(params.items()) if k in names or k in ("D", "omega"))
+    traj = simulate_loop(loop, params, x0, disturbance, horizon, 1001)
+    lines = [("the loop, simulated", tuple(traj.t), tuple(traj[state]), "line")]
+    title = f"{claim.id}: {quantity.name} at {where}"
+    answer, derived = sp.sympify(answer), sp.sympify(quantity.derived)
+    if is_condition(answer) or isinstance(answer, sp.Tuple):
+        values = {s: params[s.name] for s in answer.free_symbols if s.name in params}
+        said = answer.xreplace(values)
+        truth = derived.xreplace({s: params[s.name] for s in derived.free_symbols if s.name in params})
+        title += f": your answer says {said}, the derived one {truth}"
+    elif quantity.name.endswith("_dot"):
+        rated = next((x for x in loop.states if f"{x.name}_dot" == quantity.name), loop.states[0])
+        try:
+            predicted = simulate_loop(loop.replace(rated, answer), params, x0, disturbance, horizon, 1001)
+            lines.append(("what your answer predicts", tuple(predicted.t), tuple(predicted[state]), "line"))
+        except Exception:  # noqa: BLE001 - an answer whose loop cannot be simulated predicts nothing drawable
+            pass
+    elif answer.has(t):
+        values = dict(params, **{f"{k}_0": v for k, v in x0.items()})
+        fn = compile_expression(answer.xreplace({s: sp.Symbol(s.name) for s in answer.free_symbols}),
+                                [sp.Symbol(n) for n in sorted(s.name for s in answer.free_symbols)], vectorized=True)
+        order = sorted(s.name for s in answer.free_symbols)
+        ys = np.broadcast_to(fn(*[traj.t if n == "t" else values.get(n, 0.0) for n in order]), traj.t.shape)
+        lines.append(("what your answer predicts", tuple(traj.t), tuple(float(y) for y in ys), "dashed"))
+    else:
+        for label, value in (("the derived value", derived), ("your answer", answer)):
+            try:
+                number = candidate_value(value, {**params, **{f"{k}_0": v for k, v in x0.items()}}).real
+            except Exception:  # noqa: BLE001 - a value without a number here is not drawn
+                continue
+            lines.append((f"{label} {number:.4g}", (0.0, horizon), (number, number), "dashed"))
+    from .typeset import label as math_label
+
+    return LinePlot(f"counterexample/{claim.id}", title, "time $t$", math_label(state), tuple(lines))

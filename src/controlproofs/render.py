@@ -54,6 +54,8 @@ def render_check_entry(c: dict) -> str:
     for name, a in c["answers"].items():
         lines.append(f"        answer {name} = {a['given']}: {a['verdict'].upper()}")
         lines += ["          " + line for line in textwrap.wrap(a["reason"], 96)]
+        if a.get("diagnosis"):
+            lines += ["          " + line for line in textwrap.wrap("diagnosis: " + a["diagnosis"], 96)]
     return "\n".join(lines) + "\n"
 
 

@@ -84,7 +84,9 @@ def verdict_dict(verdict: Verdict) -> dict:
         "symbolic": verdict.symbolic.value,
         "numeric": {"status": n.status.value, "max_error": _number(n.max_error), "tolerance": n.tolerance,
                     "draws": n.draws, "seed": n.seed},
-        "answers": {a.name: {"given": a.given, "verdict": a.grade.value, "reason": a.reason}
+        "answers": {a.name: {"given": a.given, "verdict": a.grade.value, "reason": a.reason, "diagnosis": a.diagnosis,
+                             "counterexample": dict(a.numeric.worst or {}) if a.numeric is not None and
+                             a.numeric.status.value == "failed" else {}}
                     for a in verdict.answers},
         "passed": verdict.passed,
         "details": [{"name": q.name, "claimed": str(q.claimed), "symbolic": q.symbolic.status.value,
@@ -102,13 +104,13 @@ def _check_one(job) -> dict:
 
     from .registry import record_duration
 
-    cid, seed, draws, fixed, answers = job
+    cid, seed, draws, fixed, answers, tolerance = job
     start = time.perf_counter()
     try:
         claim = get_claim(cid)
     except (DerivationError, LimitError) as err:  # a derivation of one's own that raised or ran away
         return failed_derivation(cid, str(err), seed, draws)
-    entry = verdict_dict(check_claim(claim, seed, draws, fixed, answers))
+    entry = verdict_dict(check_claim(claim, seed, draws, fixed, answers, **tolerance))
     record_duration(cid, (time.perf_counter() - start) / max(draws, 1))
     return entry
 
@@ -121,9 +123,11 @@ def failed_derivation(cid: str, message: str, seed: int, draws: int) -> dict:
 
 
 def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
-               fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None) -> list:
+               fixed: Mapping[str, float] | None = None, answers: Mapping[str, str] | None = None,
+               exact: bool = False, rtol: float | None = None) -> list:
     """The jobs of a ``check``, validated before any check runs: one ``(id, seed, draws, fixed,
-    answers)`` per selected claim, with the fixed parameters and answers that apply to it.
+    answers, tolerance)`` per selected claim, with the fixed parameters and answers that apply to
+    it (``tolerance``: how decimal answers are judged, ``exact`` and ``rtol``).
 
     Raises
     ------
@@ -132,11 +136,12 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
         parameter or answer name that no selected claim has.
     """
     validate_run(seed, draws)
+    tolerance = {"exact": exact, "rtol": rtol}
     selected = resolve(ids) if ids else list(claim_ids())
     fixed, answers = dict(fixed or {}), dict(answers or {})
     if not fixed and not answers:
         # nothing to validate: the workers derive the claims, in parallel
-        return [(cid, seed, draws, {}, {}) for cid in selected]
+        return [(cid, seed, draws, {}, {}, tolerance) for cid in selected]
     used_params, used_answers, jobs = set(), set(), []
     for cid in selected:
         claim = get_claim(cid)
@@ -144,14 +149,14 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
         mine = {k: v for k, v in answers.items() if k in {q.name for q in claim.quantities}}
         used_params |= set(mine_fixed)
         used_answers |= set(mine)
-        jobs.append((cid, seed, draws, mine_fixed, mine))
+        jobs.append((cid, seed, draws, mine_fixed, mine, tolerance))
     for name in fixed:
         if name not in used_params:
             raise InputError(f"--param {name}: no selected claim has a parameter {name!r}")
     for name in answers:
         if name not in used_answers:
             raise InputError(f"--answer {name}: no selected claim has a quantity {name!r}")
-    for cid, seed_, draws_, mine_fixed, mine in jobs:  # every input error before any work
+    for cid, seed_, draws_, mine_fixed, mine, _ in jobs:  # every input error before any work
         validate_answers(get_claim(cid), seed_, draws_, mine_fixed, mine)
     return jobs
 

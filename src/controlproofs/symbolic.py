@@ -18,6 +18,7 @@ import sympy as sp
 
 from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
                                   region_substitution, relational_atoms, simplify_given)
+from .analysis.cases import equivalent_by_cases, same_set
 from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
 
@@ -86,9 +87,26 @@ def _is_zero(expr, positive) -> bool:
         chained = expr.subs(chain_substitution(positive))
         if chained != inner and sp.simplify(chained) == 0:
             return True
+        if inner.has(*_TRANSCENDENTAL):  # identities of sums of angles, of exponentials
+            for form in _transcendental_forms(inner):
+                if sp.simplify(form) == 0:
+                    return True
         return bool(inner.equals(0))
     except (ValueError, TypeError, NotImplementedError, AttributeError, sp.PolynomialError):
         return False
+
+
+_TRANSCENDENTAL = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc, sp.sinh, sp.cosh, sp.tanh, sp.exp, sp.log)
+
+
+def _transcendental_forms(expr):
+    """``expr`` as the simplifications of trigonometric and exponential identities see it:
+    angles of sums expanded, everything in exponentials, logarithms expanded."""
+    yield sp.expand_trig(expr)
+    yield sp.trigsimp(sp.expand(sp.expand_trig(expr)))
+    yield sp.expand(expr.rewrite(sp.exp))
+    yield sp.expand_log(expr, force=False)
+    yield sp.powsimp(sp.expand(sp.expand_power_exp(expr)))
 
 
 def _restrict(points, *exprs) -> list:
@@ -312,6 +330,47 @@ def _decide_series(a, b, points, positive, small, order):
                     "not show to be zero or not")
 
 
+def _univariate(a, b, positive) -> Decision | None:
+    """Conditions in one symbol, compared as sets of the real line: proved, or refuted at a point
+    of their difference; None when SymPy cannot say."""
+    free = sp.sympify(a).free_symbols | sp.sympify(b).free_symbols
+    if len(free) != 1:
+        return None
+    (x,) = free
+    region = sp.And(*(p > 0 for p in positive if p.free_symbols <= {x}))
+    same = same_set(a, b, x, region)
+    if same is True:
+        return Decision(Symbolic.PROVED, f"holds for the same {x} as the derived {b} (SymPy solves both)")
+    if same is False:
+        point = _point_between(a, b, x, region)
+        if point is not None:
+            ta = _truth(a, {x: point})
+            return _refuted(f"differs from {b}: at {x}={point} it is {ta}, the derived condition is {not ta}",
+                            {x: point})
+    return None
+
+
+def _point_between(a, b, x, region):
+    """An exact point where exactly one of the conditions in ``x`` holds."""
+    from .analysis.cases import solution_set
+
+    sa, sb = solution_set(a, x, region), solution_set(b, x, region)
+    difference = sp.Union(sp.Complement(sa, sb), sp.Complement(sb, sa))
+    for piece in (difference.args if isinstance(difference, sp.Union) else (difference,)):
+        if isinstance(piece, sp.FiniteSet) and piece.args and piece.args[0].is_real:
+            return piece.args[0]
+        if isinstance(piece, sp.Interval):
+            low, high = piece.start, piece.end
+            if low.is_finite and high.is_finite:
+                return (low + high) / 2
+            if low.is_finite:
+                return low + 1
+            if high.is_finite:
+                return high - 1
+            return sp.Integer(0)
+    return None
+
+
 def _truth(cond, point):
     """The truth of ``cond`` at an exact point, or None when it cannot be decided."""
     value = cond.subs(point)
@@ -345,6 +404,9 @@ def boundary_points(conditions, points, admissible, limit: int = 24) -> list:
 
 
 def _decide_condition(a, b, points, positive, admissible):
+    if isinstance(a, sp.logic.boolalg.BooleanAtom) and isinstance(b, sp.logic.boolalg.BooleanAtom):
+        return Decision(Symbolic.PROVED if a == b else Symbolic.REFUTED,
+                        f"{'is' if a == b else 'is not'} the derived {b}")
     try:
         ca, cb = condition_clauses(a, positive), condition_clauses(b, positive)
         if ca == cb:
@@ -353,6 +415,11 @@ def _decide_condition(a, b, points, positive, admissible):
             return Decision(Symbolic.PROVED, f"implies the derived {b} and is implied by it (SymPy)")
     except (ValueError, TypeError, AttributeError, NotImplementedError, sp.PolynomialError):
         pass
+    if equivalent_by_cases(a, b, positive):
+        return Decision(Symbolic.PROVED, f"is the derived {b}, case by case on the signs of its factors (SymPy)")
+    single = _univariate(a, b, positive)
+    if single is not None:
+        return single
     a_, b_ = expand_min_max(a), expand_min_max(b)
     candidates = list(points) + boundary_points([a_, b_], list(points), admissible)
     for point in _restrict(candidates, a, b):

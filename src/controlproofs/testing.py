@@ -100,7 +100,7 @@ def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
 
 
 def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, allow_unproved: bool = False,
-                  **fixed):
+                  exact: bool = False, rtol: float | None = None, **fixed):
     """``expr`` (text or a SymPy expression) is right for ``quantity`` of claim ``cid``: proved
     equal to the derived result on the admissible region and confirmed by simulation. Returns
     the :class:`~controlproofs.claims.AnswerVerdict`."""
@@ -112,7 +112,7 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
     if not isinstance(expr, (str, sp.Basic, int, float)) or isinstance(expr, bool):
         raise TypeError(f"expr: text or a SymPy expression, not {type(expr).__name__} {expr!r:.60}")
     answer = check_answer(claim, quantity, expr if isinstance(expr, str) else str(expr), seed, draws,
-                          _numbers(fixed, "fixed parameters"))
+                          _numbers(fixed, "fixed parameters"), exact=exact, rtol=rtol)
     if answer.grade is Grade.RIGHT or (answer.grade is Grade.UNPROVED and allow_unproved):
         return answer
     q = claim.quantity(quantity)
@@ -123,6 +123,8 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
         lines.append("  SymPy could neither prove nor refute it (pass allow_unproved=True to accept that)")
     if answer.symbolic is not None:
         lines.append(f"  symbolic: {answer.symbolic.status.value}: {answer.symbolic.reason}")
+    if answer.diagnosis:
+        lines.append(f"  diagnosis: {answer.diagnosis}")
     n = answer.numeric
     if n is not None:
         lines.append(f"  numeric: {n.status.value}: {n.detail}")
@@ -136,18 +138,24 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
 
 
 def _names(text: str) -> set:
+    import re
+
+    source = text.replace("^", "**").replace("&", " and ").replace("|", " or ").replace("~", " not ")
+    source = re.sub(r"(?<![<>=!])=(?!=)", "==", source)
     try:
-        tree = ast.parse(text.replace("^", "**"), mode="eval")
+        tree = ast.parse(source, mode="eval")
     except SyntaxError:
-        return set()
+        return set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
     return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
 
 
-def _as_expr(value, symbols: Mapping | None, what: str):
+def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = None):
     """A SymPy object from ``value``: as it is, or text parsed by the safe parser with ``symbols``
-    (by default each name a real symbol)."""
-    from .expressions import FUNCTIONS, parse_expression
+    (by default each name a real symbol; with ``decimals``, decimals kept as written)."""
+    from .expressions import CONSTANTS, FUNCTIONS, parse_expression, read_typed
 
+    if isinstance(value, (bool, sp.logic.boolalg.BooleanAtom)):
+        return sp.true if value else sp.false
     if isinstance(value, sp.Basic):
         return value
     if isinstance(value, (int, float)):
@@ -155,9 +163,9 @@ def _as_expr(value, symbols: Mapping | None, what: str):
     if not isinstance(value, str):
         raise TypeError(f"{what}: a SymPy expression or text, not {type(value).__name__}")
     table = dict(symbols or {})
-    for name in _names(value) - set(table) - set(FUNCTIONS) - {"pi", "E", "I", "oo"}:
+    for name in _names(read_typed(value)) - set(table) - set(FUNCTIONS) - set(CONSTANTS):
         table[name] = sp.Symbol(name, real=True)
-    return parse_expression(value, table, what)
+    return parse_expression(value, table, what, decimals)
 
 
 def _region_of(assumptions) -> sp.Basic:
@@ -208,29 +216,66 @@ def _show(point: Mapping) -> str:
     return ", ".join(f"{k}={v}" for k, v in sorted(point.items(), key=lambda kv: str(kv[0])))
 
 
-def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None, allow_unproved: bool = False):
-    """``a`` and ``b`` are the same expression wherever ``assumptions`` hold (a condition such as
-    ``"k_p > 0"``, or a list of them). Text is parsed by the safe parser, each name a real
-    symbol unless ``symbols`` says otherwise. A difference is shown at an exact point."""
+def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None, allow_unproved: bool = False,
+                      exact: bool = False, rtol: float | None = None):
+    """``a`` and ``b`` are the same wherever ``assumptions`` hold (a condition such as
+    ``"k_p > 0"``, or a list of them): expressions as expressions, equations and inequalities and
+    their ``&``/``|``/``~`` combinations as conditions (the same set of points: ``2*x = 4`` is
+    ``x = 2``, ``x**2 > 4`` is ``(x > 2) | (x < -2)``), ``True``/``False`` as conditions that
+    always or never hold, lists as multisets. Text is read as students type it (``k_p > 0,
+    k_i > 0``, ``√``, ``π``); its decimals are judged at the figures written, unless ``exact`` or
+    ``rtol`` say otherwise. A difference is shown at an exact point, with what is wrong.
+    Returns True when proved (None when unproved and allowed)."""
     __tracebackhide__ = True
-    from .analysis.conditions import positives_of, simplify_given
+    from .analysis.conditions import positives_of
+    from .answers.decimals import exact_form, judge_precision, solve_decimals
+    from .answers.diagnosis import diagnose
+    from .expressions import is_condition
+    from .symbolic import Comparison, Symbolic, decide
 
     region = _region_of(assumptions)
-    a, b = _as_expr(a, symbols, "a"), _as_expr(b, symbols, "b")
-    difference = simplify_given(sp.sympify(a) - sp.sympify(b), positives_of(region))
-    if difference == 0:
+    decimals_a, decimals_b = {}, {}
+    a, b = _as_expr(a, symbols, "a", decimals_a), _as_expr(b, symbols, "b", decimals_b)
+    a = exact_form(a, {m: d for m, d in decimals_a.items()}) if is_condition(a) else a
+    b = exact_form(b, decimals_b)
+    if is_condition(a) != is_condition(b) or isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
+        kinds = lambda e: "a condition" if is_condition(e) else "a list" if isinstance(e, sp.Tuple) else "an expression"  # noqa: E731
+        _fail([f"not equivalent: {a} is {kinds(a)} and {b} is {kinds(b)}"])
+    comparison = (Comparison.CONDITION if is_condition(a) else Comparison.MULTISET if isinstance(a, sp.Tuple)
+                  else Comparison.EXPRESSION)
+    free = sorted((a.free_symbols | b.free_symbols) - set(decimals_a), key=str)
+    points = _boundary_points(region, sp.true) + _rational_points(free, region) if region is not sp.true \
+        else _rational_points(free, region)
+    positive = positives_of(region)
+    admissible = (lambda point: region.xreplace(point) is sp.true) if region is not sp.true else None
+    written = exact_form(a, decimals_a)
+    decision = decide(written, b, comparison, points, positive, admissible=admissible)
+    where = f" where {region}" if region is not sp.true else ""
+    if decision.status is not Symbolic.PROVED and decimals_a and comparison is Comparison.EXPRESSION:
+        values = solve_decimals(a, b, decimals_a, points)
+        if values is not None and decide(a.xreplace(values), b, comparison, points, positive).status is Symbolic.PROVED:
+            if exact:
+                _fail([f"not exact: {_written(a, decimals_a)} is {b}{where} only to the figures given, and an exact "
+                       "answer is asked for"])
+            precision = judge_precision(decimals_a, values, rtol)
+            if precision.right:
+                return True
+            _fail([f"not equivalent{where}: {precision.reason}", f"  {_written(a, decimals_a)} has the form of {b}"])
+    if decision.status is Symbolic.PROVED:
         return True
-    free = sorted(difference.free_symbols, key=str)
-    for point in _rational_points(free, region):
-        value = sp.N(difference.xreplace(point))
-        if value.is_number and value != 0 and abs(complex(value)) > 1e-12:
-            _fail([f"not equivalent: {a} and {b} differ" + (f" where {region}" if region is not sp.true else ""),
-                   f"  at {_show(point)}: {a} = {sp.N(sp.sympify(a).xreplace(point), 6)}, "
-                   f"{b} = {sp.N(sp.sympify(b).xreplace(point), 6)}"])
+    if decision.status is Symbolic.REFUTED:
+        lines = [f"not equivalent: {_written(a, decimals_a)} and {b} differ{where}", f"  {decision.reason}"]
+        diagnosis = diagnose(written, b, positive, points)
+        if diagnosis:
+            lines.append(f"  diagnosis: {diagnosis}")
+        _fail(lines)
     if allow_unproved:
         return None
-    _fail([f"unproved: SymPy could not show {a} = {b}" + (f" where {region}" if region is not sp.true else ""),
-           f"  the difference simplifies to {difference}, which vanished at every point tried"])
+    _fail([f"unproved: SymPy could not show {_written(a, decimals_a)} = {b}{where}", f"  {decision.reason}"])
+
+
+def _written(expr, decimals: Mapping) -> str:
+    return str(sp.sympify(expr).xreplace({m: sp.Symbol(d.text) for m, d in decimals.items()}))
 
 
 def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, region=None, symbols: Mapping | None = None):

@@ -117,8 +117,10 @@ def _sign_of(f: sp.Expr, positive) -> int:
     if f.is_negative:
         return -1
     for p in positive:
+        if p == 0:
+            continue
         ratio = sp.cancel(f / p)
-        if ratio.is_number and ratio != 0:
+        if ratio.is_number and ratio.is_finite and ratio.is_real and ratio != 0:
             return 1 if ratio > 0 else -1
     return 0
 

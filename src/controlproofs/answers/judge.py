@@ -12,6 +12,7 @@ bounded child (time and memory, :func:`~controlproofs.limits.run_bounded`).
 from __future__ import annotations
 
 import enum
+import re
 import zlib
 from dataclasses import dataclass
 from typing import Mapping
@@ -26,6 +27,9 @@ from ..draws import DEFAULT_DRAWS, DEFAULT_SEED, validate_run
 from ..sampling import _condition, _exact_point_ok, _Setup, validate_fixed
 from ..symbolic import Decision, Symbolic, decide
 from ..symbolic import decide as symbolic_decide
+from ..errors import InputError
+from .decimals import exact_form, judge_precision, solve_decimals
+from .diagnosis import diagnose
 from .reading import Kind
 
 
@@ -61,6 +65,8 @@ class AnswerVerdict:
     """A user's answer for one quantity: right, wrong or unproved, and why (both checks' evidence).
 
     ``given`` is the answer as the toolkit read it (the parsed expression), never the raw text.
+    ``diagnosis`` says what is wrong with a wrong answer, where that is shown (see
+    :mod:`.diagnosis`); it adds to the counterexample in ``reason``.
     ``right`` holds only when SymPy proved the answer and simulation did not contradict it; an
     answer SymPy could neither prove nor refute is ``UNPROVED``, never right.
     """
@@ -71,6 +77,7 @@ class AnswerVerdict:
     reason: str
     symbolic: Decision | None = None
     numeric: NumericVerdict | None = None
+    diagnosis: str = ""
 
     @property
     def right(self) -> bool:
@@ -144,9 +151,22 @@ def _complex_at(setup: _Setup, q, expr) -> Decision | None:
     return None
 
 
-def judge_candidate(setup: _Setup, q, expr) -> AnswerVerdict:
-    decision = _complex_at(setup, q, expr) or _decide(setup, q, expr)
-    numeric = _run_numeric(setup, q, expr)
+def judge_candidate(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
+                    rtol: float | None = None) -> AnswerVerdict:
+    """The verdict on ``expr`` (a statement or an answer) for the quantity ``q``.
+
+    ``decimals`` maps the symbols that stand for the decimals written in the answer to their
+    :class:`~controlproofs.expressions.Decimal`: an answer whose form is right is then right to
+    the figures given (or within ``rtol``, relative), unless ``exact`` asks for an exact answer.
+    A wrong answer carries its diagnosis.
+    """
+    decimals = dict(decimals or {})
+    as_written = exact_form(expr, decimals)
+    decision = _complex_at(setup, q, as_written) or _decide(setup, q, as_written)
+    candidate = as_written
+    if decimals and decision.status is not Symbolic.PROVED:
+        decision, candidate = _judge_decimals(setup, q, expr, decimals, decision, exact, rtol)
+    numeric = _run_numeric(setup, q, candidate)
     if decision.status is Symbolic.REFUTED or numeric.status is Numeric.FAILED:
         grade = Grade.WRONG
     elif decision.status is Symbolic.PROVED:
@@ -161,9 +181,53 @@ def judge_candidate(setup: _Setup, q, expr) -> AnswerVerdict:
         where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
         reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
                        f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:.3g})")
-    return AnswerVerdict(q.name, str(expr), grade, "; ".join(reasons), decision, numeric)
+    diagnosis = _diagnosis(setup, q, expr, decimals, decision) if grade is Grade.WRONG else ""
+    given = _as_written(expr, decimals)
+    return AnswerVerdict(q.name, given, grade, "; ".join(reasons), decision, numeric, diagnosis)
 
 
+def _as_written(expr, decimals: Mapping) -> str:
+    """The answer as read, its decimals as they were written."""
+    return str(sp.sympify(expr).xreplace({m: sp.Symbol(d.text) for m, d in decimals.items()})) if decimals else str(expr)
+
+
+def _judge_decimals(setup: _Setup, q, expr, decimals: dict, decision: Decision, exact: bool, rtol):
+    """``(decision, candidate)`` for an answer with decimals that is not the derived value as
+    written: right to its figures when its form is right and each decimal rounds to the exact
+    value it stands for (the candidate simulated is then that exact form)."""
+    points = setup.sample(q.given).points
+    values = solve_decimals(expr, q.derived, decimals, points) if q.kind is Kind.SCALAR else None
+    if values is None:
+        return decision, exact_form(expr, decimals)
+    form = sp.sympify(expr).xreplace(values)
+    proved = _decide(setup, q, form)
+    if proved.status is not Symbolic.PROVED:
+        return decision, exact_form(expr, decimals)
+    shown = form if sp.count_ops(form) < 40 else q.derived
+    if exact:
+        return Decision(Symbolic.REFUTED, f"an exact answer is asked for, and {_as_written(expr, decimals)} is not "
+                        f"exact (it stands for {shown})", decision.counterexample), exact_form(expr, decimals)
+    precision = judge_precision(decimals, values, rtol)
+    if precision.right:
+        return Decision(Symbolic.PROVED, f"{precision.reason} (its form is {shown}, as SymPy shows)"), form
+    return Decision(Symbolic.REFUTED, f"{precision.reason}; its form {shown} is right", decision.counterexample), \
+        exact_form(expr, decimals)
+
+
+def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) -> str:
+    """What is wrong with a wrong answer (see :mod:`.diagnosis`), at the claim's exact points. An
+    answer whose form is right and a decimal wrong says so; otherwise its decimals are read at
+    the figures written."""
+    from ..sampling import _condition
+
+    if decimals and "its form" in decision.reason and "is right" in decision.reason:
+        return "the right form, with a decimal wrong: " + decision.reason.split(": ", 1)[1].split("; its form")[0]
+    written = sp.sympify(expr).xreplace({m: sp.Float(d.value, d.figures + 1) for m, d in decimals.items()})
+    sample = setup.sample(q.given)
+    try:
+        return diagnose(written, q.derived, positives_of(_condition(setup.claim, q.given)), sample.points)
+    except Exception:  # noqa: BLE001 - a diagnosis that cannot be made is simply not given
+        return ""
 
 
 def _answer_text(name, given) -> None:
@@ -181,11 +245,16 @@ def prepare(claim, seed, draws, fixed) -> _Setup:
     return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
 
 
-def parse_answer(setup: _Setup, name: str, given: str):
+def parse_answer(setup: _Setup, name: str, given: str) -> tuple:
+    """``(q, expr, decimals)``: the quantity, the answer as read and its decimals (scalar
+    answers keep them as symbols, see :mod:`.decimals`). ``name = value`` is read as ``value``."""
     claim = setup.claim
     _answer_text(name, given)
     q = claim.quantity(name)
-    return q, claim.parse(given, f"answer {name}", q.kind)
+    text = re.sub(rf"^\s*{re.escape(name)}\s*=(?!=)", "", given, count=1)  # "bound = D/k_p" names its quantity
+    decimals = {} if q.kind is Kind.SCALAR else None
+    expr = claim.parse(text, f"answer {name}", q.kind, decimals)
+    return q, expr, decimals or {}
 
 
 def validate_answers(claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -197,7 +266,8 @@ def validate_answers(claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS
 
 
 def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
-                 fixed: Mapping[str, float] | None = None) -> AnswerVerdict:
+                 fixed: Mapping[str, float] | None = None, exact: bool = False,
+                 rtol: float | None = None) -> AnswerVerdict:
     """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.
 
     Raises
@@ -209,6 +279,9 @@ def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: 
     TypeError
         When an argument is not of the documented type.
 
+    A decimal answer is judged at the figures it was written with, unless ``exact`` asks for an
+    exact one or ``rtol`` sets a relative tolerance.
+
     Examples
     --------
     >>> from controlproofs.registry import get_claim
@@ -216,11 +289,20 @@ def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: 
     'wrong'
     """
     setup = prepare(claim, seed, draws, fixed)
-    q, expr = parse_answer(setup, name, given)
-    return judge_answer(setup, q, expr)
+    _check_tolerance(exact, rtol)
+    q, expr, decimals = parse_answer(setup, name, given)
+    return judge_answer(setup, q, expr, decimals, exact, rtol)
 
 
-def judge_answer(setup: _Setup, q, expr) -> AnswerVerdict:
+def _check_tolerance(exact, rtol) -> None:
+    if not isinstance(exact, bool):
+        raise TypeError(f"exact: True or False, not {type(exact).__name__}")
+    if rtol is not None and (isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not 0 < rtol < 1):
+        raise InputError(f"rtol {rtol!r}: a relative tolerance between 0 and 1 (1e-3)")
+
+
+def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
+                 rtol: float | None = None) -> AnswerVerdict:
     """A user's answer judged in a bounded child: :data:`~controlproofs.limits.ANSWER_SECONDS`
     for its decision and simulations together, and a memory limit.
 
@@ -231,4 +313,5 @@ def judge_answer(setup: _Setup, q, expr) -> AnswerVerdict:
     """
     from ..limits import ANSWER_SECONDS, run_bounded
 
-    return run_bounded(judge_candidate, setup, q, expr, seconds=ANSWER_SECONDS, what=f"judging the answer {q.name} = {expr}")
+    return run_bounded(judge_candidate, setup, q, expr, decimals, exact, rtol, seconds=ANSWER_SECONDS,
+                       what=f"judging the answer {q.name} = {expr}")
