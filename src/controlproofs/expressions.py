@@ -24,6 +24,7 @@ import ast
 import io
 import math
 import operator
+import re
 import tokenize
 from dataclasses import dataclass
 from typing import Mapping
@@ -70,11 +71,13 @@ def read_typed(text: str) -> str:
     '2*pi/sqrt(k1) - x**(2)'
     """
     out = text
+    for letter, name in list(_GREEK.items()) + [("\u03c0", "pi"), ("\u221e", "oo")]:
+        # a letter alone (τ), in a name (τ_1), or after a number or a bracket (2π is 2*pi)
+        out = re.sub(rf"(?<=[0-9.)]){letter}", f"*{name}", out)
+        out = out.replace(letter, name)
     for typed, meant in _TYPOGRAPHY.items():
         out = out.replace(typed, meant)
     out = out.replace("&&", "&").replace("||", "|")
-    for letter, name in _GREEK.items():  # a letter alone (τ) or in a name (τ_1)
-        out = out.replace(letter, name)
     out = "".join(_SUBSCRIPT.get(ch, ch) for ch in out)
     # superscripts: a run of them is one exponent, k²³ is k**(23), x⁻¹ is x**(-1)
     pieces, run = [], ""

@@ -264,8 +264,23 @@ def condition_clauses(cond: sp.Basic, positive: Iterable[sp.Expr] = ()) -> froze
             extra = tuple(dict.fromkeys(g for j, other in enumerate(first) if j != i for g, op in other
                                         if op == ">" and g not in own))
             atoms |= normalize_condition(a, positive + extra) if extra else first[i]
-        out.append(frozenset(atoms))
+        out.append(_tighten(atoms))
     return frozenset(out)
+
+
+def _tighten(atoms: set) -> frozenset:
+    """A clause's atoms with ``g >= 0`` and ``g != 0`` as ``g > 0``, and ``g >= 0`` with
+    ``-g >= 0`` as ``g == 0``: one condition, one normal form."""
+    atoms = set(atoms)
+    for g, op in list(atoms):
+        if op == ">=" and ((g, "!=") in atoms or (sp.expand(-g), "!=") in atoms):
+            atoms -= {(g, ">="), (g, "!="), (sp.expand(-g), "!=")}
+            atoms.add((g, ">"))
+        elif op == ">=" and (sp.expand(-g), ">=") in atoms:
+            atoms -= {(g, ">="), (sp.expand(-g), ">=")}
+            key = g if sp.default_sort_key(g) <= sp.default_sort_key(sp.expand(-g)) else sp.expand(-g)
+            atoms.add((key, "=="))
+    return frozenset(atoms)
 
 
 def implies(premises: Iterable, atom: tuple) -> bool:

@@ -58,6 +58,10 @@ def diagnose_expression(answer: sp.Expr, derived: sp.Expr, positive=()) -> str:
     ratio = simplify_given(sp.cancel(answer / derived), positive)
     if ratio.is_number and ratio != 1 and ratio != 0:
         return f"{_factor_words(ratio)} (it is {ratio} times {derived})"
+    if isinstance(ratio, sp.sign) or (isinstance(-ratio, sp.sign)):
+        x = ratio.args[0] if isinstance(ratio, sp.sign) else (-ratio).args[0]
+        where = ">" if isinstance(ratio, sp.sign) else "<"
+        return f"right only where {x} {where} 0: it is the right value {derived} times {ratio}"
     if _zero(sp.cancel(answer * derived) - 1, positive):
         return f"the reciprocal of the right value {derived}"
     difference = simplify_given(sp.expand(answer - derived), positive)
@@ -69,6 +73,10 @@ def diagnose_expression(answer: sp.Expr, derived: sp.Expr, positive=()) -> str:
         missing = [t for t in right_terms if _zero(difference + t, positive)]
         if len(right_terms) > 1 and missing:
             return f"lacks the term {missing[0]} of the right value {derived}"
+        for size in range(2, min(len(right_terms), 4)):
+            for subset in itertools.combinations(right_terms, size):
+                if len(subset) < len(right_terms) and _zero(difference + sp.Add(*subset), positive):
+                    return f"lacks the terms {sp.Add(*subset)} of the right value {derived}"
         extra = [t for t in given_terms if not any(_zero(t - r, positive) for r in right_terms)]
         if len(extra) == 1 and _zero(difference - extra[0], positive):
             return f"adds the term {extra[0]} to the right value {derived}"

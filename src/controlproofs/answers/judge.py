@@ -224,8 +224,14 @@ def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) ->
         return "the right form, with a decimal wrong: " + decision.reason.split(": ", 1)[1].split("; its form")[0]
     written = sp.sympify(expr).xreplace({m: sp.Float(d.value, d.figures + 1) for m, d in decimals.items()})
     sample = setup.sample(q.given)
+    points = list(sample.points)
+    if q.kind is Kind.CONDITION:  # a boundary is where >= and > differ
+        from ..symbolic import boundary_points
+
+        points += boundary_points([written, q.derived], points,
+                                  lambda point: _exact_point_ok(setup.claim, point, q.given))
     try:
-        return diagnose(written, q.derived, positives_of(_condition(setup.claim, q.given)), sample.points)
+        return diagnose(written, q.derived, positives_of(_condition(setup.claim, q.given)), points)
     except Exception:  # noqa: BLE001 - a diagnosis that cannot be made is simply not given
         return ""
 
