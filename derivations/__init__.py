@@ -22,7 +22,7 @@ TOPICS = (
 #: The lecture's sections, each by the topic that opens it.
 SECTIONS = {
     "first_order.feedforward": "A. The first-order plant (an underwater vehicle in surge)",
-    "double_integrator.position_only": "B. The double integrator (position x1, velocity x2)",
+    "double_integrator.position_only": "B. The double integrator (position $x_1$, velocity $x_2$)",
     "high_gain.double_integrator": "C. High-gain feedback on the double integrator, and sliding modes",
     "high_gain.actuator": "D. Actuator limits (the lecture's closing \"future direction\")",
 }

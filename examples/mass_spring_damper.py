@@ -1,4 +1,4 @@
-"""A mass-spring-damper under PID control: m x'' + c x' + k x = u + d, u = -k_p x - k_i z - k_d x', z' = x.
+"""A mass-spring-damper under PID control: $m x'' + c x' + k x = u + d$, $u = -k_p x - k_i z - k_d x'$, $z' = x$.
 
 An example of one's own derivations, outside the lecture: a plant and a law of its own, closed by
 substitution, with the characteristic polynomial, the Hurwitz condition, the rest under a constant
@@ -45,8 +45,8 @@ def hurwitz():
     poly, stable = stability(gp, gi)
     return make_claim(
         "examples/mass-spring-damper/hurwitz",
-        "the PID loop has m s^3 + (c + k_d) s^2 + (k + k_p) s + k_i and is stable iff k_i > 0 and "
-        "(c + k_d)(k + k_p) > m k_i", pid_loop(gp, gi), results=[poly, stable],
+        "the PID loop has the characteristic polynomial $m s^3 + (c + k_d) s^2 + (k + k_p) s + k_i$ and "
+        "is stable if and only if $k_i > 0$ and $(c + k_d) (k + k_p) > m k_i$", pid_loop(gp, gi), results=[poly, stable],
         parameters=PLANT_PARAMETERS + [Parameter(gp, -2.0, 4.0), Parameter(gi, -1.0, 3.0), Parameter(k_d, 0.5, 3.0)],
         quantities=[("char_poly", poly["char_poly"], "m*s**3 + (c + k_d)*s**2 + (k + k_p)*s + k_i",
                      CharacteristicPolynomial(s), Comparison.POLYNOMIAL),
@@ -62,8 +62,8 @@ def constant_load():
     loop = pid_loop()
     rest = derive_equilibrium(loop, stability()[1])
     return make_claim(
-        "examples/mass-spring-damper/constant-load", "under a constant load d the integral removes the offset: x -> 0, "
-        "and z -> d/k_i carries the load", loop, results=[rest], region=STABLE,
+        "examples/mass-spring-damper/constant-load", "under a constant load $d$ the integral removes the offset: "
+        "$x -> 0$, and $z -> d/k_i$ carries the load", loop, results=[rest], region=STABLE,
         parameters=PLANT_PARAMETERS + GAINS + [Parameter(d, -2.0, 2.0)],
         quantities=[("x_inf", rest["x"], "0", FinalValue(x)), ("z_inf", rest["z"], "d/k_i", FinalValue(z))])
 
@@ -73,8 +73,8 @@ def bounded_load():
     loop = pid_loop()
     amp = derive_amplitude(loop, x, D, omega, STABLE)
     return make_claim(
-        "examples/mass-spring-damper/bounded-load", "under a bounded load d = D sin(omega t) the position stays "
-        "bounded, with steady amplitude D omega/|k_i - (c + k_d) omega^2 + i omega (k + k_p - m omega^2)|", loop,
+        "examples/mass-spring-damper/bounded-load", "under a bounded load $d = D sin(omega t)$ the position "
+        "stays bounded, with the steady amplitude $D omega/|k_i - (c + k_d) omega^2 + i omega (k + k_p - m omega^2)|$", loop,
         results=[amp], region=STABLE, parameters=PLANT_PARAMETERS + GAINS + [Parameter(D, 0.1, 2.0),
                                                                              Parameter(omega, 0.3, 3.0)],
         quantities=[("amplitude", amp["amplitude"],
@@ -84,7 +84,7 @@ def bounded_load():
 
 @figure("examples/mass-spring-damper")
 def responses():
-    return time_responses("examples/mass-spring-damper", r"mass-spring-damper under PID ($m = 1$, $c = 0.2$, $k = 1$, "
-                          r"$k_p = 2$, $k_d = 2$) and a constant load $d = 1$, from rest: the integral removes the offset",
+    return time_responses("examples/mass-spring-damper", "mass-spring-damper under PID ($m = 1$, $c = 0.2$, $k = 1$, "
+                          "$k_p = 2$, $k_d = 2$) and a constant load $d = 1$, from rest: the integral removes the offset",
                           pid_loop(), {"m": 1.0, "c": 0.2, "k": 1.0, "k_p": 2.0, "k_d": 2.0}, "k_i", (0.2, 0.5, 1.0),
                           "x", {"x": 0.0, "v": 0.0, "z": 0.0}, 1.0, t_end=30.0)

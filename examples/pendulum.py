@@ -1,8 +1,8 @@
-"""A pendulum balanced upright under PD: theta'' = (g/l) sin(theta) + u, linearised about the top.
+"""A pendulum balanced upright under PD: $theta'' = (g/l) sin(theta) + u$, linearised about the top.
 
-The top is an unstable equilibrium: the linearisation theta'' = (g/l) theta has a root in the
-right half-plane. PD, u = -k_p theta - k_d theta', stabilises it iff k_d > 0 and k_p > g/l: the
-proportional gain must beat gravity. Run it with ``controlproofs check --derivations examples/``.
+The top is an unstable equilibrium: the linearisation $theta'' = (g/l) theta$ has a root in the
+right half-plane. PD, $u = -k_p theta - k_d theta'$, stabilises it if and only if $k_d > 0$ and
+$k_p > g/l$: the proportional gain must beat gravity. Run it with ``controlproofs check --derivations examples/``.
 """
 
 import functools
@@ -35,7 +35,7 @@ def open_loop():
     poly = derive_characteristic_polynomial(loop)
     eig = derive_eigenvalues(poly["char_poly"])
     return make_claim(
-        "examples/pendulum/open-loop", "without control the top is unstable: the eigenvalues are +-sqrt(g/l)", loop,
+        "examples/pendulum/open-loop", "without control the top is unstable: the eigenvalues are $sqrt(g/l)$ and $-sqrt(g/l)$", loop,
         results=[poly, eig], parameters=[Parameter(g, 9.0, 10.0), Parameter(l, 0.2, 2.0)],
         quantities=[("eigenvalues", eig["eigenvalues"], "[sqrt(g/l), -sqrt(g/l)]", Eigenvalues(), Comparison.MULTISET)])
 
@@ -47,7 +47,7 @@ def pd_hurwitz():
     poly = derive_characteristic_polynomial(loop)
     stable = derive_hurwitz(poly["char_poly"])
     return make_claim(
-        "examples/pendulum/pd-hurwitz", "PD balances the pendulum iff k_d > 0 and k_p > g/l", loop,
+        "examples/pendulum/pd-hurwitz", "PD balances the pendulum if and only if $k_d > 0$ and $k_p > g/l$", loop,
         results=[poly, stable],
         parameters=[Parameter(g, 9.0, 10.0), Parameter(l, 0.2, 2.0), Parameter(gp, -10.0, 60.0),
                     Parameter(gd, -3.0, 6.0)],
@@ -60,6 +60,6 @@ def pd_hurwitz():
 @figure("examples/pendulum")
 def portrait():
     gp, gd = sp.symbols("k_p k_d", positive=True)
-    return phase_portrait("examples/pendulum", r"the linearised pendulum under PD ($g/l = 10$, $k_p = 20$, $k_d = 4$): "
-                          r"every start returns to the top", pd_loop(gp, gd), {"g": 10.0, "l": 1.0, "k_p": 20.0, "k_d": 4.0},
+    return phase_portrait("examples/pendulum", "the linearised pendulum under PD ($g/l = 10$, $k_p = 20$, $k_d = 4$): "
+                          "every start returns to the top", pd_loop(gp, gd), {"g": 10.0, "l": 1.0, "k_p": 20.0, "k_d": 4.0},
                           [{"theta": a, "omega": b} for a, b in ((0.3, 0.0), (-0.2, 1.0), (0.0, -1.5))], t_end=5.0)

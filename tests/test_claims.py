@@ -120,7 +120,7 @@ def test_pd_audit_says_where_the_lecture_holds():
     assert audit["worst case"].holds is False
     assert sp.simplify(audit["worst case"].exact - sp.Symbol("D", positive=True) / sp.Symbol("k_p", positive=True)) == 0
     assert audit["at equal decay rate"].holds is True
-    assert audit["time-varying d = D sin(omega t)"].holds is True
+    assert audit["a time-varying $d = D sin(omega t)$"].holds is True
 
 
 def test_pd_closed_loop_records_solvability_and_stability():

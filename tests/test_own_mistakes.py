@@ -176,7 +176,7 @@ def test_the_bound_analysis_never_reuses_a_plants_names():
                    if isinstance(e, sp.Eq) and isinstance(e.lhs, sp.Symbol)]
         assert not {x.name for x in defined} & user, step
     assert sp.simplify(exact["bound"] - D / (K * k_p + b)) == 0
-    assert "a_1" in exact.steps[0].text and "b_1" in exact.steps[0].text and " w' " in exact.steps[0].text
+    assert "a_1" in exact.steps[0].text and "b_1" in exact.steps[0].text and "$w' = " in exact.steps[0].text
 
 
 def test_the_reduction_layer_variable_avoids_a_plants_g():

@@ -1,1 +1,1 @@
-"""Section B: the double integrator x1' = x2, x2' = u + d (position x1, velocity x2)."""
+"""Section B: the double integrator $x_1' = x_2$, $x_2' = u + d$ (position $x_1$, velocity $x_2$)."""

@@ -1,7 +1,7 @@
-"""Noise through a differentiator: measuring x1 + n with n = a sin(omega t).
+"""Noise through a differentiator: measuring $x_1 + n$ with $n = a sin(omega t)$.
 
-Differentiating multiplies the noise amplitude by omega; the derivative term of a PD law passes
-k2 a omega to u, the whole law a sqrt(k1^2 + k2^2 omega^2).
+Differentiating multiplies the noise amplitude by $omega$; the derivative term of a PD law passes
+$k_2 a omega$ to $u$, the whole law $a sqrt(k_1^2 + k_2^2 omega^2)$.
 """
 
 import sympy as sp
@@ -23,8 +23,8 @@ def differentiator_noise():
     check = dict(measured=x1, rate_of=x2, noise=noise, omega=omega)
     return make_claim(
         "double-integrator/differentiator-noise",
-        "differentiating x1 + a sin(omega t) multiplies the noise by omega: k2 a omega reaches u through the "
-        "derivative term, a sqrt(k1^2 + k2^2 omega^2) through the whole PD law",
+        "differentiating $x_1 + a sin(omega t)$ multiplies the noise by $omega$: $k_2 a omega$ reaches $u$ through "
+        "the derivative term, $a sqrt(k_1^2 + k_2^2 omega^2)$ through the whole PD law",
         loop, results=[result],
         parameters=[Parameter(k1, 0.5, 4.0), Parameter(k2, 0.5, 4.0), Parameter(a, 1e-3, 0.1), Parameter(omega, 5.0, 50.0)],
         quantities=[("gain", result["gain"], "omega", DifferentiatedNoise(**check, part="gain")),
@@ -47,7 +47,7 @@ def noise_figure():
         return float(np.max(np.abs(-k_1 * n - values["k2"] * np.gradient(n, ts))))
 
     return derived_curves(
-        "double-integrator/differentiator-noise", r"noise $n = a \sin \omega t$ ($a = 0.01$, $k_1 = 1$) through the PD "
-        r"law: the amplitude in $u$ grows like $k_2 a \omega$", claim.quantity("u_noise_total").derived, omega,
+        "double-integrator/differentiator-noise", "noise $n = a sin(omega t)$ ($a = 0.01$, $k_1 = 1$) through the PD "
+        "law: the amplitude in $u$ grows like $k_2 a omega$", claim.quantity("u_noise_total").derived, omega,
         np.geomspace(0.1, 100.0, 61), {"k1": k_1, "a": amplitude}, (k2, (0.5, 1.0, 2.0)), r"noise frequency $\omega$",
         "amplitude of the noise in $u$", sampled, measured_label="sampled")

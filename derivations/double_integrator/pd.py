@@ -1,8 +1,8 @@
-"""PD feedback on the double integrator: u = -k1 x1 - k2 x2.
+"""PD feedback on the double integrator: $u = -k_1 x_1 - k_2 x_2$.
 
 The lecture "decouples" the system before its one-dimensional argument: in the modal
-coordinates xi1 = x2 - lambda2 x1, xi2 = x2 - lambda1 x1 each coordinate obeys xi' = lambda xi,
-which exists only when the eigenvalues differ (k2^2 != 4 k1).
+coordinates $xi_1 = x_2 - lambda_2 x_1$, $xi_2 = x_2 - lambda_1 x_1$ each coordinate obeys
+$xi_i' = lambda_i xi_i$, which exists only when the eigenvalues differ ($k_2^2 != 4 k_1$).
 """
 
 
@@ -33,8 +33,8 @@ def eigenvalues():
     form = derive_second_order_form(poly["char_poly"])
     hurwitz = derive_hurwitz(poly["char_poly"])
     return make_claim(
-        "double-integrator/pd/eigenvalues", "PD places both eigenvalues in the left half-plane iff k1 > 0 and k2 > 0: "
-        "(x1, x2) -> 0", loop, results=[poly, eig, form, hurwitz],
+        "double-integrator/pd/eigenvalues", "PD places both eigenvalues in the left half-plane if and only if "
+        "$k_1 > 0$ and $k_2 > 0$: then $x_1 -> 0$ and $x_2 -> 0$", loop, results=[poly, eig, form, hurwitz],
         parameters=[Parameter(r1, -2.0, 4.0), Parameter(r2, -2.0, 4.0)],
         quantities=[
             quantity("char_poly", poly["char_poly"], "s**2 + k2*s + k1", CharacteristicPolynomial(sp.Symbol("s")),
@@ -44,8 +44,8 @@ def eigenvalues():
             quantity("omega_n", form["omega_n"], "sqrt(k1)", SecondOrderParameter("omega_n"), given=r1 > 0),
             quantity("zeta", form["zeta"], "k2/(2*sqrt(k1))", SecondOrderParameter("zeta"), given=r1 > 0),
             quantity("hurwitz", hurwitz["hurwitz"], "(k1 > 0) & (k2 > 0)", StabilityCondition(), Comparison.CONDITION)],
-        notes=["The stability condition is decided and checked with both gains of either sign. omega_n and zeta are "
-               "those of s^2 + 2 zeta omega_n s + omega_n^2, so they alone assume k1 > 0."])
+        notes=["The stability condition is decided and checked with both gains of either sign. $omega_n$ and $zeta$ are "
+               "those of $s^2 + 2 zeta omega_n s + omega_n^2$, so they alone assume $k_1 > 0$."])
 
 
 @claim("double-integrator/pd/decoupling")
@@ -53,8 +53,8 @@ def decoupling():
     loop = pd_loop()
     modal = derive_modal_coordinates(loop)
     return make_claim(
-        "double-integrator/pd/decoupling", "in xi1 = x2 - lambda2 x1 and xi2 = x2 - lambda1 x1 the loop decouples, "
-        "xi' = lambda xi, when k2^2 != 4 k1; a repeated root is a Jordan block", loop, results=[modal],
+        "double-integrator/pd/decoupling", "in $xi_1 = x_2 - lambda_2 x_1$ and $xi_2 = x_2 - lambda_1 x_1$ the loop "
+        "decouples, $xi_i' = lambda_i xi_i$, when $k_2^2 != 4 k_1$; a repeated root is a Jordan block", loop, results=[modal],
         parameters=GAINS, region=sp.Ne(k2 ** 2, 4 * k1),
         definitions={"lambda1": modal["lambda1"], "lambda2": modal["lambda2"]},
         quantities=[("xi1", modal["xi1"], "x2 - (-k2 - sqrt(k2**2 - 4*k1))/2*x1", ModalCoordinate(x1, x2, "upper")),
@@ -67,7 +67,7 @@ def constant_disturbance():
     loop = pd_loop()
     rest = derive_equilibrium(loop, derive_hurwitz(derive_characteristic_polynomial(loop)["char_poly"]))
     return make_claim(
-        "double-integrator/pd/constant-disturbance", "a constant d leaves the offset x1 -> d/k1, x2 -> 0", loop,
+        "double-integrator/pd/constant-disturbance", "a constant $d$ leaves the offset $x_1 -> d/k_1$, $x_2 -> 0$", loop,
         results=[rest], parameters=GAINS + [Parameter(d, -2.0, 2.0)],
         quantities=[("x1_inf", rest["x1"], "d/k1", FinalValue(x1)), ("x2_inf", rest["x2"], "0", FinalValue(x2))])
 
@@ -75,5 +75,5 @@ def constant_disturbance():
 @figure("double-integrator/pd")
 def portrait():
     starts = [{"x1": a, "x2": b} for a, b in ((1.5, 0.0), (-1.0, 1.5), (0.0, -1.5))]
-    return phase_portrait("double-integrator/pd", r"$u = -k_1 x_1 - k_2 x_2$ ($k_1 = 2$, $k_2 = 1$): spirals into the origin",
+    return phase_portrait("double-integrator/pd", "$u = -k_1 x_1 - k_2 x_2$ ($k_1 = 2$, $k_2 = 1$): spirals into the origin",
                           pd_loop(), {"k1": 2.0, "k2": 1.0}, starts, t_end=12.0)

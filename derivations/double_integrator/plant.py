@@ -1,4 +1,4 @@
-"""The double integrator x1' = x2, x2' = u + d."""
+"""The double integrator $x_1' = x_2$, $x_2' = u + d$."""
 
 import sympy as sp
 

@@ -1,7 +1,7 @@
-"""Position-only feedback u = -k x1: harmonic motion that never reaches the origin.
+"""Position-only feedback: $u = -k x_1$, harmonic motion that never reaches the origin.
 
-The lecture's argument: with r = sqrt(k x1^2 + x2^2) and tan(theta) = x2/(sqrt(k) x1), r is
-constant and theta turns at the constant rate -sqrt(k) (using sec^2 = 1 + tan^2).
+The lecture's argument: with $r = sqrt(k x_1^2 + x_2^2)$ and $tan(theta) = x_2/(sqrt(k) x_1)$, $r$ is
+constant and $theta$ turns at the constant rate $-sqrt(k)$ (using $sec(theta)^2 = 1 + tan(theta)^2$).
 """
 
 import functools
@@ -29,7 +29,8 @@ def polar():
     p = derive_polar(loop, x1, x2, sp.sqrt(k))
     return make_claim(
         "double-integrator/position-only/polar",
-        "r = sqrt(k x1^2 + x2^2) is constant and theta turns at -sqrt(k): harmonic motion that never reaches the origin",
+        "$r = sqrt(k x_1^2 + x_2^2)$ is constant and $theta$ turns at $-sqrt(k)$: harmonic motion that never reaches "
+        "the origin",
         loop, results=[p], parameters=GAIN, definitions={"r": p["r"]},
         quantities=[("r_dot", p["r_dot"], "0", RateAlongFlow(p["r"])),
                     ("theta_dot", p["theta_dot"], "-sqrt(k)", RateAlongFlow(p["theta"], angle=True)),
@@ -43,12 +44,12 @@ def eigenvalues():
     eig = derive_eigenvalues(poly["char_poly"])
     stable = classify_stability(eig["eigenvalues"])
     return make_claim(
-        "double-integrator/position-only/eigenvalues", "the eigenvalues are +-i sqrt(k): not asymptotically stable "
-        "for any k", loop, results=[poly, eig, stable], parameters=GAIN,
+        "double-integrator/position-only/eigenvalues", "the eigenvalues are $i sqrt(k)$ and $-i sqrt(k)$: not "
+        "asymptotically stable for any $k$", loop, results=[poly, eig, stable], parameters=GAIN,
         quantities=[("eigenvalues", eig["eigenvalues"], "[I*sqrt(k), -I*sqrt(k)]", Eigenvalues(), Comparison.MULTISET)])
 
 
 @figure("double-integrator/position-only")
 def portrait():
-    return phase_portrait("double-integrator/position-only", r"$u = -k x_1$ ($k = 2$): ellipses, never the origin",
+    return phase_portrait("double-integrator/position-only", "$u = -k x_1$ ($k = 2$): ellipses, never the origin",
                           position_loop(), {"k": 2.0}, [{"x1": a, "x2": 0.0} for a in (0.5, 1.0, 1.5)], t_end=4.5)

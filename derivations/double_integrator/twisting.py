@@ -1,8 +1,8 @@
-"""The twisting controller u = -k1 sign(x1) - k2 sign(x2), k1 > k2 > 0.
+"""The twisting controller: $u = -k_1 sign(x_1) - k_2 sign(x_2)$ with $k_1 > k_2 > 0$.
 
-Reading: the transcript's "sign(x1) ... present and future information ... x1 and x2 equal 0 an
+Reading: the lecture's "$sign(x_1)$ ... present and future information ... $x_1$ and $x_2$ equal 0 an
 infinite number of times" is the twisting controller. In each quadrant the control is constant,
-so the trajectory is made of parabolic arcs; each half turn shrinks the x2-axis crossing by q,
+so the trajectory is made of parabolic arcs; each half turn shrinks the crossing of the $x_2$ axis by $q$,
 and the geometric series of arc times sums to a finite convergence time.
 """
 
@@ -38,8 +38,8 @@ def zero_crossings():
     turn = half_turn()
     return make_claim(
         "double-integrator/twisting/zero-crossings",
-        "each half turn shrinks the x2-axis crossing by q = sqrt((k1 - k2)/(k1 + k2)): both states cross zero "
-        "infinitely many times", loop, results=[turn], parameters=GAINS, region=TWISTING,
+        "each half turn shrinks the crossing of the $x_2$ axis by $q = sqrt((k_1 - k_2)/(k_1 + k_2))$: both states "
+        "cross zero infinitely many times", loop, results=[turn], parameters=GAINS, region=TWISTING,
         quantities=[("q", turn["q"], "sqrt((k1 - k2)/(k1 + k2))", CrossingRatio(x1, x2))])
 
 
@@ -49,7 +49,7 @@ def finite_time():
     time = derive_convergence_time(half_turn(), x2_0, TWISTING)
     return make_claim(
         "double-integrator/twisting/finite-time",
-        "the crossings accumulate: from (0, x2_0), x2_0 > 0, the origin is reached in finite time T", loop,
+        "the crossings accumulate: from $x_1 = 0$, $x_2 = x2_0 > 0$ the origin is reached in a finite time $T$", loop,
         results=[half_turn(), time], parameters=GAINS + [Parameter(x2_0, 0.2, 3.0)], definitions={"q": half_turn()["q"]},
         region=TWISTING,
         quantities=[("T", time["T"], "x2_0*(1/(k1 + k2) + sqrt((k1 - k2)/(k1 + k2))/(k1 - k2))/"
@@ -62,19 +62,19 @@ def robust():
     worst = derive_half_turn(loop, x1, x2, TWISTING, D=D)
     return make_claim(
         "double-integrator/twisting/robust",
-        "with |d| <= D twisting converges iff k1 - k2 > D and k2 > D; the worst disturbance shrinks the crossing "
-        "only by q_worst", loop, results=[worst], region=TWISTING,
+        "with $|d| <= D$ twisting converges if and only if $k_1 - k_2 > D$ and $k_2 > D$; the worst disturbance "
+        "shrinks the crossing only by $q_worst$", loop, results=[worst], region=TWISTING,
         parameters=GAINS + [Parameter(D, 0.05, 2.0)],
         quantities=[("condition", worst["condition"], "(k1 - k2 > D) & (k2 > D)",
                      ConvergenceCondition(x1, x2, disturbances=(D * sp.sign(x2), D)), Comparison.CONDITION),
                     quantity("q_worst", worst["q_worst"], "sqrt(k1 - k2 + D)/sqrt(k1 + k2 - D)",
                              CrossingRatio(x1, x2, disturbance=D * sp.sign(x2)), given=D < k1 - k2)],
-        notes=["q_worst is the crossing ratio under d = D sign(x2); it is stated, decided and checked for "
-               "D < k1 - k2, where the arcs exist."])
+        notes=["$q_worst$ is the crossing ratio under $d = D sign(x_2)$; it is stated, decided and checked for "
+               "$D < k_1 - k_2$, where the arcs exist."])
 
 
 @figure("double-integrator/twisting")
 def portrait():
-    return phase_portrait("double-integrator/twisting", r"twisting ($k_1 = 3$, $k_2 = 1$): parabolic arcs, each half turn shrunk by $q$, into the "
-                          r"origin in finite time", twisting_loop(), {"k1": 3.0, "k2": 1.0},
+    return phase_portrait("double-integrator/twisting", "twisting ($k_1 = 3$, $k_2 = 1$): parabolic arcs, each half turn shrunk by $q$, into the "
+                          "origin in finite time", twisting_loop(), {"k1": 3.0, "k2": 1.0},
                           [{"x1": 0.0, "x2": 1.0}, {"x1": -0.3, "x2": -0.8}], t_end=4.0, samples=4001)

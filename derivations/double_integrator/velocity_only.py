@@ -1,6 +1,6 @@
-"""Velocity-only feedback u = -k x2: x2 -> 0 but x1 stops wherever it is.
+"""Velocity-only feedback: $u = -k x_2$, so $x_2 -> 0$ but $x_1$ stops wherever it is.
 
-Reading: the transcript's "u = -k1 x1 - k2 x2'" is garbled; its conclusion ("x2 -> 0 ... x1 is
+Reading: the lecture's law "$u = -k_1 x_1 - k_2 x_2'$" is garbled; its conclusion ("$x_2 -> 0$ ... $x_1$ is
 constant") is velocity-only feedback, which is what is derived here.
 """
 
@@ -30,12 +30,12 @@ def limit():
     limits = derive_limits(solution, ["x1", "x2"])
     return make_claim(
         "double-integrator/velocity-only/limit",
-        "x2 -> 0 and x1 -> x1_0 + x2_0/k: the origin is reached only from the line x1_0 + x2_0/k = 0",
+        "$x_2 -> 0$ and $x_1 -> x1_0 + x2_0/k$: the origin is reached only from the line $x1_0 + x2_0/k = 0$",
         loop, results=[solution, limits],
         parameters=[Parameter(k, 0.5, 4.0), Parameter(x1_0, -2.0, 2.0), Parameter(x2_0, -2.0, 2.0)],
         quantities=[("x1_inf", limits["x1_inf"], "x1_0 + x2_0/k", FinalValue(x1)),
                     ("x2_inf", limits["x2_inf"], "0", FinalValue(x2))],
-        notes=["x1 keeps the value x1_0 + x2_0/k: only initial states on that line (equal to 0) reach the origin."])
+        notes=["$x_1$ keeps the value $x1_0 + x2_0/k$: only initial states on the line $x1_0 + x2_0/k = 0$ reach the origin."])
 
 
 @claim("double-integrator/velocity-only/eigenvalues")
@@ -44,7 +44,7 @@ def eigenvalues():
     poly = derive_characteristic_polynomial(loop)
     eig = derive_eigenvalues(poly["char_poly"])
     return make_claim(
-        "double-integrator/velocity-only/eigenvalues", "the eigenvalues are 0 and -k: a line of equilibria",
+        "double-integrator/velocity-only/eigenvalues", "the eigenvalues are $0$ and $-k$: a line of equilibria",
         loop, results=[poly, eig], parameters=[Parameter(k, 0.5, 4.0)],
         quantities=[("eigenvalues", eig["eigenvalues"], "[0, -k]", Eigenvalues(), Comparison.MULTISET)])
 
@@ -52,6 +52,6 @@ def eigenvalues():
 @figure("double-integrator/velocity-only")
 def portrait():
     starts = [{"x1": a, "x2": b} for a, b in ((1.0, 1.0), (-1.0, 1.5), (0.5, -1.0), (-1.5, 1.5))]
-    return phase_portrait("double-integrator/velocity-only", r"$u = -k x_2$ ($k = 1$): $x_2 \to 0$, $x_1$ stops at $x_{1,0} + x_{2,0}/k$",
+    return phase_portrait("double-integrator/velocity-only", "$u = -k x_2$ ($k = 1$): $x_2 -> 0$, $x_1$ stops at $x1_0 + x2_0/k$",
                           velocity_loop(), {"k": 1.0}, starts, t_end=8.0,
                           curves=[(r"$x_1 + x_2/k = 0$: reaches the origin", "-x1", (-1.5, 1.5))])

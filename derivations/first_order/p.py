@@ -1,4 +1,4 @@
-"""Proportional control of the first-order plant: u_fb = -k_p v."""
+"""Proportional control of the first-order plant: $u_fb = -k_p v$."""
 
 import functools
 
@@ -28,7 +28,7 @@ def p_bounds():
 @claim("first-order/p/closed-loop")
 def closed_loop():
     loop = p_loop()
-    return make_claim("first-order/p/closed-loop", "the P closed loop is v' = -k_p v + d", loop,
+    return make_claim("first-order/p/closed-loop", "the P closed loop is $v' = -k_p v + d$", loop,
                       parameters=[Parameter(k_p, 1.0, 4.0)],
                       quantities=[("v_dot", loop.rate(v), "-k_p*v + d", MatchesTrajectory(v))])
 
@@ -39,7 +39,8 @@ def ultimate_bound():
     exact, lyapunov = p_bounds()
     return make_claim(
         "first-order/p/ultimate-bound",
-        "limsup |v| <= D/k_p, tight (constant d = D reaches it); Lyapunov V = v^2/2 gives D/(mu k_p)",
+        "$limsup(|v|) <= D/k_p$, tight (a constant $d = D$ reaches it); the Lyapunov function $V = v^2/2$ gives "
+        "$D/(mu k_p)$",
         loop, results=[exact, lyapunov],
         parameters=[Parameter(k_p, 1.0, 4.0), Parameter(D, 0.1, 2.0), Parameter(mu, 0.1, 0.9)],
         region=mu < 1,
@@ -52,7 +53,7 @@ def ultimate_bound():
 def constant_disturbance():
     loop = p_loop()
     rest = derive_equilibrium(loop)
-    return make_claim("first-order/p/constant-disturbance", "a constant d is not rejected: v -> d/k_p", loop,
+    return make_claim("first-order/p/constant-disturbance", "a constant $d$ is not rejected: $v -> d/k_p$", loop,
                       results=[rest], parameters=[Parameter(k_p, 1.0, 4.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])
 
@@ -64,7 +65,7 @@ def responses():
     params = {"k_p": 2.0, "D": 1.0}
     level = float(bound.subs({k_p: params["k_p"], D: params["D"]}))
     return compare_responses(
-        "first-order/p", r"P control ($k_p = 2$, $D = 1$) from $v = 0$: every $|d| \leq D$ keeps $|v|$ below the "
+        "first-order/p", "P control ($k_p = 2$, $D = 1$) from $v = 0$: every $|d| <= D$ keeps $|v|$ below the "
         "derived bound, which a constant $d = D$ reaches", "v",
         [("$d = D$", loop, params, {"v": 0.0}, D), (r"$d = D \sin 2t$", loop, params, {"v": 0.0}, D * sp.sin(2 * t)),
          (r"$d = D\,\mathrm{sign}(\sin t)$", loop, params, {"v": 0.0}, D * sp.sign(sp.sin(t)))],

@@ -1,9 +1,10 @@
-"""Proportional-derivative control of the first-order plant: u_fb = -k_p v - k_d v'.
+"""Proportional-derivative control of the first-order plant: $u_fb = -k_p v - k_d v'$.
 
-The law uses v', whose equation contains u: an algebraic loop, solved by absorbing the v' term
-on the left. The lecture says the ultimate bound is smaller because d is scaled by 1/(1 + k_d);
-the exact analysis says the worst-case bound stays D/k_p, since the decay rate drops to
-k_p/(1 + k_d) too. The claim carries both, and the readings under which the lecture's words hold.
+The law uses $v'$, whose equation contains $u$: an algebraic loop, solved by absorbing the $v'$
+term on the left. The lecture says the ultimate bound is smaller because $d$ is scaled by
+$1/(1 + k_d)$; the exact analysis says the worst-case bound stays $D/k_p$, since the decay rate
+drops to $k_p/(1 + k_d)$ too. The claim carries both, and the readings under which the lecture's
+words hold.
 """
 
 import functools
@@ -36,12 +37,13 @@ def closed_loop():
     stable = derive_hurwitz(poly["char_poly"])
     return make_claim(
         "first-order/pd/closed-loop",
-        "absorbing the v' term gives v' = (d - k_p v)/(1 + k_d): solvable iff k_d != -1, stable iff k_d > -1",
+        "absorbing the $v'$ term gives $v' = (d - k_p v)/(1 + k_d)$: solvable if and only if $k_d != -1$, "
+        "stable if and only if $k_d > -1$",
         loop, results=[poly, stable], region=loop.solvable,
         parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -3.0, 3.0)],
         quantities=[("v_dot", loop.rate(v), "(d - k_p*v)/(1 + k_d)", MatchesTrajectory(v))],
-        notes=["At k_d < -1 the solved loop diverges: its pole k_p/|1 + k_d| is in the right half-plane, "
-               "and the numeric check draws k_d on both sides of -1."])
+        notes=["At $k_d < -1$ the solved loop diverges: its pole $k_p/|1 + k_d|$ is in the right half-plane, "
+               "and the numeric check draws $k_d$ on both sides of $-1$."])
 
 
 @claim("first-order/pd/ultimate-bound")
@@ -53,14 +55,16 @@ def ultimate_bound():
     lecture_bound = p_bound / (1 + k_d)
     same_rate = p_bound.subs(k_p, exact["decay_rate"])
     audit = [
-        audit_equal("worst case: the bound is D/k_p scaled by 1/(1 + k_d)", lecture_bound, exact["bound"], STABLE),
-        audit_smaller("at equal decay rate: PD against P with gain k_p/(1 + k_d)", exact["bound"], same_rate, k_d > 0),
-        audit_decreasing("time-varying d = D sin(omega t): the amplitude falls as k_d grows", amp["amplitude"], k_d, STABLE),
+        audit_equal("worst case: the bound is $D/k_p$ scaled by $1/(1 + k_d)$", lecture_bound, exact["bound"], STABLE),
+        audit_smaller("at equal decay rate: PD against P with the gain $k_p/(1 + k_d)$", exact["bound"], same_rate, k_d > 0,
+                      labels=("PD", "P at the same decay rate")),
+        audit_decreasing("a time-varying $d = D sin(omega t)$: the amplitude falls as $k_d$ grows", amp["amplitude"], k_d,
+                         STABLE, labels=("the amplitude", "its derivative in $k_d$")),
     ]
     return make_claim(
         "first-order/pd/ultimate-bound",
-        "the worst-case bound stays D/k_p (the decay rate drops to k_p/(1 + k_d)); it is smaller at equal "
-        "decay rate and, for time-varying d, in amplitude",
+        "the worst-case bound stays $D/k_p$ (the decay rate drops to $k_p/(1 + k_d)$); it is smaller at equal "
+        "decay rate and, for a time-varying $d$, in amplitude",
         loop, results=[exact, amp], region=STABLE,
         parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -0.5, 2.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("bound", exact["bound"], "D/k_p", UltimateBound(v)),
@@ -73,7 +77,7 @@ def ultimate_bound():
 def constant_disturbance():
     loop = pd_loop()
     rest = derive_equilibrium(loop)
-    return make_claim("first-order/pd/constant-disturbance", "PD is not insensitive to a constant d: v -> d/k_p",
+    return make_claim("first-order/pd/constant-disturbance", "PD is not insensitive to a constant $d$: $v -> d/k_p$",
                       loop, results=[rest], region=STABLE,
                       parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_d, -0.5, 2.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "d/k_p", FinalValue(v))])
@@ -90,8 +94,8 @@ def amplitude_figure():
         return steady_amplitude(pd_loop(), {**values, "omega": frequency}, "v", D * sp.sin(omega * t), frequency)
 
     plot = derived_curves(
-        "first-order/pd", r"PD under $d = D \sin \omega t$ ($k_p = 2$, $D = 1$): the amplitude falls with $k_d$ "
-        r"at every $\omega > 0$; at $\omega \to 0$ it is the worst-case bound $D/k_p$ for every $k_d$",
+        "first-order/pd", "PD under $d = D sin(omega t)$ ($k_p = 2$, $D = 1$): the amplitude falls with $k_d$ "
+        "at every $omega > 0$; at $omega -> 0$ it is the worst-case bound $D/k_p$ for every $k_d$",
         claim.quantity("amplitude").derived, omega, np.geomspace(0.05, 20.0, 61), params, (k_d, (0.0, 1.0, 3.0)),
         r"angular frequency $\omega$", "steady amplitude of $v$", measure)
     bound = claim.quantity("bound").derived

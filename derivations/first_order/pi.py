@@ -1,4 +1,4 @@
-"""Proportional-integral control of the first-order plant: u_fb = -k_p v - k_i z, z' = v."""
+"""Proportional-integral control of the first-order plant: $u_fb = -k_p v - k_i z$, $z' = v$."""
 
 import functools
 
@@ -29,7 +29,7 @@ def stability(kp: sp.Symbol = k_p, ki: sp.Symbol = k_i):
 def constant_disturbance():
     loop = pi_loop()
     rest = derive_equilibrium(loop, stability()[1])
-    return make_claim("first-order/pi/constant-disturbance", "a constant d is rejected: v -> 0, z -> d/k_i", loop,
+    return make_claim("first-order/pi/constant-disturbance", "a constant $d$ is rejected: $v -> 0$, $z -> d/k_i$", loop,
                       results=[rest], parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(d, -2.0, 2.0)],
                       quantities=[("v_inf", rest["v"], "0", FinalValue(v)), ("z_inf", rest["z"], "d/k_i", FinalValue(z))])
 
@@ -39,7 +39,7 @@ def eigenvalues():
     kp, ki = sp.symbols("k_p k_i", real=True)
     poly, hurwitz = stability(kp, ki)
     return make_claim(
-        "first-order/pi/eigenvalues", "the PI loop is stable iff k_p > 0 and k_i > 0", pi_loop(kp, ki),
+        "first-order/pi/eigenvalues", "the PI loop is stable if and only if $k_p > 0$ and $k_i > 0$", pi_loop(kp, ki),
         results=[poly, hurwitz], parameters=[Parameter(kp, -2.0, 4.0), Parameter(ki, -2.0, 4.0)],
         quantities=[("char_poly", poly["char_poly"], "s**2 + k_p*s + k_i", CharacteristicPolynomial(s), Comparison.POLYNOMIAL),
                     ("hurwitz", hurwitz["hurwitz"], "(k_p > 0) & (k_i > 0)", StabilityCondition(), Comparison.CONDITION)])
@@ -50,7 +50,7 @@ def time_varying():
     loop = pi_loop()
     amp = derive_amplitude(loop, v, D, omega)
     return make_claim(
-        "first-order/pi/time-varying", "a time-varying d is only ultimately bounded: v keeps a steady amplitude",
+        "first-order/pi/time-varying", "a time-varying $d$ is only ultimately bounded: $v$ keeps a steady amplitude",
         loop, results=[amp],
         parameters=[Parameter(k_p, 1.0, 4.0), Parameter(k_i, 0.5, 4.0), Parameter(D, 0.1, 2.0), Parameter(omega, 0.3, 3.0)],
         quantities=[("amplitude", amp["amplitude"], "D*omega/sqrt((k_i - omega**2)**2 + k_p**2*omega**2)", SteadyAmplitude(v))])
@@ -64,7 +64,7 @@ def responses():
     pi_final = get_claim("first-order/pi/constant-disturbance").quantity("v_inf").derived
     values = {k_p: 2.0, k_i: 2.0, d: 1.0}
     return compare_responses(
-        "first-order/pi", r"a constant $d = 1$ from $v = 0$ ($k_p = 2$, $k_i = 2$): P settles at $d/k_p$, PI rejects it",
+        "first-order/pi", "a constant $d = 1$ from $v = 0$ ($k_p = 2$, $k_i = 2$): P settles at $d/k_p$, PI rejects it",
         "v", [("P", p_loop(), {"k_p": 2.0}, {"v": 0.0}, 1.0),
               ("PI", pi_loop(), {"k_p": 2.0, "k_i": 2.0}, {"v": 0.0, "z": 0.0}, 1.0)], t_end=8.0,
         levels=[(f"P: derived $v_\\infty = {sp.latex(p_final, fold_short_frac=True)}$", float(p_final.subs(values))),

@@ -56,6 +56,7 @@ _EXPORTS = {
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
                    "pole_locus", "steady_amplitude", "time_responses",),
     ".registry": ("add_derivations", "all_claims", "claim", "claim_ids", "find_claims", "get_claim",),
+    ".prose": ("ProseError", "maths",),
     ".topics": ("topics",),
     ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_loop", "simulate_switching",
                     "simulate_unsolved",),

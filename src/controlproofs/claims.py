@@ -205,7 +205,23 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     claim's own symbols by the safe parser. ``definitions`` are names the lecture defines in the
     claim's setting (``K = D + eta``): an answer may use them. The steps are the loop's followed by
     every result's.
+
+    The statement, the notes and the audit's readings are prose with maths between dollars
+    (:mod:`controlproofs.prose`): ``"the bound is $D/k_p$, tight"``. Each is read here, so that
+    maths that cannot be read stops the derivation with its text, not the notes build later.
     """
+    from .prose import check
+
+    check(statement, f"{id}: statement")
+    for i, note in enumerate(notes, 1):
+        check(note, f"{id}: note {i}")
+    for entry in audit:
+        check(entry.reading, f"{id}: audit reading")
+        check(entry.explanation, f"{id}: audit explanation")
+        for text in entry.labels:
+            check(text, f"{id}: audit label")
+    for i, step in enumerate(tuple(loop.steps) + tuple(s for r in results for s in r.steps), 1):
+        check(step.text, f"{id}: step {i}")
     steps = tuple(loop.steps) + tuple(s for r in results for s in r.steps)
     references = tuple(dict.fromkeys(ref for r in results for ref in r.references))
     specs = [q if isinstance(q, dict) else quantity(*q[:4], **({"comparison": q[4]} if len(q) > 4 else {}))

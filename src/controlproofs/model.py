@@ -21,6 +21,7 @@ from typing import Mapping
 import sympy as sp
 
 from .errors import DerivationError, ModelError
+from .prose import maths
 
 #: Time, shared by every model.
 t = sp.Symbol("t", real=True)
@@ -299,9 +300,9 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     steps.append(Step(f"The {law.name}:", _equation(plant.input, law.control)))
     steps += list(law.steps)
     for z, e in law.integrals:
-        steps.append(Step(f"The integral {z} becomes a state:", _equation(rate(z), e)))
+        steps.append(Step(f"The integral {maths(z)} becomes a state:", _equation(rate(z), e)))
     for y, x, h in law.delays:
-        steps.append(Step(f"{y} is {x} delayed by {h}:", _equation(y, sp.Function(x.name)(t - h))))
+        steps.append(Step(f"{maths(y)} is {maths(x)} delayed by {maths(h)}:", _equation(y, sp.Function(x.name)(t - h))))
 
     control, integrals = sp.sympify(law.control), [sp.sympify(e) for _, e in law.integrals]
     control, integrals = _use_outputs(plant, measured, control, integrals, steps)
@@ -327,14 +328,15 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
             raise DerivationError(f"the algebraic loop in {names} has no unique solution")
         condition = _solvability(det, tuple(law.parameters) + tuple(plant.parameters))
         solvable = sp.And(solvable, condition)
-        steps.append(Step(f"The law uses {names}, which then stands on both sides: an algebraic loop. "
-                          "Collect ('absorb') the rate terms on the left; their coefficient is", det))
+        said = " and ".join(maths(r) for r in unknown)
+        steps.append(Step(f"The law uses {said}, which then stands on both sides: an algebraic loop. "
+                          "Collect (absorb) the rate terms on the left; their coefficient is", det))
         steps.append(Step("so the loop can be solved exactly when", condition))
         (solved,) = sp.solve(list(residual), unknown, dict=True)
         solved = {r: sp.factor_terms(sp.cancel(e)) for r, e in solved.items()}
         rhs = [solved.get(rate(x), sp.sympify(f).subs(solved)) for x, f in zip(states, rhs)]
         for r in unknown:
-            steps.append(Step(f"Solve for {r}:", _equation(r, solved[r])))
+            steps.append(Step(f"Solve for {maths(r)}:", _equation(r, solved[r])))
     control = control.subs({rate(x): f for x, f in zip(states, rhs)})
     outputs = tuple((y, y if y in plant.states else sp.sympify(h).subs(plant.input, control))
                     for y, h in plant.outputs)
@@ -358,7 +360,7 @@ def _use_outputs(plant: Plant, measured: dict, control, integrals: list, steps: 
     replace = {}
     for y in used:
         h = measured[y]
-        steps.append(Step(f"The law uses the output {y}:", _equation(y, h)))
+        steps.append(Step(f"The law uses the output {maths(y)}:", _equation(y, h)))
         if control.has(rate(y)) or any(e.has(rate(y)) for e in integrals):
             direct = [w for w in (plant.input, plant.disturbance) if h.has(w)]
             if direct:
@@ -384,9 +386,9 @@ def _solve_feedthrough(plant: Plant, law: Law, control, steps: list) -> tuple:
     if coefficient == 0:
         raise DerivationError(f"the law {u} = {control} leaves {u} undetermined (its coefficient is 0)")
     condition = _solvability(coefficient, tuple(law.parameters) + tuple(plant.parameters))
-    steps.append(Step(f"The output depends on {u} directly (a feedthrough), so {u} stands on both sides: an algebraic "
-                      f"loop. Collect the {u} terms on the left; their coefficient is", coefficient))
+    steps.append(Step(f"The output depends on {maths(u)} directly (a feedthrough), so {maths(u)} stands on both sides: "
+                      f"an algebraic loop. Collect the {maths(u)} terms on the left; their coefficient is", coefficient))
     steps.append(Step("so the loop can be solved exactly when", condition))
     solved = sp.factor_terms(sp.cancel(control.subs(u, 0) / coefficient))
-    steps.append(Step(f"Solve for {u}:", _equation(u, solved)))
+    steps.append(Step(f"Solve for {maths(u)}:", _equation(u, solved)))
     return solved, condition

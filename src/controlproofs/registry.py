@@ -22,6 +22,7 @@ from typing import Callable
 from . import cache, discovery
 from .discovery import add_derivations, derivation_sources, in_use, load_errors, use_sources  # noqa: F401
 from .errors import DerivationError, InputError
+from .prose import plain
 
 _BUILDERS: dict = {}
 _ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*(/[A-Za-z0-9][A-Za-z0-9_.-]*)*$")
@@ -235,7 +236,7 @@ def listing(ids=()) -> list:
         for cid in claim_ids():
             try:
                 c = get_claim(cid)
-                entries.append({"id": c.id, "statement": c.statement, "quantities": [q.name for q in c.quantities]})
+                entries.append({"id": c.id, "statement": plain(c.statement), "quantities": [q.name for q in c.quantities]})
             except DerivationError as err:  # a derivation of one's own that fails: listed as such
                 failed = True
                 entries.append({"id": cid, "statement": f"(could not be derived: {' '.join(str(err).split())})",

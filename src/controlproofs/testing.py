@@ -24,6 +24,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
+from .prose import plain
+
 __all__ = ["ClaimFailure", "assert_answer", "assert_bound", "assert_claim", "assert_equivalent", "assert_hurwitz",
            "assert_trajectory"]
 
@@ -94,7 +96,7 @@ def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
 
     verdict = check_claim(_claim(cid), seed, draws, _numbers(fixed, "fixed parameters"))
     if not verdict.passed:
-        _fail([f"claim {verdict.claim.id} does not hold: {verdict.claim.statement}",
+        _fail([f"claim {verdict.claim.id} does not hold: {plain(verdict.claim.statement)}",
                *render_check_entry(verdict_dict(verdict)).rstrip().splitlines()])
     return verdict
 

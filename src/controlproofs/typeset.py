@@ -18,10 +18,12 @@ import re
 from html.entities import html5
 
 import sympy as sp
+from sympy.core.function import AppliedUndef
 from sympy.printing.conventions import split_super_sub
 from sympy.printing.mathml import MathMLPresentationPrinter
+from sympy.printing.precedence import PRECEDENCE
 
-_RATE = re.compile(r"^(?P<base>.+?)_dot(?:_(?P<sub>.+))?$")
+_RATE = re.compile(r"^(?P<base>.+?)_(?P<dots>d?dot)(?:_(?P<sub>.+))?$")
 
 
 def _rate_parts(symbol) -> tuple | None:
@@ -33,41 +35,64 @@ def _rate_parts(symbol) -> tuple | None:
     letter, supers, subs = split_super_sub(m["base"])
     if supers:
         return None
-    return letter, subs + ([m["sub"]] if m["sub"] else [])
+    return letter, subs + ([m["sub"]] if m["sub"] else []), m["dots"]
 
 
 def _rate_names(expr) -> dict:
+    """The LaTeX of the symbols SymPy would print otherwise: a rate with its dot, a name with
+    several subscripts with commas between them (``x2_0`` is :math:`x_{2,0}`, not :math:`x_{2 0}`)."""
     names = {}
     for x in expr.free_symbols:
         parts = _rate_parts(x)
+        if parts is None and isinstance(x, sp.Symbol):
+            letter, supers, subs = split_super_sub(x.name)
+            if len(subs) > 1 and not supers:
+                names[x] = f"{sp.latex(sp.Symbol(letter))}_{{{','.join(subs)}}}"
+            continue
         if parts is not None:
-            letter, subs = parts
-            names[x] = rf"\dot{{{sp.latex(sp.Symbol(letter))}}}" + (
+            letter, subs, dots = parts
+            names[x] = rf"\{dots}{{{sp.latex(sp.Symbol(letter))}}}" + (
                 "_{" + " ".join(sub if sub.isdigit() else rf"\mathrm{{{sub}}}" for sub in subs) + "}" if subs else "")
     return names
 
 
-def latex(expr) -> str:
-    """``expr`` in LaTeX, rate symbols with a dot.
+def latex(expr, order: str | None = None) -> str:
+    """``expr`` in LaTeX, rate symbols with a dot; ``order="none"`` keeps the terms in the order
+    they were written (prose maths, :mod:`controlproofs.prose`).
 
     >>> latex(sp.Eq(sp.Symbol("v_dot"), -sp.Symbol("k_p") * sp.Symbol("v")))
     '\\\\dot{v} = - k_{p} v'
+    >>> latex(sp.Symbol("x2_0"))
+    'x_{2,0}'
     """
     expr = sp.sympify(expr)
-    return sp.latex(expr, symbol_names=_rate_names(expr))
+    return sp.latex(expr, symbol_names=_rate_names(expr), order=order)
 
 
 class _Presentation(MathMLPresentationPrinter):
     def _print_Symbol(self, sym, style="plain"):
         parts = _rate_parts(sym)
         if parts is None:
-            return super()._print_Symbol(sym, style)
-        letter, subs = parts
+            letter, supers, subs = split_super_sub(sym.name)
+            if len(subs) < 2 or supers:
+                return super()._print_Symbol(sym, style)
+            low = self.dom.createElement("msub")
+            low.appendChild(super()._print_Symbol(sp.Symbol(letter), style))
+            row = self.dom.createElement("mrow")
+            for i, sub in enumerate(subs):
+                if i:
+                    comma = self.dom.createElement("mo")
+                    comma.appendChild(self.dom.createTextNode(","))
+                    row.appendChild(comma)
+                row.appendChild(self._mi(sub))
+            low.appendChild(row)
+            return low
+        letter, subs, dots = parts
         over = self.dom.createElement("mover")
         over.setAttribute("accent", "true")
         over.appendChild(super()._print_Symbol(sp.Symbol(letter), style))
         dot = self.dom.createElement("mo")
-        dot.appendChild(self.dom.createTextNode("\u02d9"))
+        dot.appendChild(self.dom.createTextNode("\u02d9" if dots == "dot" else "\u00a8"))
         over.appendChild(dot)
         if not subs:
             return over
@@ -75,6 +100,52 @@ class _Presentation(MathMLPresentationPrinter):
         low.appendChild(over)
         low.appendChild(self._mi(" ".join(subs)))
         return low
+
+    def _print_Function(self, e):
+        if not isinstance(e, AppliedUndef):
+            return super()._print_Function(e)
+        # a function of one's own (G(s), sat_U(x)) keeps its name's case, subscripts typeset
+        row = self.dom.createElement("mrow")
+        row.appendChild(self._print_Symbol(sp.Symbol(type(e).__name__)))
+        row.appendChild(self._paren_comma_separated(*e.args))
+        return row
+
+    def _print_Mul(self, expr):
+        if self._settings.get("order") != "none":
+            return super()._print_Mul(expr)
+        # as written (prose): the factors in their order, a reciprocal as a fraction, -1 as a minus
+        factors = list(expr.args)
+        row = self.dom.createElement("mrow")
+        if factors and factors[0] == -1:
+            minus = self.dom.createElement("mo")
+            minus.appendChild(self.dom.createTextNode("-"))
+            row.appendChild(minus)
+            factors = factors[1:]
+        over = [f for f in factors if not (f.is_Pow and f.exp == -1)]
+        under = [f.base for f in factors if f.is_Pow and f.exp == -1]
+
+        def product(items):
+            if not items:
+                return self._print(sp.Integer(1))
+            if len(items) == 1:
+                return self._print(items[0]) if under else self.parenthesize(items[0], PRECEDENCE["Mul"])
+            inner = self.dom.createElement("mrow")
+            for i, item in enumerate(items):
+                if i:
+                    times = self.dom.createElement("mo")
+                    times.appendChild(self.dom.createTextNode("&InvisibleTimes;"))
+                    inner.appendChild(times)
+                inner.appendChild(self.parenthesize(item, PRECEDENCE["Mul"]))
+            return inner
+
+        if under:
+            frac = self.dom.createElement("mfrac")
+            frac.appendChild(product(over))
+            frac.appendChild(product(under))
+            row.appendChild(frac)
+        else:
+            row.appendChild(product(over))
+        return row
 
     def _mi(self, text: str):
         node = self.dom.createElement("mn" if text.isdigit() else "mi")
@@ -147,10 +218,57 @@ def _numeric_entities(text: str) -> str:
     return _ENTITY.sub(numeric, text)
 
 
-def mathml_body(expr) -> str:
+#: SymPy's double-struck e, i and d (U+2147, U+2148, U+2146) as a lecture writes them: upright.
+_UPRIGHT = {"<mi>&#x2147;</mi>": '<mi mathvariant="normal">e</mi>', "<mi>&#x2148;</mi>": '<mi mathvariant="normal">i</mi>',
+            "<mo>&#x2146;</mo>": '<mi mathvariant="normal">d</mi>'}
+
+
+_FENCE = re.compile(r"<mo>([()|\[\]])</mo>")
+_TALL = re.compile(r"<(mfrac|msqrt|mroot|munderover|mtable|msubsup)\b")
+
+
+def _fences(body: str) -> str:
+    """Brackets as fences: no operator spacing (Chromium gives a lone ``<mo>`` some), and not
+    stretched around content of one line's height, where a stretched bracket (drawn from pieces
+    in a font without a MATH table) stands apart from what it holds: ``sign ( b )``."""
+    marks = list(_FENCE.finditer(body))
+    flat = set()
+    opened, bars = [], []
+    for k, m in enumerate(marks):
+        ch = m.group(1)
+        if ch in "([":
+            opened.append(k)
+        elif ch in ")]" and opened:
+            j = opened.pop()
+            if not _TALL.search(body, marks[j].end(), m.start()):
+                flat.update((j, k))
+        elif ch == "|":
+            if bars:
+                j = bars.pop()
+                if not _TALL.search(body, marks[j].end(), m.start()):
+                    flat.update((j, k))
+            else:
+                bars.append(k)
+    out, last = [], 0
+    for k, m in enumerate(marks):
+        stretch = ' stretchy="false"' if k in flat else ""
+        out += [body[last:m.start()], f'<mo lspace="0" rspace="0"{stretch}>{m.group(1)}</mo>']
+        last = m.end()
+    return "".join(out) + body[last:]
+
+
+def mathml_body(expr, order: str | None = None) -> str:
     """The content of the ``<math>`` element of ``expr`` (presentation MathML); a minus is the
-    minus sign U+2212, not the hyphen SymPy writes."""
-    body = _numeric_entities(_Presentation().doprint(sp.sympify(expr)))
+    minus sign U+2212, not the hyphen SymPy writes; ``e``, ``i`` and the ``d`` of an integral
+    upright; ``order="none"`` keeps terms and factors as written.
+
+    >>> mathml_body(sp.exp(sp.Symbol("t")))
+    '<msup><mi mathvariant="normal">e</mi><mi>t</mi></msup>'
+    """
+    body = _numeric_entities(_Presentation({"order": order}).doprint(sp.sympify(expr)))
+    for double, upright in _UPRIGHT.items():
+        body = body.replace(double, upright)
+    body = _fences(body)
     return re.sub(r"<mn>-", "<mo>&#x2212;</mo><mn>", body.replace("<mo>-</mo>", "<mo>&#x2212;</mo>"))
 
 

@@ -12,6 +12,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
+from ..prose import maths
 from .result import Result, fresh_symbol, names_in
 
 
@@ -43,8 +44,9 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     if not (up == -U and down == U):
         raise DerivationError(f"sat(-sigma/tau) does not tend to -U sign(sigma): {up}, {down}")
     limit_law = -U * sp.sign(sigma)
-    steps = [Step("As tau -> 0+, -sigma/tau -> -oo for sigma > 0 (+oo for sigma < 0), and sat_U is continuous and "
-                  "monotone, so sat_U(-sigma/tau) ->", sp.Eq(sp.Symbol("u"), limit_law))]
+    sigma_name = "sigma"  # the sliding variable, by its name in the prose
+    steps = [Step(f"As {maths(tau)} falls to $0$, $-sigma/{tau}$ tends to $-oo$ where $sigma > 0$ (to $oo$ where "
+                  f"$sigma < 0$), and the saturation is continuous and monotone, so the law tends to", sp.Eq(sp.Symbol("u"), limit_law))]
     rates = [sp.diff(sigma, x) for x in plant.states]
     sigma_dot = sp.expand(sum(r * f for r, f in zip(rates, plant.rhs)))
     a = sigma_dot.subs({plant.input: 0, plant.disturbance: 0})
@@ -52,23 +54,24 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     c = sp.diff(sigma_dot, plant.disturbance)
     a_, b_, c_ = (fresh_symbol(n, taken) for n in "abc")
     u, d = plant.input, plant.disturbance
-    steps.append(Step(f"Along the plant sigma' = {a_} + {b_} {u} + {c_} {d} with", sp.Tuple(
+    steps.append(Step(f"Along the plant ${sigma_name}' = {a_} + {b_} {u} + {c_} {d}$ with", sp.Tuple(
         sp.Eq(a_, a), sp.Eq(b_, b), sp.Eq(c_, c))))
     if not b.is_positive:
         raise DerivationError(f"{b_} = {b} is not positive")
     condition = sp.StrictGreaterThan(U, sp.expand((sp.Abs(a) + sp.Abs(c) * D) / b))
-    steps.append(Step(f"With {u} = -{U} sign(sigma), sigma sigma' = |sigma| ({a_} sign(sigma) - {b_} {U} + {c_} {d} "
-                      f"sign(sigma)) < 0 for every |{d}| <= {D} exactly when", condition))
+    steps.append(Step(f"With ${u} = -{U} sign({sigma_name})$, ${sigma_name} {sigma_name}' = |{sigma_name}| ({a_} sign({sigma_name}) "
+                      f"- {b_} {U} + {c_} {d} sign({sigma_name})) < 0$ for every $|{d}| <= {D}$ exactly when", condition))
     (on_surface,) = sp.solve(sp.Eq(sigma, 0), velocity)
     r = fresh_symbol("r", taken, positive=True)
     rhs = sp.simplify(condition.rhs.subs(velocity, on_surface).subs(sp.Abs(position), r).subs(position, r))
-    steps.append(Step(f"On the surface {velocity} = {on_surface}; with {r} = |{position}| the condition is",
+    steps.append(Step(f"On the surface {maths(sp.Eq(velocity, on_surface, evaluate=False))}; with ${r} = |{position}|$ the condition is",
                       sp.StrictGreaterThan(U, rhs)))
     (bound,) = sp.solve(sp.Eq(rhs, U), r)
     region = sp.factor(bound)
-    steps.append(Step(f"which holds for |{position}| < region:", sp.Eq(sp.Symbol("region"), region)))
-    steps.append(Step("The same condition keeps the layer |sigma| <= U tau invariant at finite tau: there the law is "
-                      "the linear -sigma/tau, and at |sigma| = U tau it is the saturated one."))
+    steps.append(Step(f"which holds for $|{position}|$ below", sp.Eq(sp.Symbol("region"), region)))
+    steps.append(Step(f"The same condition keeps the layer $|{sigma_name}| <= {U} {tau}$ invariant at a finite {maths(tau)}: "
+                      f"there the law is the linear $-{sigma_name}/{tau}$, and at $|{sigma_name}| = {U} {tau}$ it is the "
+                      "saturated one."))
     return Result({"limit_law": limit_law, "slide_condition": condition, "region": region}, tuple(steps))
 
 
@@ -88,15 +91,15 @@ def derive_delay_limit(gain: sp.Symbol, h: sp.Symbol) -> Result:
     """
     s, w = sp.Symbol("s"), sp.Symbol("omega", positive=True)
     equation = s + gain * sp.exp(-s * h)
-    steps = [Step("The characteristic equation of v' = -a v(t - h):", sp.Eq(equation, 0))]
+    steps = [Step(f"The characteristic equation of $v' = -{gain} v(t - {h})$:", sp.Eq(equation, 0))]
     on_axis = sp.expand(equation.subs(s, sp.I * w), complex=True)
     re, im = on_axis.as_real_imag()
-    steps.append(Step("At s = i omega, real and imaginary parts:", sp.Tuple(sp.Eq(sp.simplify(re), 0),
+    steps.append(Step("At $s = i omega$, the real and imaginary parts:", sp.Tuple(sp.Eq(sp.simplify(re), 0),
                                                                               sp.Eq(sp.simplify(im), 0))))
     crossings = sorted(sp.solve(sp.Eq(sp.cos(w * h), 0), w), key=lambda e: sp.N(e.subs(h, 1)))
     first = crossings[0]
-    steps.append(Step("cos(omega h) = 0 first at", sp.Eq(w, first)))
+    steps.append(Step(f"$cos(omega {h}) = 0$ first at", sp.Eq(w, first)))
     (a_limit,) = sp.solve(sp.Eq(im.subs(w, first), 0), gain)
-    steps.append(Step("and then omega = a sin(omega h) gives the gain at which stability is lost:", a_limit))
+    steps.append(Step(f"and then $omega = {gain} sin(omega {h})$ gives the gain at which stability is lost:", a_limit))
     return Result({"gain_limit": a_limit, "crossing_frequency": first}, tuple(steps),
                   references=("Bellman and Cooke, Differential-Difference Equations, 1963",))

@@ -12,6 +12,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step, t
+from ..prose import maths
 from .conditions import is_positive_given, positives_of, simplify_given
 from .result import Result, fresh_symbol, names_in
 
@@ -50,16 +51,16 @@ def bound_ultimate(loop: ClosedLoop, D: sp.Symbol, region: sp.Basic = sp.true) -
     a_, b_ = fresh_symbol("a", taken), fresh_symbol("b", taken)
     A, B = sp.Symbol(a_.name, positive=True), sp.Symbol(f"|{b_.name}|", positive=True)
     d = loop.disturbance
-    steps = [Step(f"The loop is {x}' = -{a_} {x} + {b_} {d} with", sp.Tuple(sp.Eq(a_, a), sp.Eq(b_, b)))]
+    steps = [Step(f"The loop is ${x}' = -{a_} {x} + {b_} {d}$ with", sp.Tuple(sp.Eq(a_, a), sp.Eq(b_, b)))]
     forced = sp.Integral(sp.exp(-A * (t - r)) * B * D, (r, 0, t))
     value = forced.doit()
-    steps.append(Step(f"Variation of constants; the forced part is largest for {d} = {D} sign({b_}):",
+    steps.append(Step(f"Variation of constants; the forced part is largest for ${d} = {D} sign({b_})$:",
                       sp.Eq(forced, sp.factor_terms(value))))
     generic = sp.limit(value, t, sp.oo)
-    steps.append(Step("As t -> oo it tends to", generic))
+    steps.append(Step("As $t -> oo$ it tends to", generic))
     bound = simplify_given(generic.subs({A: a, B: sp.Abs(b)}), positive)
-    steps.append(Step(f"The free part dies out, so with this loop's {a_} and {b_} the bound is", bound))
-    steps.append(Step(f"The constant {d} = {D} sign({b_}) reaches it, so the bound is tight."))
+    steps.append(Step(f"The free part dies out, so with this loop's {maths(a_)} and {maths(b_)} the bound is", bound))
+    steps.append(Step(f"The constant ${d} = {D} sign({b_})$ reaches it, so the bound is tight."))
     return Result({"bound": bound, "decay_rate": a}, tuple(steps),
                   references=("Khalil, Nonlinear Systems, ch. 9",))
 
@@ -84,19 +85,20 @@ def bound_ultimate_lyapunov(loop: ClosedLoop, D: sp.Symbol, mu: sp.Symbol, regio
     r, d = radius, loop.disturbance
     V = x ** 2 / 2
     Vdot = sp.expand(V.diff(x) * loop.rhs[0])
-    steps = [Step(f"Take {V_} = {x}^2/2; along the loop", sp.Eq(sp.Symbol(f"{V_}_dot"), Vdot))]
+    steps = [Step(f"Take ${V_} = {x}^2/2$; along the loop", sp.Eq(sp.Symbol(f"{V_}_dot"), Vdot))]
     worst = sp.expand(-a * radius ** 2 + sp.Abs(b) * D * radius)
-    steps.append(Step(f"With |{d}| <= {D} and {r} = |{x}|, {V_}_dot <= ", worst))
+    steps.append(Step(f"With $|{d}| <= {D}$ and ${r} = |{x}|$, the rate ${V_}'$ is at most", worst))
     split = -(1 - mu) * a * radius ** 2 + (-mu * a * radius ** 2 + sp.Abs(b) * D * radius)
-    steps.append(Step(f"Split off the fraction {mu} of the decrease:", split))
+    steps.append(Step(f"Split off the fraction {maths(mu)} of the decrease:", split))
     roots = [simplify_given(q, positive) for q in sp.solve(-mu * a * radius ** 2 + sp.Abs(b) * D * radius, radius)]
     rho = next((q for q in roots if q != 0), None)
     if rho is None:
         raise DerivationError(f"{loop.name}: no positive radius beyond which {V_} decreases")
-    steps.append(Step(f"The bracket is <= 0 for {r} >= {rho_}, with", sp.Eq(rho_, rho)))
+    steps.append(Step(f"The bracket is not positive for ${r} >= {rho_}$, with", sp.Eq(rho_, rho)))
     alpha = sp.Lambda(radius, radius ** 2 / 2)
     bound = simplify_given(sp.solve(sp.Eq(alpha(radius), alpha(rho)), radius)[0], positive)
-    steps.append(Step(f"With alpha_1({r}) = alpha_2({r}) = {r}^2/2, Theorem 4.18 gives alpha_1^-1(alpha_2({rho_})) =",
+    steps.append(Step(f"With $alpha_1({r}) = alpha_2({r}) = {r}^2/2$, Theorem 4.18 bounds the state by the inverse of "
+                      f"$alpha_1$ at $alpha_2({rho_})$, which is",
                       bound))
     return Result({"lyapunov_bound": bound, "V": V}, tuple(steps),
                   references=("Khalil, Nonlinear Systems, sec. 4.8, Theorem 4.18",))

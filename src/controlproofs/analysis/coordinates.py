@@ -12,6 +12,7 @@ from ..errors import DerivationError
 from ..model import ClosedLoop, Step, t
 from .linear import derive_eigenvalues, linearize, s
 from .result import Result
+from ..prose import maths
 
 
 def rate_along(loop: ClosedLoop, F: sp.Expr) -> sp.Expr:
@@ -37,15 +38,15 @@ def derive_polar(loop: ClosedLoop, x: sp.Symbol, y: sp.Symbol, scale: sp.Expr) -
     tan = y / (scale * x)
     steps = [Step("Polar coordinates:", sp.Tuple(sp.Eq(sp.Symbol("r"), r), sp.Eq(sp.tan(sp.Symbol("theta")), tan)))]
     r_dot = sp.simplify(rate_along(loop, r))
-    steps.append(Step("By the chain rule along the loop, r' = (scale^2 x x' + y y')/r =", r_dot))
+    steps.append(Step(f"By the chain rule along the loop, $r' = ({sp.sstr(scale ** 2)} {x} {x}' + {y} {y}')/r$ is", r_dot))
     tan_dot = sp.simplify(rate_along(loop, tan))
-    steps.append(Step("Differentiate tan(theta): sec(theta)^2 theta' =", tan_dot))
+    steps.append(Step("Differentiate $tan(theta)$: $sec(theta)^2 theta'$ is", tan_dot))
     theta_dot = sp.simplify(tan_dot / (1 + tan ** 2))
-    steps.append(Step("With sec^2 = 1 + tan^2 = 1 + (y/(scale x))^2, theta' =", theta_dot))
+    steps.append(Step("With $sec(theta)^2 = 1 + tan(theta)^2$, $theta'$ is", theta_dot))
     quantities = {"r": r, "theta": sp.atan2(y, scale * x), "r_dot": r_dot, "theta_dot": theta_dot}
     if not theta_dot.has(*loop.states):
         period = sp.simplify(2 * sp.pi / sp.Abs(theta_dot))
-        steps.append(Step("r is constant and theta turns at a constant rate: a circle, period 2 pi/|theta'| =", period))
+        steps.append(Step("$r$ is constant and $theta$ turns at a constant rate: a closed orbit, of period $2 pi/|theta'|$:", period))
         quantities["period"] = period
     return Result(quantities, tuple(steps))
 
@@ -93,12 +94,13 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
         residual = sp.simplify(rate_along(loop, xi).subs(loop.disturbance, 0) - lam * xi)
         if residual != 0:
             raise DerivationError(f"{loop.name}: xi{k} = {xi} does not decouple (residual {residual})")
-        steps.append(Step(f"xi{k} = w{k} . x with w{k} A = lambda{k} w{k}; along the loop xi{k}' - lambda{k} xi{k} = 0:",
+        steps.append(Step(f"$xi_{k} = w_{k} x$ with the left eigenvector $w_{k} A = lambda_{k} w_{k}$; along the loop "
+                          f"$xi_{k}' - lambda_{k} xi_{k} = 0$:",
                           sp.Eq(sp.Symbol(f"xi{k}"), xi)))
         coords.append((xi, w))
     T = sp.Matrix.vstack(coords[0][1], coords[1][1])
     det = sp.factor(sp.simplify(T.det()))
-    steps.append(Step("The change of coordinates (xi1, xi2) = T x has det T =", det))
+    steps.append(Step("The change of coordinates to $xi_1$, $xi_2$ has the determinant", det))
     radicand = [b for b in sp.preorder_traversal(det) if isinstance(b, sp.Pow) and b.exp == sp.S.Half]
     repeated = sp.Eq(radicand[0].base, 0) if radicand else sp.Eq(det, 0)
     steps.append(Step("It vanishes, and the coordinates coincide, exactly when the root is repeated:", repeated))
@@ -109,7 +111,7 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
         lam = sp.simplify(lam1.subs(at))
         N = sp.simplify((A - lam * sp.eye(2)).subs(at))
         if N != sp.zeros(2, 2) and sp.simplify(N * N) == sp.zeros(2, 2):
-            steps.append(Step(f"There (with {sp.Eq(free[0], at[free[0]])}) A - lambda I is not zero but its square is: "
+            steps.append(Step(f"There (with {maths(sp.Eq(free[0], at[free[0]], evaluate=False))}) $A - lambda I$ is not zero but its square is: "
                               "a Jordan block, which does not decouple:", N))
             notes.append("At a repeated root the loop does not decouple: x(t) contains t exp(lambda t).")
     return Result({"xi1": coords[0][0], "xi2": coords[1][0], "lambda1": lam1, "lambda2": lam2, "det": det,
@@ -140,13 +142,13 @@ def derive_energy(loop: ClosedLoop, position: sp.Symbol, velocity: sp.Symbol) ->
     xi = sp.Dummy("xi", real=True)
     potential = sp.simplify(-sp.integrate(g.subs(position, xi), (xi, 0, position)))
     potential = _as_abs(potential, position)
-    steps = [Step(f"The force is {velocity}' = g({position}) =", g),
-             Step("Its potential P = -int_0^x g:", potential)]
+    steps = [Step(f"The force is ${velocity}' = g({position})$:", g),
+             Step(f"Its potential $P$, minus the integral of $g$ from $0$ to {maths(position)}:", potential)]
     energy = velocity ** 2 / 2 + potential
     energy_dot = sp.simplify(rate_along(loop, energy))
-    steps.append(Step("The energy E = v^2/2 + P has, along the loop, E' =", energy_dot))
+    steps.append(Step(f"The energy $E = {velocity}^2/2 + P$ has, along the loop, the rate $E'$:", energy_dot))
     if energy_dot == 0:
-        steps.append(Step("so E is conserved: every trajectory stays on its level set, a closed orbit."))
+        steps.append(Step("so $E$ is conserved: every trajectory stays on its level set, a closed orbit."))
     return Result({"energy": energy, "energy_dot": energy_dot}, tuple(steps))
 
 
@@ -165,6 +167,6 @@ def derive_limits(solution: Result, names, var: sp.Symbol = t) -> Result:
     steps, out = [], {}
     for name in names:
         value = sp.limit(solution[name], var, sp.oo)
-        steps.append(Step(f"As t -> oo, {name}(t) ->", value))
+        steps.append(Step(f"As ${var} -> oo$, ${name}({var})$ tends to", value))
         out[f"{name}_inf"] = sp.simplify(value)
     return Result(out, tuple(steps))

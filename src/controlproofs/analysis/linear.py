@@ -12,6 +12,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
+from ..prose import maths
 from .conditions import condition_from_atoms, normalize_condition, positives_of
 from .polymatrix import characteristic_polynomial
 from .result import Result
@@ -43,17 +44,17 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
     k_p + s
     """
     A = linearize(loop)
-    steps = [Step("Linearise at the origin with d = 0: the Jacobian is", A)]
+    steps = [Step("Linearise at the origin with $d = 0$: the Jacobian is", A)]
     what = f"the characteristic polynomial of {loop.name} ({A.rows} states)"
     num, den = bounded(characteristic_polynomial, A, var, what=what)
     poly = sp.collect(num, var)
     if A.rows <= SMALL_SYSTEM:  # the determinant as one fraction, then its numerator
         det = sp.factor(num / den)
-        steps.append(Step("Its characteristic polynomial det(sI - A) is", det))
+        steps.append(Step(f"Its characteristic polynomial $det({var} I - A)$ is", det))
         if sp.fraction(det)[1] != 1:
-            steps.append(Step(f"Multiply by the non-zero factor {sp.fraction(det)[1]}:", poly))
+            steps.append(Step(f"Multiply by the non-zero factor {maths(sp.fraction(det)[1])}:", poly))
     else:
-        steps.append(Step("Its characteristic polynomial det(sI - A), computed over the polynomials in the "
+        steps.append(Step(f"Its characteristic polynomial $det({var} I - A)$, computed over the polynomials in the "
                           "parameters (Berkowitz's algorithm), times the non-zero factor", den))
         steps.append(Step("is", poly))
     return Result({"char_poly": poly, "A": A}, tuple(steps))
@@ -219,7 +220,7 @@ def _hurwitz(char_poly, var, region) -> Result:
     refs = ("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",)
     if events:
         for row, kind in events:
-            text = (f"Row {row} starts with 0 for every parameter value: it is replaced by a small epsilon > 0"
+            text = (f"Row {row} starts with $0$ for every parameter value: it is replaced by a small $epsilon > 0$"
                     if kind == "epsilon" else f"Row {row} is a row of zeros: the polynomial has roots symmetric about "
                     "the origin (it is replaced by the derivative of the auxiliary polynomial)")
             steps.append(Step(text + "."))
@@ -238,7 +239,7 @@ def _hurwitz(char_poly, var, region) -> Result:
         cond = sp.true if column[0] != 0 else sp.false
     text = "No sign change in the first column"
     if region is not sp.true:
-        text += f" (with {region})"
+        text += f" (with {maths(region)})"
     steps.append(Step(text + ":", cond))
     return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps), references=refs)
 
@@ -259,7 +260,7 @@ def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     a1, a0 = (sp.cancel(c / coeffs[0]) for c in coeffs[1:])
     wn, zeta = sp.Symbol("omega_n", positive=True), sp.Symbol("zeta", real=True)
     (sol,) = sp.solve([sp.Eq(2 * zeta * wn, a1), sp.Eq(wn ** 2, a0)], [zeta, wn], dict=True)
-    steps = (Step("Match s^2 + 2 zeta omega_n s + omega_n^2 with", sp.expand(var ** 2 + a1 * var + a0)),
+    steps = (Step(f"Match ${var}^2 + 2 zeta omega_n {var} + omega_n^2$ with", sp.expand(var ** 2 + a1 * var + a0)),
              Step("so", sp.Tuple(sp.Eq(wn, sol[wn]), sp.Eq(zeta, sol[zeta]))))
     return Result({"omega_n": sol[wn], "zeta": sol[zeta]}, steps)
 
@@ -297,12 +298,12 @@ def derive_eigenvalue_series(char_poly: sp.Expr, epsilon: sp.Symbol, var: sp.Sym
         if at_zero.is_finite:
             series = sp.series(r, epsilon, 0, 2).removeO()
             slow.append(sp.expand(series))
-            steps.append(Step(f"A root with a finite limit as {epsilon} -> 0 (slow); to O({epsilon}^2):", slow[-1]))
+            steps.append(Step(f"A root with a finite limit as ${epsilon} -> 0$ (slow); to the order ${epsilon}^2$:", slow[-1]))
         else:
             series = sp.series(sp.expand(epsilon * r), epsilon, 0, 2).removeO()
             fast.append(sp.expand(series / epsilon))
-            steps.append(Step(f"A root that grows like 1/{epsilon} (fast); {epsilon} times it to O({epsilon}^2) gives, "
-                              f"to O({epsilon}):", fast[-1]))
+            steps.append(Step(f"A root that grows like $1/{epsilon}$ (fast); {maths(epsilon)} times it to the order "
+                              f"${epsilon}^2$ gives, to the order {maths(epsilon)}:", fast[-1]))
     if not slow or not fast:
         raise DerivationError(f"{char_poly}: no slow and fast branches in {epsilon}")
     out = {"roots": roots, "slow": slow[0] if len(slow) == 1 else sp.Tuple(*slow),

@@ -15,6 +15,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Plant, Step, rate, t
+from ..prose import maths
 from .result import Result, fresh_symbol, names_in
 
 
@@ -46,14 +47,14 @@ def derive_feedforward(plant: Plant, feedback: sp.Symbol) -> FeedforwardResult:
     if len(driven) != 1:
         raise DerivationError(f"{plant.name}: feed-forward needs u in exactly one equation")
     x, f = driven[0]
-    steps = [Step(f"The drift of {x} (no control, no disturbance) is", f.subs({u: 0, d: 0}))]
+    steps = [Step(f"The drift of {maths(x)} (no control, no disturbance) is", f.subs({u: 0, d: 0}))]
     solutions = sp.solve(sp.Eq(f.subs(d, 0), 0), u)
     if len(solutions) != 1:
         raise DerivationError(f"{plant.name}: no unique feed-forward cancels the drift")
     u_ff = solutions[0]
     steps.append(Step("Choose the feed-forward that makes it vanish:", sp.Eq(sp.Symbol("u_ff"), u_ff)))
     rhs = tuple(sp.factor_terms(sp.cancel(g.subs(u, u_ff + feedback))) for g in plant.rhs)
-    steps.append(Step(f"With u = u_ff + {feedback} the drift cancels:", sp.Eq(rate(x), rhs[plant.states.index(x)])))
+    steps.append(Step(f"With {maths(sp.Eq(u, sp.Symbol('u_ff') + feedback, evaluate=False))} the drift cancels:", sp.Eq(rate(x), rhs[plant.states.index(x)])))
     used = set().union(*(g.free_symbols for g in rhs))
     reduced = Plant(plant.states, rhs, feedback, d, tuple(p for p in plant.parameters if p in used),
                     f"{plant.name} with feed-forward")
@@ -82,16 +83,16 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
         if g != 0:
             fast.append(x)
             algebraic.append(sp.factor(g))
-            steps.append(Step(f"Multiply the {x} equation by {epsilon}:", sp.Eq(epsilon * rate(x), sp.expand(epsilon * f))))
+            steps.append(Step(f"Multiply the equation of {maths(x)} by {maths(epsilon)}:", sp.Eq(epsilon * rate(x), sp.expand(epsilon * f))))
     if not fast:
         raise DerivationError(f"{loop.name}: no rate grows like 1/{epsilon}; nothing to reduce")
-    steps.append(Step(f"At {epsilon} = 0 these become algebraic (the order drops by {len(fast)}):",
+    steps.append(Step(f"At ${epsilon} = 0$ these become algebraic (the order drops by {len(fast)}):",
                       sp.Tuple(*[sp.Eq(0, g) for g in algebraic])))
     solved = sp.solve(algebraic, fast, dict=True)
     if len(solved) != 1:
         raise DerivationError(f"{loop.name}: the slow manifold does not give the fast states uniquely")
     on_manifold = solved[0]
-    steps.append(Step("Solve for the fast state(s):", sp.Tuple(*[sp.Eq(x, e) for x, e in on_manifold.items()])))
+    steps.append(Step("Solve for the fast state:" if len(fast) == 1 else "Solve for the fast states:", sp.Tuple(*[sp.Eq(x, e) for x, e in on_manifold.items()])))
     slow = [x for x in loop.states if x not in fast]
     reduced = {}
     if slow:
@@ -103,7 +104,7 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
         solution = sp.dsolve(equations if len(equations) > 1 else equations[0], ics=ics)
         for eq in solution if isinstance(solution, list) else [solution]:
             reduced[next(x for x in slow if funcs[x] == eq.lhs)] = sp.simplify(eq.rhs)
-        steps.append(Step("Its solution (dsolve):", sp.Tuple(*[sp.Eq(x, e) for x, e in reduced.items()])))
+        steps.append(Step("Its solution, from the initial values:", sp.Tuple(*[sp.Eq(x, e) for x, e in reduced.items()])))
     for x in fast:
         reduced[x] = sp.simplify(on_manifold[x].subs(reduced))
     quantities = {f"{x.name}_reduced": reduced[x] for x in loop.states}
@@ -115,11 +116,11 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
         g_rate = sp.expand(epsilon * sum(sp.diff(g, x) * f for x, f in zip(loop.states, loop.rhs)))
         (fast_of_g,) = sp.solve(sp.Eq(g, G), fast[0])
         layer = sp.factor(sp.limit(sp.expand(g_rate.subs(fast[0], fast_of_g)), epsilon, 0))
-        steps.append(Step(f"In fast time t/{epsilon}, the manifold variable {G} = {g} obeys, at {epsilon} = 0 "
-                          "(the boundary layer):", sp.Eq(sp.Symbol(f"{G}_dot_fast"), layer)))
+        steps.append(Step(f"In the fast time ${'t'}/{epsilon}$, the manifold variable {maths(sp.Eq(G, g, evaluate=False))} obeys, at "
+                          f"${epsilon} = 0$ (the boundary layer):", sp.Eq(sp.Symbol(f"{G}_dot_fast"), layer)))
         decay = -sp.diff(layer, G)
         if decay.is_positive and not sp.expand(layer + decay * G).has(G):
-            steps.append(Step(f"It decays at rate {decay} in fast time, that is within a time O({epsilon}): "
+            steps.append(Step(f"It decays at the rate {maths(decay)} in the fast time, that is within a time of order {maths(epsilon)}: "
                               "the boundary layer is exponentially stable (Tikhonov's condition)."))
         quantities["boundary_layer"] = layer
     return Result(quantities, tuple(steps), references=("Khalil, Nonlinear Systems, ch. 11",
@@ -133,7 +134,7 @@ def derive_free_response(loop: ClosedLoop) -> Result:
         raise DerivationError(f"{loop.name}: the free response needs a linear loop")
     x0 = sp.Matrix([initial_value(x) for x in loop.states])
     solution = sp.simplify((A * t).exp() * x0)
-    steps = (Step("With d = 0 the loop is x' = A x, so x(t) = exp(A t) x_0:", sp.Tuple(*solution)),)
+    steps = (Step("With $d = 0$ the loop is $x' = A x$, so $x(t) = exp(A t) x_0$:", sp.Tuple(*solution)),)
     return Result({x.name: e for x, e in zip(loop.states, solution)}, steps)
 
 
@@ -152,17 +153,18 @@ def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u", initial_only
     """
     if initial_only:
         initial = sp.factor_terms(signal.subs(loop.disturbance, 0).subs({x: initial_value(x) for x in loop.states}))
-        return Result({"initial": initial}, (Step(f"At t = 0, with x = x_0 and d = 0, {name} =", initial),))
+        return Result({"initial": initial}, (Step(f"At $t = 0$, with $x = x_0$ and $d = 0$, ${name}$ is", initial),))
     response = derive_free_response(loop)
     along = signal.subs(loop.disturbance, 0).subs({x: response[x.name] for x in loop.states})
-    steps = list(response.steps) + [Step(f"Along it, {name}(t) =", sp.simplify(along))]
+    steps = list(response.steps) + [Step(f"Along it, ${name}(t)$ is", sp.simplify(along))]
     initial = sp.simplify(along.subs(t, 0))
-    steps.append(Step(f"At t = 0, {name} =", initial))
+    steps.append(Step(f"At $t = 0$, ${name}$ is", initial))
     quantities = {"initial": initial}
     tau = sp.Symbol("t", positive=True)
     slope = sp.simplify(sp.diff(along ** 2, t).subs(t, tau))
     if slope.is_nonpositive:
-        steps.append(Step(f"d/dt ({name}^2) = {sp.factor(slope)} <= 0 for t > 0, so |{name}| is largest at t = 0:",
+        steps.append(Step(f"The derivative of ${name}^2$ in $t$ is {maths(sp.factor(slope))}, which is not positive for $t > 0$, "
+                          f"so $|{name}|$ is largest at $t = 0$:",
                           sp.Abs(initial)))
         quantities["peak"] = sp.Abs(initial)
     return Result(quantities, tuple(steps))
@@ -182,13 +184,14 @@ def derive_error_order(slow_eigenvalue: sp.Expr, reduced_solution: sp.Expr, epsi
         ``error_order``.
     """
     reduced_rate = sp.simplify(sp.diff(reduced_solution, t) / reduced_solution)
-    steps = [Step(f"The reduced {state} decays at the rate", reduced_rate)]
+    steps = [Step(f"The reduced {maths(state)} decays at the rate", reduced_rate)]
     gap = sp.expand(slow_eigenvalue - reduced_rate)
     if gap == 0:
         raise DerivationError("the slow eigenvalue equals the reduced rate; no error order to derive")
     order = min(sp.Poly(gap, epsilon).monoms())[0]
-    steps.append(Step(f"The slow eigenvalue differs from it by {gap}, of order {epsilon}^", sp.Integer(order)))
-    steps.append(Step(f"After the boundary layer the full solution is the slow mode, so it is within O({epsilon}^{order}) "
+    steps.append(Step(f"The slow eigenvalue differs from it by {maths(gap)}, of order {maths(epsilon ** order)}: the error "
+                      "order is", sp.Integer(order)))
+    steps.append(Step(f"After the boundary layer the full solution is the slow mode, so it is within {maths(sp.Function('O')(epsilon ** order))} "
                       "of the reduced one (Tikhonov)."))
     return Result({"error_order": sp.Integer(order)}, tuple(steps), references=("Khalil, Nonlinear Systems, "
                                                                                "Theorem 11.1",))

@@ -15,6 +15,7 @@ from ..errors import DerivationError
 from ..model import ClosedLoop, Step
 from .coordinates import rate_along
 from .result import Result
+from ..prose import maths
 
 
 def derive_sliding_set(loop: ClosedLoop, sigma: sp.Expr, unknown: sp.Symbol) -> Result:
@@ -29,7 +30,7 @@ def derive_sliding_set(loop: ClosedLoop, sigma: sp.Expr, unknown: sp.Symbol) -> 
         ``sigma_dot`` and ``<unknown>_inf``.
     """
     sigma_dot = sp.expand(rate_along(loop, sigma))
-    steps = [Step(f"Along the loop, sigma = {sigma} has", sp.Eq(sp.Symbol("sigma_dot"), sigma_dot))]
+    steps = [Step(f"Along the loop, {maths(sp.Eq(sp.Symbol('sigma'), sigma, evaluate=False))} has", sp.Eq(sp.Symbol("sigma_dot"), sigma_dot))]
     s = sp.Symbol("sigma", real=True)
     free = sigma_dot
     x_last = loop.states[-1]
@@ -40,11 +41,11 @@ def derive_sliding_set(loop: ClosedLoop, sigma: sp.Expr, unknown: sp.Symbol) -> 
     in_sigma = sp.expand(free.subs(x_last, expr_x))
     if in_sigma.has(*[x for x in loop.states if x != unknown]):
         raise DerivationError(f"sigma' = {in_sigma} is not a function of sigma and {unknown} alone")
-    steps.append(Step("In terms of sigma:", sp.Eq(sp.Symbol("sigma_dot"), in_sigma)))
+    steps.append(Step("In terms of $sigma$:", sp.Eq(sp.Symbol("sigma_dot"), in_sigma)))
     on_set = sp.limit(in_sigma, s, 0)
-    steps.append(Step("On the set sigma = 0 the terms that vanish with sigma drop out: sigma' =", on_set))
+    steps.append(Step("On the set $sigma = 0$ the terms that vanish with $sigma$ drop out, and $sigma'$ is", on_set))
     (value,) = sp.solve(sp.Eq(on_set, 0), unknown)
-    steps.append(Step(f"Staying on it (sigma' = 0) requires {unknown} =", value))
+    steps.append(Step(f"Staying on it ($sigma' = 0$) requires that {maths(unknown)} be", value))
     return Result({"sigma_dot": in_sigma, f"{unknown.name}_inf": value}, tuple(steps))
 
 
@@ -72,9 +73,9 @@ def derive_equivalent_control(loop: ClosedLoop, sigma: sp.Expr, control: sp.Symb
     """
     plant = loop.plant
     sigma_dot = sp.expand(sum(sp.diff(sigma, x) * f for x, f in zip(plant.states, plant.rhs)))
-    steps = [Step(f"Along the plant, with {plant.input} free, sigma' =", sigma_dot)]
+    steps = [Step(f"Along the plant, with {maths(plant.input)} free, $sigma'$ is", sigma_dot)]
     (u_eq,) = sp.solve(sp.Eq(sigma_dot, 0), plant.input)
-    steps.append(Step("On sigma = 0, sigma' = 0 gives the equivalent (average) control:", sp.Eq(sp.Symbol("u_eq"), u_eq)))
+    steps.append(Step("On $sigma = 0$, $sigma' = 0$ gives the equivalent (average) control:", sp.Eq(sp.Symbol("u_eq"), u_eq)))
     return Result({"u_eq": u_eq}, tuple(steps), references=("Utkin, Sliding Modes in Control and Optimization, 1992",))
 
 
@@ -94,19 +95,19 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
     from .reduction import initial_value
 
     sigma_dot = sp.expand(rate_along(loop, sigma))
-    steps = [Step("Along the loop, sigma' =", sigma_dot)]
+    steps = [Step("Along the loop, $sigma'$ is", sigma_dot)]
     w = sp.Dummy("w", real=True)
     affine = sigma_dot.subs(sp.sign(sigma), w)
     rest = sp.simplify(affine.subs(w, 0) - loop.disturbance)
     if rest != 0 or affine.has(*loop.states):
         raise DerivationError(f"sigma' = {sigma_dot} is not -K sign(sigma) + d")
     K = -sp.diff(affine, w)
-    steps.append(Step("so sigma sigma' = -K |sigma| + sigma d <= -(K - D) |sigma| with K =", K))
+    steps.append(Step("so $sigma sigma' = -K |sigma| + sigma d <= -(K - D) |sigma|$ with $K$ being", K))
     margin = sp.simplify(K - D)
-    steps.append(Step("With K = D + eta the margin is", margin))
+    steps.append(Step("With $K = D + eta$ the margin is", margin))
     if sp.simplify(margin - eta) != 0:
         raise DerivationError(f"the gain {K} is not D + eta")
-    steps.append(Step("Hence d|sigma|/dt <= -eta: sigma reaches 0 by |sigma(0)|/eta, with a bounded control."))
+    steps.append(Step("Hence the rate of $|sigma|$ is at most $-eta$: $sigma$ reaches $0$ by the time $|sigma_0|/eta$, with a bounded control."))
     sigma0 = sigma.subs({x: initial_value(x) for x in loop.states})
     bound = sp.Abs(sigma0) / eta
     steps.append(Step("The reaching-time bound:", sp.Eq(sp.Symbol("t_r"), bound)))
@@ -114,6 +115,6 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
     terms = sp.Add.make_args(sp.expand(u))
     u_bound = sum(sp.Abs(term).subs(sp.Abs(w), 1) for term in terms)
     u_bound = sp.simplify(u_bound.subs(w, 1)) if u_bound.has(w) else sp.simplify(u_bound)
-    steps.append(Step("|u| is at most the sum of the magnitudes of its terms, with |sign| <= 1:", u_bound))
+    steps.append(Step("$|u|$ is at most the sum of the magnitudes of its terms, with $|sign(sigma)| <= 1$:", u_bound))
     return Result({"sigma_dot": sigma_dot, "reach_time_bound": bound, "u_bound": u_bound}, tuple(steps),
                   references=("Utkin (1992); Shtessel et al. (2014), ch. 2",))

@@ -6,6 +6,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
+from ..prose import maths
 from .conditions import positives_of, simplify_given
 from .linear import linearize, s
 from .result import Result
@@ -22,7 +23,7 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
     Result
         One quantity per state, named by the state (``v``, ``z``, ...).
     """
-    steps = [Step("With d constant, set every rate to zero:", sp.Tuple(*[sp.Eq(f, 0) for f in loop.rhs]))]
+    steps = [Step("With a constant $d$, set every rate to zero:", sp.Tuple(*[sp.Eq(f, 0) for f in loop.rhs]))]
     solutions = sp.solve(list(loop.rhs), list(loop.states), dict=True)
     if len(solutions) != 1:
         raise DerivationError(f"{loop.name}: expected one equilibrium, found {len(solutions)}")
@@ -40,7 +41,7 @@ def derive_transfer(loop: ClosedLoop, state: sp.Symbol) -> Result:
     B = sp.Matrix(loop.rhs).diff(loop.disturbance).subs({x: 0 for x in loop.states})
     C = sp.Matrix([[1 if x == state else 0 for x in loop.states]])
     G = sp.factor(sp.simplify((C * (s * sp.eye(A.shape[0]) - A).inv() * B)[0]))
-    return Result({"G": G}, (Step(f"The transfer function from d to {state} is G(s) = C (sI - A)^-1 B =", G),))
+    return Result({"G": G}, (Step(f"The transfer function from $d$ to {maths(state)} is $G(s) = C (s I - A)^(-1) B$:", G),))
 
 
 def derive_amplitude(loop: ClosedLoop, state: sp.Symbol, D: sp.Symbol, omega: sp.Symbol,
@@ -57,8 +58,9 @@ def derive_amplitude(loop: ClosedLoop, state: sp.Symbol, D: sp.Symbol, omega: sp
     for part in (num, den):
         re, im = sp.expand(part.subs(s, sp.I * omega)).as_real_imag()
         mags.append(sp.sqrt(sp.factor(re) ** 2 + sp.factor(im) ** 2))
-    steps.append(Step("Substitute s = i omega and take |a + ib| = sqrt(a^2 + b^2) of numerator and denominator:",
+    steps.append(Step("Substitute $s = i omega$ and take the modulus $|a + i b| = sqrt(a^2 + b^2)$ of the numerator and the "
+                      "denominator:",
                       mags[0] / mags[1]))
     amplitude = simplify_given(D * mags[0] / mags[1], positives_of(region))
-    steps.append(Step("The steady-state amplitude is D |G(i omega)|:", amplitude))
+    steps.append(Step("The steady-state amplitude is $D |G(i omega)|$:", amplitude))
     return Result({"amplitude": amplitude, "G": transfer["G"]}, tuple(steps))

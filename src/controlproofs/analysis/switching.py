@@ -19,6 +19,7 @@ import sympy as sp
 
 from ..errors import DerivationError
 from ..model import ClosedLoop, Step
+from ..prose import maths
 from .conditions import condition_from_atoms, is_positive_given, normalize_condition, positives_of, simplify_given
 from .result import Result
 
@@ -59,30 +60,31 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
     v0 = sp.Symbol("v0", positive=True)
     d1, d2 = sp.symbols("d_1 d_2", real=True)
     a1, a2 = _accelerations(loop, x1, x2, d1 if D is not None else 0, d2 if D is not None else 0)
-    steps = [Step("In each quadrant the law is constant; with x1 > 0, x2' is", sp.Tuple(
+    steps = [Step(f"In each quadrant the law is constant; with ${x1} > 0$, ${x2}'$ is", sp.Tuple(
         sp.Eq(sp.Symbol("a_1"), a1), sp.Eq(sp.Symbol("a_2"), a2)))]
     A1, A2 = sp.symbols("a_1 a_2", negative=True)
     X1, X2 = _arc(A1, 0, v0)
-    steps.append(Step("From (0, v0) in x1 > 0, x2 > 0 the arc is a parabola:", sp.Tuple(X1, X2)))
+    steps.append(Step(f"From ${x1} = 0$, ${x2} = v0$ in the quadrant ${x1} > 0$, ${x2} > 0$ the arc is a parabola:", sp.Tuple(X1, X2)))
     (t1,) = sp.solve(X2, _t)
     top = sp.simplify(X1.subs(_t, t1))
-    steps.append(Step("It reaches x2 = 0 at t1 = -v0/a_1, with x1 =", top))
+    steps.append(Step(f"It reaches ${x2} = 0$ at {maths(sp.Eq(sp.Symbol('t_1'), t1.subs(A1, sp.Symbol('a_1')), evaluate=False))}, where ${x1}$ is", top))
     Y1, Y2 = _arc(A2, top, 0)
     t2 = [r for r in sp.solve(Y1, _t) if r.is_positive is not False][0]
     v1 = sp.simplify(Y2.subs(_t, t2))
-    steps.append(Step("Then in x1 > 0, x2 < 0 it returns to x1 = 0 at t2 = sqrt(2 x1/(-a_2)), with x2 =", v1))
+    steps.append(Step(f"Then in ${x1} > 0$, ${x2} < 0$ it returns to ${x1} = 0$ at the time $t_2 = sqrt(2 {x1}/(-a_2))$, where "
+                      f"${x2}$ is", v1))
     q_general = sp.simplify(-v1 / v0)
-    steps.append(Step("The half-turn map is v -> q v with q = sqrt(a_2/a_1):", q_general))
-    steps.append(Step("The law is odd (u(-x) = -u(x)), so the next half-turn, from (0, -q v0), is its mirror "
-                      "image with the same q."))
+    steps.append(Step("The half turn maps the crossing $v$ to $q v$, with $q = sqrt(a_2/a_1)$:", q_general))
+    steps.append(Step("The law is odd ($u(-x) = -u(x)$), so the next half turn, from the crossing $-q v0$, is its "
+                      "mirror image with the same $q$."))
     half_time = sp.simplify((t1 + t2) / v0)
     quantities = {"accelerations": sp.Tuple(a1, a2)}
     nominal = {A1: a1.subs({d1: 0, d2: 0}), A2: a2.subs({d1: 0, d2: 0})}
     q = simplify_given(q_general.subs(nominal), positive)
-    steps.append(Step("With d = 0, q =", q))
+    steps.append(Step("With $d = 0$, $q$ is", q))
     quantities["q"] = q
     quantities["half_time"] = simplify_given(half_time.subs(nominal), positive)
-    steps.append(Step("and the half-turn from v0 takes v0 times", quantities["half_time"]))
+    steps.append(Step("and the half turn from the crossing $v0$ takes the time $v0$ times", quantities["half_time"]))
     if D is not None:
         q_d = q_general.subs({A1: a1, A2: a2})
         worst = {}
@@ -95,11 +97,12 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
                 worst[di] = -D
             else:
                 raise DerivationError(f"the sign of d(q^2)/d{di} = {slope} could not be decided")
-            steps.append(Step(f"d(q^2)/d{di} = {slope} (with {A} < 0 on the arc), so the worst {di} is", worst[di]))
+            steps.append(Step(f"The derivative of $q^2$ in {maths(di)} is {maths(slope)} (with ${A} < 0$ on the arc), so "
+                              f"the worst {maths(di)} is", worst[di]))
         q_worst = sp.simplify(q_d.subs(worst))
         steps.append(Step("so the worst disturbance gives", q_worst))
         reach = [sp.StrictLessThan(a.subs({d1: D, d2: D}), 0) for a in (a1, a2)]
-        steps.append(Step("Every arc ends on the next axis, whatever |d| <= D, when each a_i < 0 at its largest:",
+        steps.append(Step("Every arc ends on the next axis, whatever $|d| <= D$, when each $a_i < 0$ at its largest:",
                           sp.And(*reach)))
         shrink = sp.StrictLessThan(q_worst ** 2, 1)
         # where every arc ends on the next axis, -a_i > 0: use that to simplify q_worst < 1
@@ -107,7 +110,7 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
         atoms = normalize_condition(sp.And(*reach), positive) | normalize_condition(shrink, positive + reached)
         atoms = _drop_implied(atoms)
         condition = condition_from_atoms(atoms)
-        steps.append(Step("and the worst crossing shrinks when q_worst < 1; together (dropping what the others imply):",
+        steps.append(Step("and the worst crossing shrinks when $q_worst < 1$; together (dropping what the others imply):",
                           condition))
         quantities["q_worst"] = q_worst
         quantities["condition"] = condition
@@ -150,10 +153,10 @@ def derive_convergence_time(half_turn: Result, v0: sp.Symbol, region: sp.Basic =
     if isinstance(summed, sp.Piecewise):
         # the branch of the convergent series: its condition holds for q = 1/2
         summed = next(e for e, c in summed.args if c.subs(Q, sp.Rational(1, 2)) is sp.true)
-    steps = [Step("q^2 < 1, so the speeds v0 q^n on the x2-axis form a convergent geometric series:", sp.Lt(q, 1)),
-             Step("The n-th half-turn takes half_time v0 q^n; the time to the origin is half_time v0 times",
+    steps = [Step("$q < 1$, so the crossing speeds $v0 q^n$ form a convergent geometric series:", sp.Lt(q, 1)),
+             Step("The $n$-th half turn takes the time $T_half v0 q^n$; the time to the origin is $T_half v0$ times",
                   sp.Eq(geometric, summed))]
     T = sp.factor_terms(tau * v0 * summed.subs(Q, q))
-    steps.append(Step("with this q:", T))
-    steps.append(Step("The crossings of both axes accumulate at T: infinitely many zero crossings in finite time."))
+    steps.append(Step("with this $q$:", T))
+    steps.append(Step("The crossings of both axes accumulate at $T$: infinitely many zero crossings in finite time."))
     return Result({"T": T}, tuple(steps))

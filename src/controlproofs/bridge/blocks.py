@@ -20,6 +20,7 @@ import sympy as sp
 
 from ..errors import InputError
 from ..model import ClosedLoop, Law, Plant, Step, close_loop, rate
+from ..prose import maths
 from .systems import _plant, is_python_control, plant_from_state_space, plant_from_transfer_function, read_transfer_function, \
     realise
 
@@ -76,8 +77,8 @@ def _combine(blocks: Sequence[Plant], how: str, output: str, input: str, disturb
             D = D + D2
     n = A.rows
     states = [f"x{i}" for i in range(1, n + 1)]
-    labels = " -> ".join(b.name for b in blocks) if how == "series" else " + ".join(b.name for b in blocks)
-    step = Step(f"In {how}, {labels}: one state space, the disturbance entering with {input}:",
+    labels = " then ".join(b.name for b in blocks) if how == "series" else " plus ".join(b.name for b in blocks)
+    step = Step(f"In {how}, {labels}: one state space, the disturbance entering with {maths(sp.Symbol(input))}:",
                 sp.Tuple(sp.Eq(sp.Symbol("A"), A), sp.Eq(sp.Symbol("B"), B), sp.Eq(sp.Symbol("C"), C),
                          sp.Eq(sp.Symbol("D"), D)))
     return _plant(A, B, C, D, B, D, states, [output], input, disturbance, name or f"{how} connection", [step])
@@ -142,14 +143,14 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
     if kd != 0:
         if N is None:
             control += -kd * rate(y)
-            steps.append(Step(f"The derivative of the error: {r}' = 0 for a constant reference, so e' = -{y}'."
-                              if r is not None else f"The derivative of the error e = -{y} is -{y}'."))
+            steps.append(Step(f"The derivative of the error: ${r}' = 0$ for a constant reference, so $e' = -{y}'$."
+                              if r is not None else f"The derivative of the error $e = -{y}$ is $-{y}'$."))
         else:
             N = sp.sympify(N)
             control += kd * N * (e - w)
             integrals.append((w, N * (e - w)))
-            steps.append(Step(f"The derivative term k_d s/(1 + s/N) filters the error: {w} = N/(s + N) e, and the term "
-                              f"is k_d N (e - {w}), with", sp.Eq(rate(w), N * (e - w))))
+            steps.append(Step(f"The derivative term $k_d s/(1 + s/N)$ filters the error: ${w} = N/(s + N) e$, and the "
+                              f"term is $k_d N (e - {w})$, with", sp.Eq(rate(w), N * (e - w))))
     parameters = tuple(sorted(set().union(*(g.free_symbols for g in gains + [sp.sympify(N or 0)])), key=str))
     label = name or ("PID law" + (" with a derivative filter" if N is not None and kd != 0 else ""))
     return Law(sp.expand(control), parameters, tuple(integrals), label, inputs=(r,) if r is not None else (),
@@ -185,11 +186,12 @@ def compensator(C, output="y", reference=None, states: Sequence[str] | None = No
     integrals = tuple((z, sp.expand(row)) for z, row in zip(zs, (A * Z + B * e) if n else []))
     free = set().union(*(sp.sympify(c).free_symbols for c in b + a)) | sp.sympify(slope).free_symbols
     S = sp.Symbol("s")
-    shown = sp.sstr(sp.Add(*[c * S ** k for k, c in enumerate(b)]) / sp.Add(*[c * S ** k for k, c in enumerate(a)])
-                    + slope * S)
-    text = f"The compensator C(s) = {shown} acts on e = {e}, realised in observable canonical form"
+    shown = maths(sp.Eq(sp.Function("C")(S), sp.Add(*[c * S ** k for k, c in enumerate(b)]) /
+                        sp.Add(*[c * S ** k for k, c in enumerate(a)]) + slope * S, evaluate=False))
+    text = f"The compensator {shown} acts on {maths(sp.Eq(sp.Symbol('e'), e, evaluate=False))}, realised in observable canonical form"
     if slope != 0:
-        text += f"; its s term is {slope} e' = -{slope} {y}'" + (f" ({r}' = 0: a constant reference)" if r else "")
+        text += (f"; its term in $s$ is {maths(slope * sp.Symbol('e_dot'))}, that is {maths(-slope * rate(y))}" +
+                 (f" (${r}' = 0$: a constant reference)" if r else ""))
     return Law(sp.expand(control), tuple(sorted(free, key=str)), integrals, name or "compensator",
                inputs=(r,) if r is not None else (), steps=(Step(text + "."),))
 
@@ -239,8 +241,8 @@ def feedback(G, H=1, sign: int = -1, output: str = "y", reference="r", name: str
     Z = sp.Matrix(zs) if n else sp.zeros(0, 1)
     measured = ((C * Z)[0, 0] if n else 0) + D[0, 0] * y
     integrals = tuple((z, sp.expand(row)) for z, row in zip(zs, (A * Z + B * y) if n else []))
-    step = Step(f"The feedback path H ({path.name}) acts on {y}; with its states {', '.join(map(str, zs)) or 'none'}, its "
-                "output is", measured)
+    held = ", ".join(maths(z) for z in zs) or "none"
+    step = Step(f"The feedback path $H$ ({path.name}) acts on {maths(y)}; with its states {held}, its output is", measured)
     law = Law(sp.expand(r + sign * measured), tuple(path.parameters), integrals, name="feedback through H(s)",
               inputs=(r,), steps=(step,))
     return close_loop(plant, law, name)

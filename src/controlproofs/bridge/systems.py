@@ -24,6 +24,7 @@ import sympy as sp
 
 from ..errors import InputError
 from ..model import Plant, Step
+from ..prose import maths
 
 CONTROL_HINT = "python-control is not installed: pip install 'controlproofs[control]'"
 
@@ -244,12 +245,12 @@ def plant_from_transfer_function(G, output: str = "y", states: Sequence[str] | N
     names = _names(states, default, "state names", n)
     if not strictly and output in names:
         raise InputError(f"the output {output!r} is named like a state; the output of a biproper function is not a state")
-    shown = sp.sstr(sp.Add(*[c * sp.Symbol("s") ** k for k, c in enumerate(b)]) /
-                    sp.Add(*[c * sp.Symbol("s") ** k for k, c in enumerate(a)]))
+    shown = maths(sp.Eq(sp.Function("G")(sp.Symbol("s")), sp.Add(*[c * sp.Symbol("s") ** k for k, c in enumerate(b)]) /
+                        sp.Add(*[c * sp.Symbol("s") ** k for k, c in enumerate(a)]), evaluate=False))
     kind = ("a constant gain: a plant with no state" if n == 0 else
             "strictly proper: in observable canonical form, its first state is the output" if strictly else
-            "biproper: in observable canonical form, the output feeds through from u + d")
-    steps = [Step(f"The transfer function G(s) = {shown} is {kind}.")]
+            "biproper: in observable canonical form, the output feeds through from $u + d$")
+    steps = [Step(f"The transfer function {shown} is {kind}.")]
     plant = _plant(A, B, C, D, B, D, names, [names[0] if strictly else output], input, disturbance,
                    name or "plant given as a transfer function", steps)
     return plant
