@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from controlproofs import cli, notes, notes_folder, pages
+from controlproofs.prose import forms
 from controlproofs.registry import find_claims
 from controlproofs.topics import topics
 
@@ -59,24 +60,26 @@ def test_every_topic_has_a_figure_in_svg_and_pdf(built, data):
 def test_a_page_carries_the_loop_steps_quantities_verdicts_region_audit_and_references(built):
     page = (built / "first-order--pd.md").read_text()
     claim = find_claims(["first-order/pd/ultimate-bound"])[0]
-    for needle in ("## The loop", "**PD law**", "**Closed loop**", "### `first-order/pd/ultimate-bound`",
+    for needle in ("## The loop", "**PD law**", "**Closed loop**", "### Ultimate bound", "`first-order/pd/ultimate-bound`",
                    "**Derivation**", "**Quantities**", "**Admissible region:**", "Where the lecture is imprecise",
-                   "**References:**", "tolerance", "5 draws, seed 0", "figures/first-order--pd.svg"):
+                   "**References:**", "simulated within", "5 draws, seed 0", "figures/first-order--pd.svg"):
         assert needle in page, needle
     for step in claim.steps:  # every step of the proof, in order
-        assert pages.md_prose(step.text) in page
-    positions = [page.index(pages.md_prose(s.text)) for s in claim.steps]
+        assert pages.md_text(forms(step.text)) in page
+    positions = [page.index(pages.md_text(forms(s.text))) for s in claim.steps]
     assert positions == sorted(positions)
     # the audit box says what the lecture says, the exact result, and which reading holds
-    assert "does not hold" in page and "holds" in page
+    assert "Does not hold:" in page and "Holds:" in page
 
 
 def test_the_index_lists_every_claim_with_its_verdicts_and_gathers_the_audits(built):
     index = (built / "index.md").read_text()
     for claim in find_claims():
-        assert f"[`{claim.id}`]" in index
+        assert f"`{claim.id}`" in index
     assert index.count("> **Where the lecture is imprecise**") == 2  # PD bound, super-twisting tuning
-    assert "seed 0, 5 draws per claim" in index and "sympy " in index
+    assert "seed 0, 5 draws per claim" in index
+    # the pages do not depend on the machine: no library versions, no error digits
+    assert not re.search(r"sympy \d|numpy|max error|[0-9]e-1[0-9]", index, re.I)
 
 
 def test_markdown_maths_is_balanced_and_prose_has_no_stray_dollar(built):
@@ -149,7 +152,7 @@ def test_check_passes_on_the_build_and_names_what_differs(built, tmp_path, capsy
 def test_a_changed_statement_changes_its_topic_pages_and_the_index(data):
     files = notes.render(data, notes.collect()[1], notes.FORMATS)
     edited = json.loads(json.dumps(data))
-    edited["topics"][1]["claims"][0]["statement"] = "the P closed loop is v' = -2 k_p v + d"
+    edited["topics"][1]["claims"][0]["statement"] = forms("the P closed loop is $v' = -2 k_p v + d$")
     changed = {path for status, path in notes_folder.differences(notes.render(edited, notes.collect()[1], notes.FORMATS),
                                                           _as_folder(files))}
     assert {"first-order--p.md", "first-order--p.html", "notebooks/first-order--p.ipynb", "notes.tex", "index.md",
@@ -167,23 +170,70 @@ def _as_folder(files: dict) -> Path:
     return folder
 
 
-@pytest.mark.skipif(shutil.which("git") is None, reason="needs git to copy the sources")
-def test_check_fails_after_a_derivations_statement_is_edited(built, tmp_path):
-    """End to end, as a contributor meets it: edit a derivation's statement in a copy of the sources
-    and ``notes --check`` against the notes built from the unedited ones exits 1 naming the files."""
+def _edit(path: Path, old: str, new: str) -> None:
+    text = path.read_text()
+    assert text.count(old) == 1, old
+    path.write_text(text.replace(old, new))
+
+
+def test_check_fails_on_a_changed_statement_step_or_figure_and_on_nothing_else(built, tmp_path):
+    """End to end, as a contributor meets it, on what stands for another machine (another hash
+    seed, BLAS thread count and cache folder): in a copy of the sources, change a statement, a
+    step of a derivation and a figure's content, all in ``first-order/p``, and ``notes --check``
+    against the notes built from the unedited ones exits 1 naming exactly those files."""
     package = tmp_path / "site" / "controlproofs"
     shutil.copytree(ROOT / "src" / "controlproofs", package, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "derivations", package / "derivations", ignore=shutil.ignore_patterns("__pycache__"))
-    source = package / "derivations" / "first_order" / "p.py"
-    text = source.read_text()
-    assert "a constant d is not rejected: v -> d/k_p" in text
-    source.write_text(text.replace("a constant d is not rejected: v -> d/k_p", "a constant d is not rejected: v -> d/k_p!"))
-    env = dict(os.environ, PYTHONPATH=str(tmp_path / "site"), CONTROLPROOFS_CACHE=str(tmp_path / "cache"))
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "notes", "--check", "--out", str(built)],
-                          capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    p = package / "derivations" / "first_order" / "p.py"
+    _edit(p, "a constant $d$ is not rejected: $v -> d/k_p$", "a constant $d$ is not rejected: $v -> d/k_p$ (!)")
+    _edit(package / "analysis" / "bounds.py", "Split off the fraction", "Split off a fraction")  # first-order/p only
+    _edit(p, 'params = {"k_p": 2.0, "D": 1.0}', 'params = {"k_p": 2.0, "D": 1.1}')  # the curves move, not the words
+    env = dict(os.environ, PYTHONPATH=str(tmp_path / "site"), CONTROLPROOFS_CACHE=str(tmp_path / "cache"),
+               PYTHONHASHSEED="4321", OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "notes", "--check", "--out", str(built),
+                           "--format", TEXT_FORMATS], capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
     assert proc.returncode == 1, proc.stdout + proc.stderr
-    assert "first-order--p.md" in proc.stdout and "index.md" in proc.stdout
-    assert "double-integrator" not in proc.stdout
+    changed = set(re.findall(r"changed\s+(\S+)", proc.stdout))
+    assert {"first-order--p.md", "first-order--p.html", "index.md", "figures/first-order--p.svg",
+            "figures/first-order--p.pdf"} <= changed, proc.stdout
+    page = (built / "first-order--p.md").read_text()
+    assert "Split off the fraction" in page  # the step's words are what changed the page
+    # nothing else: the machine's hash seed, BLAS and cache do not decide
+    assert not [path for path in changed if "first-order--p" not in path and path not in
+                ("index.md", "index.html", "notes.tex", notes.MANIFEST)], proc.stdout
+
+
+def test_a_figure_is_the_same_under_rounding_noise_and_differs_when_a_curve_moves(built):
+    for name in ("figures/first-order--pd.svg", "figures/first-order--pd.pdf"):
+        body = (built / name).read_bytes() if (built / name).exists() else None
+        if body is None:
+            continue
+        if name.endswith(".pdf"):
+            import zlib
+
+            # the same drawing, compressed at another level: other bytes, the same figure
+            def recompress(m):
+                try:
+                    return b"stream\n" + zlib.compress(zlib.decompress(m.group(1)), 1) + b"\nendstream"
+                except zlib.error:
+                    return m.group(0)
+
+            recompressed = re.sub(rb"stream\r?\n(.*?)\r?\nendstream", recompress, body, flags=re.S)
+            assert recompressed != body and notes_folder.same_file(name, body, recompressed)
+            continue
+        numbers = list(re.finditer(rb"-?\d+\.\d+", body))
+        noisy, moved = bytearray(body), bytearray(body)
+        for m in reversed(numbers):  # another BLAS: the last digits of every coordinate
+            noisy[m.start():m.end()] = b"%.6f" % (float(m.group()) * (1 + 1e-9) + 1e-7)
+        m = numbers[len(numbers) // 2]
+        moved[m.start():m.end()] = b"%.6f" % (float(m.group()) + 0.5)  # one point of one curve, half a point away
+        assert bytes(noisy) != body and notes_folder.same_file(name, body, bytes(noisy))
+        assert not notes_folder.same_file(name, body, bytes(moved))
+    manifest = json.loads((built / notes.MANIFEST).read_text())
+    other = dict(manifest, built_with={"numpy": "0.0"})  # another machine's library versions
+    assert notes_folder.same_file(notes.MANIFEST, json.dumps(manifest).encode(), json.dumps(other).encode())
+    other = dict(manifest, settings=dict(manifest["settings"], seed=1))
+    assert not notes_folder.same_file(notes.MANIFEST, json.dumps(manifest).encode(), json.dumps(other).encode())
 
 
 def test_an_interrupted_write_leaves_the_previous_notes_whole(built, tmp_path):
@@ -248,10 +298,39 @@ PROBE = """
 const maths = [...document.querySelectorAll('math')];
 const empty = maths.filter(m => { const b = m.getBoundingClientRect(); return !(b.width > 0 && b.height > 0); });
 const images = [...document.images];
+const prose = document.body.cloneNode(true);  // the words a reader reads: no maths, no code, no ids
+prose.querySelectorAll('code, .id, nav').forEach(e => e.remove());
+prose.querySelectorAll('math').forEach(e => e.replaceWith('M'));
+document.body.appendChild(prose); prose.style.position = 'absolute';
+const words = prose.innerText; prose.remove();
+const figures = images.map(i => ({src: i.src, width: i.getBoundingClientRect().width,
+                                  column: i.closest('main').getBoundingClientRect().width}));
 return {maths: maths.length, empty: empty.length, images: images.length,
         broken: images.filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src),
-        text: document.body.innerText};
+        text: document.body.innerText, prose: words, figures: figures};
 """
+
+#: What maths written as code looks like in a sentence: an arrow or an operator spelled in ASCII,
+#: a name with an underscore, Python's power, a one-tuple, a solver's name.
+ASCII_MATHS = re.compile(r"->|\*\*|\^|<=|>=|!=|==|\b[A-Za-z]+_[A-Za-z0-9]+\b|\bsqrt\(|\bAbs\(|\bdsolve\b|,\s*\)"
+                         r"|\biff\b|\btranscript\b|\b[A-Za-z]\w*'\s*=|\(\s|\s\)|\b\d+/[(a-z]")
+
+
+def ascii_maths(text: str) -> list:
+    """The pieces of ``text`` that are maths typed as code, not typeset."""
+    return [text[max(0, m.start() - 20):m.end() + 20] for m in ASCII_MATHS.finditer(text)]
+
+
+@pytest.mark.parametrize("written", ["u_fb = -k_p v - k_d v'", "tau -> 0", "( 0 = -k_d x_2 - k_p x_1 , )",
+                                     "d(q^2)/dd_1 = -a_2/a_1**2", "t1 = -v0/a_1", "the law uses v_dot",
+                                     "Its solution (dsolve):", "of order tau^", "s ( k_d + 1 )", "scaled by 1/(1 + k_d)",
+                                     "the transcript's law"])
+def test_the_text_probe_finds_maths_written_as_code(written):
+    assert ascii_maths(f"A sentence where {written} is written.")
+
+
+def test_the_text_probe_passes_sentences():
+    assert ascii_maths("The lecture's words hold (at equal decay rate): the symbols' assumptions, 5 draws.") == []
 
 
 @pytest.mark.parametrize("page", ["index.html", "first-order--pd.html", "double-integrator--twisting.html"])
@@ -269,6 +348,9 @@ def test_html_maths_renders_and_images_load_in_chromium(built, page, tmp_path):
         assert seen["images"] >= 1
     for raw in ("$", "\\frac", "\\dot", "&InvisibleTimes;", "&#x", "piecewise"):
         assert raw not in seen["text"], raw
+    assert ascii_maths(seen["prose"]) == []
+    for f in seen["figures"]:  # a figure fills the column, to be read at page width
+        assert f["width"] >= 0.95 * f["column"] - 40, f
 
 
 def _tex():
@@ -278,17 +360,111 @@ def _tex():
     return engine
 
 
-def test_the_latex_compiles_with_one_section_per_topic_and_nothing_overfull(built):
+@pytest.fixture(scope="module")
+def pdf(built) -> bytes:
     engine = _tex()
     files = {str(p.relative_to(built)): p.read_bytes() for p in built.rglob("*") if p.is_file()}
     pdf, log = notes.compile_pdf(files, engine)
     assert pdf.startswith(b"%PDF") and "Output written on notes.pdf" in log
     widths = [float(w) for w in re.findall(r"Overfull \\hbox \(([\d.]+)pt too wide\)", log)]
     assert all(w <= 20 for w in widths), widths
-    if shutil.which("pdftotext"):
-        text = subprocess.run(["pdftotext", "-", "-"], input=pdf, capture_output=True, check=True).stdout.decode()
-        for number, t in enumerate(topics(), 1):
-            assert re.search(rf"^{number}\s+{re.escape(t['slug'])}\s*$", text, re.M), t["slug"]
+    return pdf
+
+
+def test_the_latex_compiles_with_one_section_per_topic_and_nothing_overfull(pdf, data):
+    if not shutil.which("pdftotext"):
+        pytest.skip("needs pdftotext (Debian: poppler-utils)")
+    text = _norm(subprocess.run(["pdftotext", "-", "-"], input=pdf, capture_output=True, check=True).stdout.decode())
+    for number, t in enumerate(data["topics"], 1):  # the contents list every topic by its title
+        assert f"{number}{_norm(t['title']['plain'])}" in text, t["slug"]
+
+
+def _norm(text: str) -> str:
+    """Text as compared across a PDF's typesetting: letters and digits only (maths sets its own spaces)."""
+    return re.sub(r"[^0-9a-z]", "", text.lower())
+
+
+_PAGE = re.compile(r'<page width="[\d.]+" height="([\d.]+)">(.*?)</page>', re.S)
+_LINE = re.compile(r'<line xMin="[\d.]+" yMin="([\d.]+)" xMax="[\d.]+" yMax="([\d.]+)">(.*?)</line>', re.S)
+_WORD = re.compile(r"<word [^>]*>(.*?)</word>", re.S)
+
+
+def pdf_pages(pdf: bytes) -> list:
+    """Every page of a PDF as ``(height, [(top, bottom, text), ...])``, its lines top to bottom, the
+    page number left out (poppler's ``pdftotext -bbox-layout``)."""
+    import html
+
+    layout = subprocess.run(["pdftotext", "-bbox-layout", "-", "-"], input=pdf, capture_output=True,
+                            check=True).stdout.decode()
+    out = []
+    for height, body in _PAGE.findall(layout):
+        lines = sorted((float(y0), float(y1), html.unescape(" ".join(_WORD.findall(words))))
+                       for y0, y1, words in _LINE.findall(body))
+        out.append((float(height), [line for line in lines if not re.fullmatch(r"\d+", line[2])]))
+    return out
+
+
+def layout_faults(pages: list, data: dict) -> list:
+    """What a reader of the PDF would see as a fault of layout: a heading alone at the foot of a
+    page, a page of a topic left more than half blank, a figure outside its topic's section."""
+    headings = {_norm(t["section"]["plain"]) for t in data["topics"] if t["section"]}
+    headings |= {_norm(w) for w in ("The loop", "Closed loop", "Derivation", "Quantities")}
+    for t in data["topics"]:  # a heading's number and id may stand on lines of their own
+        headings |= {_norm(t["title"]["plain"]) + _norm(t["slug"]), _norm(t["title"]["plain"]), _norm(t["slug"])}
+        headings |= {x for c in t["claims"] for x in (_norm(c["heading"]) + _norm(c["id"]), _norm(c["heading"]),
+                                                      _norm(c["id"]))}
+    faults = []
+    def opens(text: str, t: dict) -> bool:
+        return re.sub(r"^\d+", "", _norm(text)) in (_norm(t["title"]["plain"]), _norm(t["title"]["plain"]) + _norm(t["slug"]))
+
+    # the front matter (contents, the claims, the audits, the build settings) ends a page of its own
+    first = 1 + next((i for i, (_, lines) in enumerate(pages) for line in lines if _norm(line[2]) == "buildsettings"), -1)
+    top = min(lines[0][0] for _, lines in pages if lines)
+    bottom = max(lines[-1][1] for _, lines in pages if lines)
+    for i, (_, lines) in enumerate(pages):
+        if not lines:
+            continue
+        tail = [re.sub(r"^\d+", "", _norm(lines[-1][2]))] + [re.sub(r"^\d+", "", _norm(lines[-2][2] + lines[-1][2]))
+                                                            for _ in [0] if len(lines) > 1]
+        if i >= first and headings & set(tail):
+            faults.append(f"page {i + 1} ends with the heading {lines[-1][2]!r}")
+        if first <= i < len(pages) - 1 and (lines[-1][1] - top) / (bottom - top) < 0.5:
+            faults.append(f"page {i + 1} is more than half blank")
+    # where each topic begins and where each figure's caption stands, as (page, height on it)
+    starts = [next(((i, y0) for i, (_, lines) in enumerate(pages) for y0, _, text in lines
+                    if i >= first and opens(text, t)), None) for t in data["topics"]]
+    captions = {int(m.group(1)): (i, y0) for i, (_, lines) in enumerate(pages) for y0, _, text in lines
+                for m in [re.match(r"Figure (\d+):", text)] if m}
+    number = 0
+    for k, t in enumerate(data["topics"]):
+        for f in t["figures"]:
+            number += 1
+            at, end = captions.get(number), next((s for s in starts[k + 1:] if s), (len(pages), 0))
+            if starts[k] is None or at is None or not starts[k] < at < end:
+                faults.append(f"figure {number} ({f['name']}) is not inside its topic {t['slug']}")
+    return faults
+
+
+def test_the_pdf_reads_as_a_book_no_orphaned_heading_no_half_blank_page_no_stray_figure(pdf, data):
+    if not shutil.which("pdftotext"):
+        pytest.skip("needs pdftotext (Debian: poppler-utils)")
+    assert layout_faults(pdf_pages(pdf), data) == []
+
+
+def test_the_layout_check_finds_each_fault():
+    data = {"topics": [{"title": {"plain": "Alpha"}, "slug": "a", "section": None, "claims": [],
+                        "figures": [{"name": "a"}]},
+                       {"title": {"plain": "Beta"}, "slug": "b", "section": None, "claims": [], "figures": []}]}
+    page = 842.0
+    good = [(page, [(60, 70, "1 Alpha a"), (100, 700, "text"), (710, 720, "Figure 1: a.")]),
+            (page, [(60, 70, "2 Beta b"), (100, 760, "text")])]
+    assert layout_faults(good, data) == []
+    orphan = [(page, good[0][1] + [(760, 770, "The loop")]), good[1]]
+    assert layout_faults(orphan, data) == ["page 1 ends with the heading 'The loop'"]
+    blank = [(page, good[0][1][:1] + [(100, 200, "Figure 1: a.")]), good[1]]
+    assert layout_faults(blank, data) == ["page 1 is more than half blank"]
+    stray = [(page, good[0][1][:2]), (page, good[1][1] + [(770, 780, "Figure 1: a.")])]
+    assert layout_faults(stray, data) == ["figure 1 (a) is not inside its topic a"]
 
 
 @pytest.mark.parametrize("cid", ["first-order/pd/ultimate-bound", "double-integrator/super-twisting",
@@ -317,9 +493,23 @@ def test_a_generated_notebook_runs_and_shows_the_verdicts(built):
     nb = nbformat.read(built / "notebooks" / "first-order--p.ipynb", as_version=4)
     nbclient.NotebookClient(nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(built)}}).execute()
     shown = json.dumps([o for c in nb.cells if c.cell_type == "code" for o in c.outputs])
-    assert shown.count("symbolic proved") >= 3  # the three claims of first-order/p
-    assert "numeric passed" in shown
+    assert shown.count("Proved; the simulation agrees") >= 3  # the three claims of first-order/p
     assert '"output_type": "error"' not in shown
+    assert figure_cells_without_image(nb) == [] and any("plot_figure(" in c.source for c in nb.cells)
+
+
+def figure_cells_without_image(nb) -> list:
+    """The code cells that draw a figure but show no image: a reader of the notebook sees only
+    ``<Figure size 560x390 with 1 Axes>`` there."""
+    return [c.source for c in nb.cells if c.cell_type == "code" and "plot_figure(" in c.source
+            and not any({"image/svg+xml", "image/png"} & set(o.get("data", {})) for o in c.outputs)]
+
+
+def test_the_notebook_check_finds_a_figure_cell_without_an_image():
+    nbformat = pytest.importorskip("nbformat")
+    nb = nbformat.v4.new_notebook(cells=[nbformat.v4.new_code_cell("plot_figure(cp.get_figure('first-order/p'))")])
+    nb.cells[0].outputs = [nbformat.v4.new_output("execute_result", {"text/plain": "<Figure size 560x390 with 1 Axes>"})]
+    assert figure_cells_without_image(nb) == [nb.cells[0].source]
 
 
 # --- maths typeset for a reader -------------------------------------------------------------------
@@ -359,7 +549,7 @@ def test_jupyter_shows_claims_verdicts_answers_and_results():
     claim = cp.get_claim("first-order/p/ultimate-bound")
     assert "<math" in claim._repr_html_() and "$$" in claim._repr_latex_()
     verdict = cp.check_claim(claim, draws=2)
-    assert "symbolic proved" in verdict._repr_html_() and "<math" in verdict._repr_html_()
+    assert "Proved; the simulation agrees" in verdict._repr_html_() and "<math" in verdict._repr_html_()
     assert r"\begin{aligned}" in verdict._repr_latex_()
     answer = cp.check_answer(claim, "bound", "D/(2*k_p)")
     assert "WRONG" in answer._repr_html_()
@@ -373,9 +563,94 @@ def sp_symbol(name):
     return sp.Symbol(name, positive=True)
 
 
-def test_error_bounds_are_coarse_and_stable():
-    assert pages.error_bound(2.2e-10) == "<= 5e-10"
-    assert pages.error_bound(2.0000000001e-10) == "<= 2e-10"
-    assert pages.error_bound(0.9) == "<= 1" and pages.error_bound(1.5) == "<= 2"
-    assert pages.error_bound(3e-16) == pages.error_bound(0.0) == "< 1e-12"
-    assert pages.error_bound(None) == "n/a"
+def test_a_verdict_is_one_short_line_without_the_digits_of_an_error():
+    """What another machine computes differently (the last digits of an error) is not on a page:
+    the verdict names what was checked and the tolerance it held to."""
+    c = {"passed": True, "symbolic": "proved", "numeric": {"status": "passed", "tolerance": 1e-6, "draws": 5, "seed": 0,
+                                                          "max_error": 2.2e-11}}
+    assert pages.verdict_line(c) == "Proved; the simulation agrees (5 draws, seed 0)."
+    assert pages.quantity_check({"symbolic": "proved", "numeric": "passed", "tolerance": 1e-6}) == \
+        "proved; simulated within 1e-06"
+    assert pages.verdict_word(dict(c, passed=False)) == "failed"
+
+
+# --- lecture notes, not a report --------------------------------------------------------------------
+
+
+def test_titles_are_the_lectures_words_with_the_id_a_small_unbroken_anchor(built, data):
+    pd = (built / "first-order--pd.html").read_text()
+    assert re.search(r'<h1>Proportional-derivative control of the first-order plant<a class="id"[^>]*>first-order/pd</a>',
+                     pd)
+    assert re.search(r"\.id \{[^}]*white-space: nowrap", (built / "notes.css").read_text())
+    assert r"\newcommand{\cpid}[1]{\hfill{\footnotesize\mbox{" in pages.TEX_PREAMBLE  # an mbox never breaks
+    assert [t["title"]["plain"] for t in data["topics"][:2]] == ["Feed-forward for the surge model",
+                                                                  "Proportional control of the first-order plant"]
+
+
+def test_the_index_opens_with_the_topics_then_the_claims_typeset(built):
+    for name, topics_at, claims_at in (("index.md", "## Topics", "## The claims"),
+                                       ("index.html", "<h2>Topics</h2>", "<h2>The claims</h2>")):
+        text = (built / name).read_text()
+        assert 0 < text.index(topics_at) < text.index(claims_at), name
+    table = (built / "index.html").read_text().split("<h2>The claims</h2>")[1]
+    assert table.count("<math") > 40  # the statements are typeset, not ASCII
+
+
+def test_steps_shared_by_claims_are_shown_once(built, data):
+    """Twisting's claims share the half turn's steps (the robust claim derives its own, under a
+    disturbance): the page derives them once and the other claim points to it; the loop's steps
+    stand once, under The loop."""
+    page = (built / "double-integrator--twisting.md").read_text()
+    twisting = next(t for t in data["topics"] if t["slug"] == "double-integrator/twisting")
+    crossings, finite = twisting["claims"][:2]
+    assert finite["steps"][:12] == crossings["steps"][:12]
+    for step in crossings["steps"][4:12]:  # the half turn, with its maths
+        shown = pages.md_text(step["text"]) + ("\n\n   $$\n   " + step["math"]["display"] if step["math"] else "\n")
+        assert page.count(shown) == 1, step["text"]["plain"]
+    assert page.count("Steps 5 to 12 are those of [Zero crossings]") == 1  # finite time
+    assert page.count("Steps 6 to 12 are those of [Zero crossings]") == 1  # robust: its own accelerations first
+    loop_step = crossings["steps"][2]  # the law, once, under The loop
+    assert page.count(pages.md_text(loop_step["text"]) + "\n\n   $$\n   " + loop_step["math"]["display"]) == 1
+
+
+def test_a_quantity_whose_derived_form_is_the_lectures_is_shown_once(built, data):
+    p = next(t for t in data["topics"] if t["slug"] == "first-order/p")
+    bound = next(q for c in p["claims"] for q in c["quantities"] if q["name"] == "bound")
+    assert bound["same"]
+    html = (built / "first-order--p.html").read_text()
+    section = html.split('id="first-order-p-ultimate-bound"')[1].split("</section>")[0]
+    row = section.split("<code>bound</code>")[1].split("</tr>")[0]
+    assert row.count("<math") == 1  # derived, and not again as the lecture's
+    assert "<td>the same</td>" in row or "Each derived form is the lecture&#x27;s form." in section
+    pd = (built / "first-order--pd.html").read_text().split('id="first-order-pd-ultimate-bound"')[1].split("</section>")[0]
+    assert "Each derived form is the lecture&#x27;s form." in pd  # every form the lecture's: no column of copies
+    assert "<th>the lecture&#x27;s form</th>" not in pd
+
+
+def test_audit_rows_carry_their_own_labels_and_typeset_verdicts(data):
+    pd = next(c for t in data["topics"] for c in t["claims"] if c["id"] == "first-order/pd/ultimate-bound")
+    labels = [[s["label"]["plain"] for s in a["shown"]] for a in pd["audit"]]
+    assert labels == [["the lecture", "exact"], ["PD", "P at the same decay rate"],
+                      ["the amplitude", "its derivative in k_d"]]
+    for a in pd["audit"]:  # the verdict is a sentence with its maths typeset, never d/dk_d or a bare false
+        said = a["explanation"]["plain"]
+        assert "d/dk" not in said and said.strip().lower() not in ("true", "false")
+        assert any("latex" in part for part in a["explanation"]["parts"])
+    st = next(c for t in data["topics"] for c in t["claims"] if c["id"] == "double-integrator/super-twisting")
+    assert "the condition" in st["audit"][0]["explanation"]["plain"]
+
+
+def test_figures_are_captioned_once_by_their_title(built, data, close_figures):
+    from controlproofs.plotting import plot_figure
+    from controlproofs.portraits import get_figure
+
+    assert plot_figure(get_figure("first-order/p"), titled=False).axes[0].get_title() == ""
+    html = (built / "first-order--p.html").read_text()
+    title = next(t for t in data["topics"] if t["slug"] == "first-order/p")["figures"][0]["title"]
+    assert html.count(pages.html_text(title)) == 1 and "<strong>Figure 1.</strong>" in html
+
+
+def test_no_page_mentions_a_transcript(built):
+    for page in built.rglob("*"):
+        if page.suffix in (".md", ".html", ".tex", ".ipynb"):
+            assert "transcript" not in page.read_text().lower(), page.name

@@ -60,6 +60,23 @@ def test_the_examples_render_notes(tmp_path):
     assert "Derivations, checked" in (tmp_path / "n" / "index.md").read_text()
     notebook = json.loads((tmp_path / "n" / "notebooks" / "examples--pendulum.ipynb").read_text())
     assert "cp.add_derivations(" in "".join(notebook["cells"][1]["source"])
+    # one's own notes speak of one's own claims: no lecture, no empty audit heading
+    for page in (tmp_path / "n").glob("*.*"):
+        if page.suffix in (".md", ".html"):
+            text = page.read_text()
+            for lecture in ("the lecture's form", "Where the lecture is imprecise", "the lecture's claims"):
+                assert lecture not in text, (page.name, lecture)
+    assert "as stated" in (tmp_path / "n" / "examples--pendulum.md").read_text()
+
+
+def test_one_topic_of_ones_own_is_one_topic(tmp_path):
+    (tmp_path / "mine").mkdir()
+    (tmp_path / "mine" / "pendulum.py").write_text((EXAMPLES / "pendulum.py").read_text())
+    code, out, err = cli("notes", "--derivations", str(tmp_path / "mine"), "--no-lecture", "--out", str(tmp_path / "n"),
+                         "--format", "md")
+    assert code == 0, err
+    assert ": 1 topic, 2 of 2 claims passed" in out
+    assert "1 topic, 2 claims" in (tmp_path / "n" / "index.md").read_text()
 
 
 def test_a_wrong_example_answer_is_caught():

@@ -366,8 +366,9 @@ def _cmd_notes(args) -> int:
     write(files, out, pdf)
     claims = sum(len(t["claims"]) for t in data["topics"])
     built = ", ".join(f for f in formats if f != "pdf" or pdf is not None)
-    _out(f"wrote {len(files) + (pdf is not None)} files to {args.out} ({built}): {len(data['topics'])} topics, "
-         f"{claims - len(failed)} of {claims} claims passed")
+    topics = len(data["topics"])
+    _out(f"wrote {len(files) + (pdf is not None)} files to {args.out} ({built}): {topics} topic{'s' if topics != 1 else ''}, "
+         f"{claims - len(failed)} of {claims} claim{'s' if claims != 1 else ''} passed")
     for cid in failed:
         _out(f"FAILED  {cid}")
     return 1 if failed else 0

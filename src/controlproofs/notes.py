@@ -16,7 +16,6 @@ from __future__ import annotations
 import hashlib
 import json
 import os
-import re
 import shutil
 import subprocess
 import tempfile
@@ -66,12 +65,17 @@ OWN_TITLE = "Derivations, checked"
 
 
 def settings(seed: int, draws: int, derivations=(), lecture: bool = True) -> dict:
+    return {"seed": seed, "draws": draws, "title": LECTURE_TITLE if lecture else OWN_TITLE,
+            "derivations": [str(f) for f in derivations]}
+
+
+def built_with() -> dict:
+    """The versions of controlproofs and its libraries, which the manifest records (and a check
+    names when notes differ) but the pages do not carry: the notes are a function of the
+    derivations, not of the machine that built them."""
     from importlib import metadata
 
-    return {"seed": seed, "draws": draws, "title": LECTURE_TITLE if lecture else OWN_TITLE,
-            "derivations": [str(f) for f in derivations],
-            "versions": dict(sorted({"controlproofs": __version__, **{lib: metadata.version(lib) for lib in LIBRARIES}}
-                                    .items()))}
+    return dict(sorted({"controlproofs": __version__, **{lib: metadata.version(lib) for lib in LIBRARIES}}.items()))
 
 
 def _task(task: tuple):
@@ -87,11 +91,25 @@ def _task(task: tuple):
     from .plotting import figure_bytes, plot_figure
     from .portraits import get_figure
 
+    from .prose import forms
+
     data = get_figure(name)
-    fig = plot_figure(data)
+    fig = plot_figure(data, titled=False)  # the caption carries the title
     width, height = (round(x * 72) for x in fig.get_size_inches())
-    return kind, name, {"title": data.title, "caption": data.caption, "width": width, "height": height,
-                        "svg": figure_bytes(fig, "svg"), "pdf": figure_bytes(fig, "pdf")}
+    return kind, name, {"title": forms(data.title, f"figure {name}: title"),
+                        "caption": forms(data.caption, f"figure {name}: caption") if data.caption else None,
+                        "width": width, "height": height, "svg": figure_bytes(fig, "svg"), "pdf": figure_bytes(fig, "pdf")}
+
+
+def _topic_forms(topic: dict) -> None:
+    """A topic's title, lede and paragraphs as prose forms."""
+    from .prose import forms
+
+    where = f"topic {topic['slug']}"
+    topic["title"] = forms(topic["title"], f"{where}: title")
+    topic["lede"] = forms(topic["lede"], f"{where}: title") if topic["lede"] else None
+    topic["text"] = [forms(" ".join(p.split()), where) for p in topic["text"].split("\n\n") if p.strip()]
+    topic["section"] = forms(topic["section"], f"{where}: section") if topic["section"] else None
 
 
 def _cache_dir(seed: int, draws: int, derivations=()) -> Path | None:
@@ -161,29 +179,13 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
         for name in t["figures"]:
             f = results["figure", name]
             figures[name] = {"svg": f.pop("svg"), "pdf": f.pop("pdf")}
-            drawn.append({"name": name, "file": name.replace("/", "--"), "alt": plain_title(f["title"]), **f,
-                          "caption": f["caption"] or plain_title(f["title"])})
+            drawn.append({"name": name, "file": name.replace("/", "--"), "alt": f["title"]["plain"], **f})
         t["figures"] = drawn
+        _topic_forms(t)
         del t["module"]
     data = {"settings": settings(seed, draws, derivations, lecture), "topics": found}
     _store_cached(cache, data, figures)
     return data, figures
-
-
-_MATHTEXT = {r"\leq": "≤", r"\geq": "≥", r"\pm": "±", r"\to": "→", r"\infty": "∞", r"\tau": "τ",
-             r"\sigma": "σ", r"\omega": "ω", r"\eta": "η", r"\lambda": "λ", r"\max": "max", r"\sin": "sin",
-             r"\log": "log", r"\,": " "}
-
-
-def plain_title(title: str) -> str:
-    """A figure title without its mathtext markup (``$|d| \\leq D$`` reads ``|d| ≤ D``), for alt
-    text and the captions of Markdown and HTML."""
-    out = title.replace("$", "")
-    for command, text in sorted(_MATHTEXT.items(), key=lambda kv: -len(kv[0])):
-        out = out.replace(command, text)
-    out = re.sub(r"\\(mathrm|mathit|dot|text)\b", "", out)
-    out = re.sub(r"\\([A-Za-z]+)", r"\1", out)
-    return " ".join(out.replace("{", "").replace("}", "").split())
 
 
 # --- rendering -----------------------------------------------------------------------------------
@@ -216,7 +218,7 @@ def render(data: dict, figures: dict, formats: tuple) -> dict:
             if {"tex", "pdf"} & set(formats):
                 files[f"figures/{f['file']}.pdf"] = figures[f["name"]]["pdf"]
     # the PDF is left out: whether it is built depends on the TeX installation, not on the notes
-    manifest = {"generator": GENERATOR, "settings": data["settings"],
+    manifest = {"generator": GENERATOR, "settings": data["settings"], "built_with": built_with(),
                 "formats": [f for f in formats if f != "pdf"],
                 "files": {path: hashlib.sha256(body).hexdigest() for path, body in sorted(files.items())}}
     files[MANIFEST] = text(json.dumps(manifest, indent=1, sort_keys=True) + "\n")

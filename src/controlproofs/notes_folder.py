@@ -16,9 +16,12 @@ folder, and every replaced file, keeps its mode; new ones follow the umask.
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 import shutil
 import tempfile
+import zlib
 from pathlib import Path, PurePosixPath
 
 from .errors import InputError
@@ -243,10 +246,88 @@ def _swap(partial: Path, out: Path) -> None:
     shutil.rmtree(old, ignore_errors=True)
 
 
+#: How far a number in a figure (a coordinate, in points) may move and the figure still be the same:
+#: far below what can be seen (a point is 1/72 inch), far above another machine's rounding.
+FIGURE_ABS_TOL = 0.02
+FIGURE_REL_TOL = 1e-6
+_NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
+_SVG_ID = re.compile(rb'(?<=id=")[^"]+|(?<=href="#)[^"]+|(?<=url\(#)[^)]+')
+_PDF_STREAM = re.compile(rb"stream\r?\n(.*?)\r?\nendstream", re.S)
+_PDF_LAYOUT = re.compile(rb"/Length \d+|xref\s.*?trailer|startxref\s+\d+", re.S)
+
+
+def _figure_tokens(data: bytes, kind: str) -> tuple:
+    """A figure file as ``(text, numbers)``: the bytes with every number taken out, and the
+    numbers. A PDF's streams are inflated first and its byte offsets dropped, an SVG's ids (which
+    matplotlib derives from hashes of the content) renamed in the order they appear."""
+    if kind == ".pdf":
+        def inflate(m):
+            try:
+                return b"stream\n" + zlib.decompress(m.group(1)) + b"\nendstream"
+            except zlib.error:
+                return m.group(0)
+        data = _PDF_LAYOUT.sub(b"", _PDF_STREAM.sub(inflate, data))
+    else:
+        names = {}
+        data = _SVG_ID.sub(lambda m: names.setdefault(m.group(), b"id%d" % len(names)), data)
+    numbers = [float(m.group()) for m in _NUMBER.finditer(data)]
+    return _NUMBER.sub(b"#", data), numbers
+
+
+def same_figure(a: bytes, b: bytes, kind: str) -> bool:
+    """Whether two renderings of a figure (``.svg`` or ``.pdf``) draw the same thing: the same
+    text, and every number within :data:`FIGURE_ABS_TOL` (points) or :data:`FIGURE_REL_TOL` of
+    the other. The last digits of a coordinate that another BLAS computes differently do not
+    decide; a curve that moves does.
+
+    >>> same_figure(b'<path d="M 1.000001 2"/>', b'<path d="M 1.000002 2"/>', ".svg")
+    True
+    >>> same_figure(b'<path d="M 1 2"/>', b'<path d="M 1.5 2"/>', ".svg")
+    False
+    """
+    if a == b:
+        return True
+    (text_a, num_a), (text_b, num_b) = _figure_tokens(a, kind), _figure_tokens(b, kind)
+    return text_a == text_b and len(num_a) == len(num_b) and all(
+        math.isclose(x, y, rel_tol=FIGURE_REL_TOL, abs_tol=FIGURE_ABS_TOL) for x, y in zip(num_a, num_b))
+
+
+def _comparable_manifest(body: bytes) -> dict | None:
+    """A manifest as a check compares it: without the versions it was built with, and without
+    the digests of the figures (which are compared themselves, with a tolerance)."""
+    try:
+        manifest = json.loads(body)
+    except ValueError:
+        return None
+    if not isinstance(manifest, dict):
+        return None
+    manifest.pop("built_with", None)
+    files = manifest.get("files")
+    if isinstance(files, dict):
+        manifest["files"] = {path: None if path.endswith((".svg", ".pdf")) else digest for path, digest in files.items()}
+    return manifest
+
+
+def same_file(rel: str, a: bytes, b: bytes) -> bool:
+    """Whether a file of a fresh build (``a``) and the one in the folder (``b``) are the same
+    notes: byte for byte, but a figure within :func:`same_figure`'s tolerance and the manifest
+    without what depends on the machine."""
+    if a == b:
+        return True
+    suffix = PurePosixPath(rel).suffix
+    if rel == MANIFEST:
+        mine = _comparable_manifest(a)
+        return mine is not None and mine == _comparable_manifest(b)
+    if rel.startswith("figures/") and suffix in (".svg", ".pdf"):
+        return same_figure(a, b, suffix)
+    return False
+
+
 def differences(files: dict, out: Path) -> list:
     """``(status, path)`` for every file of the notes that differs between ``files`` and the
     folder ``out``: ``changed``, ``missing`` (in the folder) or ``extra`` (written by the
-    folder's build, no longer by this one). The user's own files and the PDF are not compared."""
+    folder's build, no longer by this one). The user's own files and the PDF are not compared;
+    figures are compared within a tolerance (:func:`same_file`)."""
     listed = owned(out) - {*UNLISTED}
     out_list = []
     for rel in sorted(set(files) | listed):
@@ -259,6 +340,6 @@ def differences(files: dict, out: Path) -> list:
                 out_list.append(("extra", rel))
         elif not present:
             out_list.append(("missing", rel))
-        elif target.read_bytes() != files[rel]:
+        elif not same_file(rel, files[rel], target.read_bytes()):
             out_list.append(("changed", rel))
     return out_list

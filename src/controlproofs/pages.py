@@ -1,43 +1,24 @@
 """The pages of the lecture notes, rendered from plain data: Markdown, HTML, LaTeX and notebooks.
 
 The data is what :mod:`controlproofs.notes` collects (``{"settings", "topics"}``), each claim a
-:func:`~controlproofs.report.claim_notes` dict with its maths already typeset, so nothing here
-computes or imports SymPy: a rebuild from cached data is string work. Every output is a
-function of the data alone (no dates, no paths of this machine, sorted keys), which makes two
-builds byte-identical.
+:func:`~controlproofs.report.claim_notes` dict with its maths already typeset and its prose in
+parts (text, and maths in LaTeX and MathML: :func:`controlproofs.prose.forms`), so nothing here
+computes or imports SymPy: a rebuild from cached data is string work. Every output is a function
+of the derivations alone: no dates, no paths of this machine, and no digits of a numerical error
+(they move with the machine's round-off); two builds give the same bytes.
+
+The pages read as lecture notes: a topic's title is the lecture's words, with its id as a small
+anchor; the steps that close a loop, and the steps several claims share, are shown once; a
+quantity whose derived form is the stated one is shown once.
 """
 
 from __future__ import annotations
 
 import html
 import json
-import math
 import re
 
 # --- shared pieces --------------------------------------------------------------------------------
-
-#: Errors below this are round-off; the notes say so instead of printing digits that vary by machine.
-ROUND_OFF = 1e-12  # printed as "< 1e-12"
-
-
-def error_bound(x: float | None) -> str:
-    """An error as a bound on the 1-2-5 grid (``2.2e-10`` reads ``<= 5e-10``), the same on every
-    machine of a kind: round-off moves an error, rarely across a step of this grid.
-
-    >>> error_bound(2.2e-10), error_bound(0.03), error_bound(3e-17)
-    ('<= 5e-10', '<= 0.05', '< 1e-12')
-    """
-    if x is None:
-        return "n/a"
-    if x < ROUND_OFF:
-        return "< 1e-12"
-    exponent = math.floor(math.log10(x))
-    for step in (1, 2, 5, 10):
-        if x <= step * 10.0 ** exponent * (1 + 1e-9):
-            mantissa, power = (step, exponent) if step < 10 else (1, exponent + 1)
-            value = f"{mantissa * 10.0 ** power:g}" if -3 <= power <= 3 else f"{mantissa}e{power}"
-            return f"<= {value}"
-    raise AssertionError(x)  # pragma: no cover
 
 
 def page_name(slug: str) -> str:
@@ -45,27 +26,53 @@ def page_name(slug: str) -> str:
     return slug.replace("/", "--")
 
 
-def numeric_text(n: dict) -> str:
-    """``passed (max error <= 5e-10, tolerance 1e-07, 5 draws, seed 0)``."""
-    if n["status"] == "skipped":
-        return "skipped"
-    return (f"{n['status']} (max error {error_bound(n['max_error'])}, tolerance {n['tolerance']:g}, "
-            f"{n['draws']} draws, seed {n['seed']})")
+def anchor(cid: str) -> str:
+    """The fragment that links to a claim: ``first-order-pd-closed-loop``."""
+    return cid.replace("/", "-")
 
 
-def numeric_short(n: dict) -> str:
-    """``passed (max error <= 5e-10, tolerance 1e-07)``: the index gives draws and seed once."""
-    if n["status"] == "skipped":
-        return "skipped"
-    return f"{n['status']} (max error {error_bound(n['max_error'])}, tolerance {n['tolerance']:g})"
+_SYMBOLIC = {"proved": "Proved", "refuted": "Refuted", "unproved": "Not proved"}
 
 
-def verdict_text(c: dict) -> str:
-    return f"symbolic {c['symbolic']}; numeric {numeric_text(c['numeric'])}"
+def verdict_line(c: dict) -> str:
+    """A claim's verdict in one short sentence: ``Proved; the simulation agrees (5 draws, seed 0).``
+
+    >>> verdict_line({"passed": True, "symbolic": "proved",
+    ...               "numeric": {"status": "passed", "tolerance": 1e-6, "draws": 5, "seed": 0}})
+    'Proved; the simulation agrees (5 draws, seed 0).'
+    """
+    n = c["numeric"]
+    said = _SYMBOLIC.get(c["symbolic"], c["symbolic"])
+    runs = f"{n['draws']} draw{'s' if n['draws'] != 1 else ''}, seed {n['seed']}"
+    simulation = {"passed": f"the simulation agrees ({runs})", "failed": f"the simulation disagrees ({runs})",
+                  "skipped": "not simulated"}.get(n["status"], n["status"])
+    return f"{said}; {simulation}." if c["passed"] else f"Failed: {said.lower()}; {simulation}."
+
+
+def verdict_word(c: dict) -> str:
+    """A claim's verdict in a word or two, for a table: ``proved``, ``checked`` (simulated, not
+    proved), ``failed``.
+
+    >>> verdict_word({"passed": True, "symbolic": "proved", "numeric": {"status": "passed"}})
+    'proved'
+    """
+    if "symbolic" not in c:
+        return "not checked"
+    if not c["passed"]:
+        return "failed"
+    return "proved" if c["symbolic"] == "proved" else "checked by simulation"
+
+
+def quantity_check(q: dict) -> str:
+    """How one quantity was checked: ``proved; simulated within 1e-06``."""
+    symbolic = {"proved": "proved", "refuted": "refuted", "unproved": "not proved"}.get(q["symbolic"], q["symbolic"])
+    numeric = {"passed": f"simulated within {q['tolerance']:g}", "failed": "the simulation disagrees",
+               "skipped": "not simulated"}.get(q["numeric"], q["numeric"])
+    return f"{symbolic}; {numeric}"
 
 
 def _holds(value) -> str:
-    return {True: "holds", False: "does not hold", None: "undecided"}[value]
+    return {True: "Holds", False: "Does not hold", None: "Undecided"}[value]
 
 
 def _has_verdict(c: dict) -> bool:
@@ -75,6 +82,21 @@ def _has_verdict(c: dict) -> bool:
 def all_audits(data: dict) -> list:
     """``(topic, claim)`` for every claim that carries an audit, in lecture order."""
     return [(t, c) for t in data["topics"] for c in t["claims"] if c["audit"]]
+
+
+def audits_title(data: dict) -> str:
+    """The heading of the audits: the lecture's notes set its words against the analysis; one's
+    own derivations' notes have readings checked."""
+    return "Where the lecture is imprecise" if _is_lecture(data) else "Readings checked"
+
+
+def _is_lecture(data: dict) -> bool:
+    return any(t.get("lecture", True) for t in data["topics"])
+
+
+def _stated(topic: dict) -> str:
+    """What a claim's own form is called: the lecture's, or the statement's in one's own notes."""
+    return "the lecture's form" if topic.get("lecture", True) else "as stated"
 
 
 def _loops(topic: dict) -> list:
@@ -88,25 +110,78 @@ def _loops(topic: dict) -> list:
     return out
 
 
-def _heading(name: str) -> str:
-    """``PD law`` stays ``PD law``; ``surge model`` becomes ``Surge model``."""
-    return name[:1].upper() + name[1:]
+def _capitalised(prose: dict) -> dict:
+    """Prose with its first letter a capital (a plant's name opening a sentence)."""
+    parts = [dict(p) for p in prose["parts"]]
+    if parts and "text" in parts[0]:
+        parts[0]["text"] = parts[0]["text"][:1].upper() + parts[0]["text"][1:]
+    return {"plain": prose["plain"][:1].upper() + prose["plain"][1:], "parts": parts}
 
 
-def _own_steps(c: dict, on_page: bool) -> tuple:
-    """``(first number, steps, lead)``: on a topic page the steps that close the loop are shown
-    once under "The loop", and a claim's derivation goes on from there."""
-    skip = c.get("loop_steps", 0) if on_page else 0
-    if not skip:
-        return 1, c["steps"], ""
-    rest = c["steps"][skip:]
-    lead = (f"Steps 1 to {skip} close the loop (under the loop, above); the derivation goes on from there."
-            if rest else f"The derivation is the {skip} steps that close the loop (under the loop, above).")
-    return skip + 1, rest, lead
+def derivations(topic: dict | None, claims: list) -> dict:
+    """For each claim id, its derivation as the pieces a page shows, in order:
+    ``("steps", first, steps)``, steps numbered from ``first``, or ``("same", first, last, source)``,
+    a sentence saying that steps ``first`` to ``last`` are shown already: ``source`` is ``"loop"``
+    (they close the loop, under "The loop") or the earlier claim that has the same steps at the same
+    places. That happens on a topic page (``topic`` given) only; a claim alone shows every step.
+
+    >>> step = {"text": "t", "math": None}
+    >>> a, b = {"id": "a", "steps": [step, step], "loop_steps": 1}, {"id": "b", "steps": [step, step, step]}
+    >>> [piece[:3] for piece in derivations({}, [a, b])["b"]]  # b's first two steps are a's
+    [('same', 1, 2), ('steps', 3, [{'text': 't', 'math': None}])]
+    """
+    out, earlier = {}, []
+    for c in claims:
+        steps = c["steps"]
+        where = []  # for each step: "loop", an earlier claim, or None (shown here)
+        for i, s in enumerate(steps):
+            if topic is None:
+                where.append(None)
+            elif i < c.get("loop_steps", 0):
+                where.append("loop")
+            else:
+                where.append(next((e for e in earlier if i < len(e["steps"]) and e["steps"][i] == s), None))
+        pieces, i = [], 0
+        while i < len(steps):
+            j = i
+            while j + 1 < len(steps) and where[j + 1] is where[i]:
+                j += 1
+            pieces.append(("steps", i + 1, steps[i:j + 1]) if where[i] is None else ("same", i + 1, j + 1, where[i]))
+            i = j + 1
+        out[c["id"]] = pieces
+        earlier.append(c)
+    return out
+
+
+def _same_words(first: int, last: int, source) -> tuple:
+    """``(before, name, after)``: the sentence that points to steps shown already, around the name
+    of where they are (a link in each format)."""
+    if source == "loop":
+        steps = f"Step {first} closes" if first == last else f"Steps {first} to {last} close"
+        return f"{steps} the loop (under ", "The loop", ", above)."
+    steps = f"Step {first} is that" if first == last else f"Steps {first} to {last} are those"
+    return f"{steps} of ", source["heading"], ", above."
 
 
 def _ranges(c: dict) -> list:
     return [(p, f"{p['low']:g}", f"{p['high']:g}") for p in c["parameters"]]
+
+
+def _plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
+def _settings_lines(settings: dict) -> list:
+    return [f"seed {settings['seed']}, {_plural(settings['draws'], 'draw')} per claim; each numerical check "
+            "passes within the tolerance it names"]
+
+
+def _intro(data: dict) -> str:
+    n = sum(len(t["claims"]) for t in data["topics"])
+    what = "the lecture's claims" if _is_lecture(data) else "the claims"
+    return (f"{_plural(len(data['topics']), 'topic')}, {_plural(n, 'claim')}: {what} derived with SymPy, step by step, "
+            "and each checked by simulation at random admissible parameters. Built by controlproofs notes from the "
+            "derivations; rebuild rather than edit.")
 
 
 # --- Markdown -------------------------------------------------------------------------------------
@@ -115,8 +190,13 @@ _MD_SPECIAL = re.compile(r"([\\`*_\[\]<>$|#])")
 
 
 def md_prose(text: str) -> str:
-    """Prose for Markdown: the characters that would start markup or maths escaped."""
+    """Plain text for Markdown: the characters that would start markup or maths escaped."""
     return _MD_SPECIAL.sub(r"\\\1", text)
+
+
+def md_text(prose: dict) -> str:
+    """Prose for Markdown: the text escaped, the maths inline LaTeX."""
+    return "".join(md_prose(p["text"]) if "text" in p else f"${p['latex']}$" for p in prose["parts"])
 
 
 def _md_math(forms: dict) -> str:
@@ -130,96 +210,117 @@ def _md_display(forms: dict) -> str:
 def _md_steps(steps: list, first: int = 1) -> list:
     out = []
     for i, s in enumerate(steps, first):
-        out.append(f"{i}. {md_prose(s['text'])}")
+        out.append(f"{i}. {md_text(s['text'])}")
         if s["math"]:
             out += ["", "   " + _md_display(s["math"]).replace("\n", "\n   ")]
         out.append("")
     return out
 
 
-def _md_claim(c: dict, on_page: bool = True) -> list:
-    out = [f"### `{c['id']}`", "", f"> {md_prose(c['statement'])}", ""]
+def _md_derivation(pieces: list) -> list:
+    out = []
+    for piece in pieces:
+        if piece[0] == "steps":
+            out += _md_steps(piece[2], piece[1])
+        else:
+            before, name, after = _same_words(*piece[1:])
+            target = "the-loop" if piece[3] == "loop" else anchor(piece[3]["id"])
+            out += [f"{md_prose(before)}[{md_prose(name)}](#{target}){md_prose(after)}", ""]
+    return out
+
+
+def _md_claim(c: dict, topic: dict | None = None, plan: dict | None = None) -> list:
+    out = [f"### {md_prose(c['heading'])} <a id=\"{anchor(c['id'])}\"></a>", "", f"`{c['id']}`", "",
+           f"> {md_text(c['statement'])}", ""]
     if _has_verdict(c):
-        out += [f"**Verdict:** {'passed' if c['passed'] else 'FAILED'}: {md_prose(verdict_text(c))}.", ""]
-    first, steps, lead = _own_steps(c, on_page)
-    out += ["**Derivation**", ""] + ([lead, ""] if lead else []) + _md_steps(steps, first)
+        out += [f"**{md_prose(verdict_line(c))}**", ""]
+    out += ["**Derivation**", ""] + _md_derivation((plan or derivations(None, [c]))[c["id"]])
+    stated = _stated(topic or {})
     out += ["**Quantities**", ""]
     for q in c["quantities"]:
-        line = f"- `{q['name']}` = {_md_math(q['derived'])}; the lecture's form: {_md_math(q['claimed'])}"
+        line = f"- `{q['name']}` = {_md_math(q['derived'])}"
+        line += f" ({stated})" if q["same"] else f"; {stated}: {_md_math(q['claimed'])}"
         if "symbolic" in q:
-            line += (f". Symbolic {q['symbolic']}; numeric {q['numeric']} (max error "
-                     f"{error_bound(q['max_error'])}, tolerance {q['tolerance']:g}).")
-        out.append(line)
+            line += f"; {md_prose(quantity_check(q))}"
+        out.append(line + ".")
     out.append("")
-    out += ["**Admissible region:** " + (_md_math(c["region"]) if c["region"] else "every value the symbols' "
-                                         "assumptions allow") + ". Draws from "
+    region = _md_math(c["region"]) if c["region"] else "every value the symbols' assumptions allow"
+    out += [f"**Admissible region:** {region}. Draws from "
             + ", ".join(f"{_md_math(p['math'])} in [{lo}, {hi}]" for p, lo, hi in _ranges(c)) + ".", ""]
     if c["audit"]:
-        out += _md_audit(c)
+        out += _md_audit(c, _audit_name(topic))
     for note in c["notes"]:
-        out += [f"*Note.* {md_prose(note)}", ""]
+        out += [f"*Note.* {md_text(note)}", ""]
     if c["references"]:
         out += ["**References:** " + md_prose("; ".join(c["references"])), ""]
     return out
 
 
-def _md_audit(c: dict) -> list:
-    out = [f"> **Where the lecture is imprecise** (`{c['id']}`)", ">"]
+def _audit_name(topic: dict | None) -> str:
+    return "Where the lecture is imprecise" if (topic or {}).get("lecture", True) else "Readings checked"
+
+
+def _md_audit(c: dict, title: str, link: str = "") -> list:
+    name = f"[{md_prose(c['heading'])}]({link}#{anchor(c['id'])})" if link else md_prose(c["heading"])
+    out = [f"> **{title}** ({name})", ">"]
     for a in c["audit"]:
-        out += [f"> - *{md_prose(a['reading'])}*: the lecture {_md_math(a['lecture'])}, the exact analysis "
-                f"{_md_math(a['exact'])}: **{_holds(a['holds'])}** ({md_prose(a['explanation'])})."]
+        shown = "; ".join(f"{md_text(s['label'])}: {_md_math(s['math'])}" for s in a["shown"])
+        out += [f"> - *{md_text(a['reading'])}*. {shown}. **{_holds(a['holds'])}:** {md_text(a['explanation'])}."]
     return out + [""]
 
 
 def _md_loop(loop: dict) -> list:
-    out = [f"**{md_prose(_heading(loop['plant_name']))}** under the **{md_prose(loop['law_name'])}**", ""]
+    out = [f"**{md_text(_capitalised(loop['plant_name']))}** under the **{md_text(loop['law_name'])}**", ""]
     out += _md_steps(loop["steps"]) + ["**Closed loop**", ""] + [_md_display(e) for e in loop["closed"]]
     if loop["solvable"]:
         out += ["", f"solvable when {_md_math(loop['solvable'])}"]
     return out + [""]
 
 
+def _md_figures(topic: dict) -> list:
+    out = []
+    for k, f in enumerate(topic["figures"], 1):
+        caption = f"Figure {k}. {md_text(f['title'])}." + (f" {md_text(f['caption'])}" if f["caption"] else "")
+        out += [f"![{md_prose(f['alt'])}](figures/{f['file']}.svg)", "", f"*{caption}*", ""]
+    return out
+
+
 def render_md_page(topic: dict) -> str:
-    out = [f"# {md_prose(topic['slug'])}: {md_prose(topic['title'])}", ""]
-    for paragraph in topic["text"].split("\n\n"):
-        if paragraph.strip():
-            out += [md_prose(" ".join(paragraph.split())), ""]
-    out += ["[Index](index.md)", "", "## The loop", ""]
+    out = [f"# {md_text(topic['title'])}", "", f"`{topic['slug']}` · [Index](index.md)", ""]
+    if topic["lede"]:
+        out += [f"*{md_text(topic['lede'])}*", ""]
+    for paragraph in topic["text"]:
+        out += [md_text(paragraph), ""]
+    out += ["## The loop", ""]
     for loop in _loops(topic):
         out += _md_loop(loop)
     out += ["## Claims", ""]
+    plan = derivations(topic, topic["claims"])
     for c in topic["claims"]:
-        out += _md_claim(c)
+        out += _md_claim(c, topic, plan)
     if topic["figures"]:
-        out += ["## Figures", ""]
-        for f in topic["figures"]:
-            out += [f"![{md_prose(f['alt'])}](figures/{f['file']}.svg)", "", f"*{md_prose(f['caption'])}*", ""]
+        out += ["## Figures", ""] + _md_figures(topic)
     return "\n".join(out).rstrip() + "\n"
 
 
-def _settings_lines(settings: dict) -> list:
-    versions = ", ".join(f"{k} {v}" for k, v in settings["versions"].items())
-    return [f"seed {settings['seed']}, {settings['draws']} draws per claim", f"versions: {versions}"]
-
-
 def render_md_index(data: dict) -> str:
-    out = [f"# {md_prose(data['settings']['title'])}", "",
-           "Built by `controlproofs notes` from the derivations; every claim is derived with SymPy and "
-           "checked by simulation. Do not edit: rebuild.", ""]
+    out = [f"# {md_prose(data['settings']['title'])}", "", md_prose(_intro(data)), "", "## Topics", ""]
     for t in data["topics"]:
         if t["section"]:
-            out += [f"## {md_prose(t['section'])}", "", "| claim | statement | symbolic | numeric |", "|---|---|---|---|"]
+            out += ["", f"**{md_text(t['section'])}**", ""]
+        lede = f": {md_text(t['lede'])}" if t["lede"] else ""
+        out.append(f"- [{md_text(t['title'])}]({page_name(t['slug'])}.md){lede}")
+    out += ["", "## The claims", "", "| claim | statement | verdict |", "|---|---|---|"]
+    for t in data["topics"]:
         for c in t["claims"]:
-            link = f"{page_name(t['slug'])}.md#{c['id'].replace('/', '').lower()}"
-            out.append(f"| [`{c['id']}`]({link}) | {md_prose(c['statement'])} | {c['symbolic']} | "
-                       f"{md_prose(numeric_short(c['numeric']))} |")
-        if t is not data["topics"][-1] and data["topics"][data["topics"].index(t) + 1]["section"]:
-            out.append("")
-    out += ["", "## Where the lecture is imprecise", ""]
-    for t, c in all_audits(data):
-        out += _md_audit(c)
-    out += ["## Topics", ""] + [f"- [{md_prose(t['slug'])}]({page_name(t['slug'])}.md): {md_prose(t['title'])}"
-                                for t in data["topics"]]
+            link = f"{page_name(t['slug'])}.md#{anchor(c['id'])}"
+            out.append(f"| [{md_prose(c['heading'])}]({link}) `{c['id']}` | {md_text(c['statement'])} | "
+                       f"{verdict_word(c)} |")
+    audits = all_audits(data)
+    if audits:
+        out += ["", f"## {audits_title(data)}", ""]
+        for t, c in audits:
+            out += _md_audit(c, audits_title(data), f"{page_name(t['slug'])}.md")
     out += ["", "## Build settings", ""] + [f"- {md_prose(line)}" for line in _settings_lines(data["settings"])]
     return "\n".join(out).rstrip() + "\n"
 
@@ -230,11 +331,17 @@ def render_md_index(data: dict) -> str:
 STYLESHEET = "notes.css"
 CSS = """
 body { font: 17px/1.55 Georgia, 'DejaVu Serif', serif; color: #1d1d1f; margin: 0; background: #fdfdfb; }
-main { max-width: 52rem; margin: 0 auto; padding: 1rem 1.5rem 4rem; }
-nav { max-width: 52rem; margin: 0 auto; padding: .8rem 1.5rem; font-size: .9rem; border-bottom: 1px solid #ddd; }
-h1 { font-size: 1.7rem; line-height: 1.25; } h2 { margin-top: 2.2rem; border-bottom: 1px solid #e4e4e4; }
-h3 { margin-top: 2rem; font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: 1.05rem; }
-code, .id { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .92em; }
+main { max-width: 50rem; margin: 0 auto; padding: 1rem 1.5rem 4rem; }
+nav { max-width: 50rem; margin: 0 auto; padding: .8rem 1.5rem; font-size: .9rem; border-bottom: 1px solid #ddd; }
+h1 { font-size: 1.75rem; line-height: 1.25; margin-bottom: .2rem; }
+h2 { margin-top: 2.4rem; border-bottom: 1px solid #e4e4e4; }
+h3 { margin-top: 2.2rem; font-size: 1.25rem; }
+h4 { margin: 1.2rem 0 .4rem; font-size: 1rem; }
+.id { font: .78rem ui-monospace, 'DejaVu Sans Mono', monospace; color: #777; white-space: nowrap;
+      text-decoration: none; margin-left: .5rem; font-weight: normal; }
+a.id:hover { text-decoration: underline; }
+.lede { font-size: 1.1rem; color: #333; margin-top: .2rem; }
+code { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .9em; }
 math { font-size: 1.08em; } td math { math-style: normal; }
 math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
 .statement { font-style: italic; border-left: 3px solid #999; padding-left: .8rem; }
@@ -242,16 +349,25 @@ math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hid
 .passed { background: #e8f4ea; } .failed { background: #fbe9e9; }
 .audit { border: 2px solid #c77d00; background: #fff7e6; padding: .2rem 1rem .6rem; margin: 1rem 0; border-radius: 4px; }
 .audit h4 { margin: .6rem 0 .3rem; color: #8a5600; }
-table { border-collapse: collapse; font-size: .88rem; width: 100%; }
+.audit .reading { margin: .6rem 0; }
+.audit dl { display: grid; grid-template-columns: max-content 1fr; gap: .2rem .8rem; margin: .3rem 0 .3rem 1rem; }
+.audit dt { color: #555; } .audit dd { margin: 0; }
+table { border-collapse: collapse; font-size: .9rem; width: 100%; }
 th, td { border-bottom: 1px solid #e2e2e2; padding: .3rem .45rem; text-align: left; vertical-align: top; }
-figure { margin: 1.5rem 0; } figure img { max-width: 100%; height: auto; }
-figcaption { font-size: .9rem; color: #444; }
+figure { margin: 1.5rem 0; } figure img { width: 100%; height: auto; }
+figcaption { font-size: .92rem; color: #333; }
 ol.steps li { margin-bottom: .35rem; }
+ul.topics li { margin-bottom: .3rem; }
 """
 
 
 def h(text: str) -> str:
     return html.escape(text, quote=True)
+
+
+def html_text(prose: dict) -> str:
+    """Prose for HTML: the text escaped, the maths inline MathML."""
+    return "".join(h(p["text"]) if "text" in p else f"<math>{p['mathml']}</math>" for p in prose["parts"])
 
 
 def _mathml(forms: dict, display: bool = False) -> str:
@@ -267,68 +383,81 @@ def _html_document(title: str, nav: str, body: list) -> str:
                       f"<nav>{nav}</nav>", "<main>", *body, "</main>", "</body>", "</html>"]) + "\n"
 
 
-def anchor(cid: str) -> str:
-    return cid.replace("/", "-")
-
-
-def _html_audit(c: dict) -> list:
-    out = ['<aside class="audit">', f"<h4>Where the lecture is imprecise: <span class=\"id\">{h(c['id'])}</span></h4>",
-           "<table><tr><th>reading of the lecture's words</th><th>the lecture</th><th>the exact analysis</th>"
-           "<th>verdict</th></tr>"]
+def _html_audit(c: dict, title: str, page: str = "") -> list:
+    name = f'<a href="{page}#{anchor(c["id"])}">{h(c["heading"])}</a>' if page else h(c["heading"])
+    out = ['<aside class="audit">', f"<h4>{h(title)}: {name}</h4>"]
     for a in c["audit"]:
-        out.append(f"<tr><td>{h(a['reading'])}</td><td>{_mathml(a['lecture'])}</td><td>{_mathml(a['exact'])}</td>"
-                   f"<td><strong>{_holds(a['holds'])}</strong>: {h(a['explanation'])}</td></tr>")
-    return out + ["</table>", "</aside>"]
+        shown = "".join(f"<dt>{html_text(s['label'])}</dt><dd>{_mathml(s['math'])}</dd>" for s in a["shown"])
+        out.append(f'<div class="reading"><p><em>{html_text(a["reading"])}</em></p><dl>{shown}</dl>'
+                   f"<p><strong>{_holds(a['holds'])}:</strong> {html_text(a['explanation'])}.</p></div>")
+    return out + ["</aside>"]
 
 
 def _html_steps(steps: list, first: int = 1) -> list:
     if not steps:
         return []
-    items = [f"<li>{h(s['text'])}" + (_mathml(s["math"], True) if s["math"] else "") + "</li>" for s in steps]
+    items = [f"<li>{html_text(s['text'])}" + (_mathml(s["math"], True) if s["math"] else "") + "</li>" for s in steps]
     return [f'<ol class="steps" start="{first}">', *items, "</ol>"]
 
 
-def _html_claim(c: dict, on_page: bool = True) -> list:
-    out = [f'<section id="{anchor(c["id"])}">', f"<h3>{h(c['id'])}</h3>", f'<p class="statement">{h(c["statement"])}</p>']
+def _html_derivation(pieces: list) -> list:
+    out = []
+    for piece in pieces:
+        if piece[0] == "steps":
+            out += _html_steps(piece[2], piece[1])
+        else:
+            before, name, after = _same_words(*piece[1:])
+            target = "the-loop" if piece[3] == "loop" else anchor(piece[3]["id"])
+            out.append(f'<p>{h(before)}<a href="#{target}">{h(name)}</a>{h(after)}</p>')
+    return out
+
+
+def _html_claim(c: dict, topic: dict | None = None, plan: dict | None = None, level: int = 3) -> list:
+    out = [f'<section id="{anchor(c["id"])}">',
+           f'<h{level}>{h(c["heading"])}<a class="id" href="#{anchor(c["id"])}">{h(c["id"])}</a></h{level}>',
+           f'<p class="statement">{html_text(c["statement"])}</p>']
     if _has_verdict(c):
-        status = "passed" if c["passed"] else "failed"
-        out.append(f'<p class="verdict {status}"><strong>{status}</strong>: {h(verdict_text(c))}</p>')
-    first, steps, lead = _own_steps(c, on_page)
-    out += ["<h4>Derivation</h4>"] + ([f"<p>{h(lead)}</p>"] if lead else []) + _html_steps(steps, first)
-    out += ["<h4>Quantities</h4>", "<table><tr><th>quantity</th><th>derived</th><th>the lecture's form</th>"
-            + ("<th>symbolic</th><th>numeric</th>" if _has_verdict(c) else "") + "</tr>"]
+        out.append(f'<p class="verdict {"passed" if c["passed"] else "failed"}">{h(verdict_line(c))}</p>')
+    out += ["<h4>Derivation</h4>"] + _html_derivation((plan or derivations(None, [c]))[c["id"]])
+    stated = _stated(topic or {})
+    differ = any(not q["same"] for q in c["quantities"])
+    head = "<tr><th>quantity</th><th>derived</th>" + (f"<th>{h(stated)}</th>" if differ else "")
+    head += "<th>checked</th>" if _has_verdict(c) else ""
+    out += ["<h4>Quantities</h4>", "<table>" + head + "</tr>"]
     for q in c["quantities"]:
-        row = f"<tr><td><code>{h(q['name'])}</code></td><td>{_mathml(q['derived'])}</td><td>{_mathml(q['claimed'])}</td>"
+        row = f"<tr><td><code>{h(q['name'])}</code></td><td>{_mathml(q['derived'])}</td>"
+        if differ:
+            row += "<td>the same</td>" if q["same"] else f"<td>{_mathml(q['claimed'])}</td>"
         if "symbolic" in q:
-            row += (f"<td>{h(q['symbolic'])}</td><td>{h(q['numeric'])} (max error {h(error_bound(q['max_error']))}, "
-                    f"tolerance {q['tolerance']:g})</td>")
+            row += f"<td>{h(quantity_check(q))}</td>"
         out.append(row + "</tr>")
     out.append("</table>")
+    if not differ:
+        out.append(f"<p>Each derived form is {h(stated)}.</p>")
     region = _mathml(c["region"]) if c["region"] else "every value the symbols' assumptions allow"
     draws = ", ".join(f"{_mathml(p['math'])} in [{lo}, {hi}]" for p, lo, hi in _ranges(c))
     out.append(f"<p><strong>Admissible region:</strong> {region}. Draws from {draws}.</p>")
     if c["audit"]:
-        out += _html_audit(c)
-    out += [f"<p><em>Note.</em> {h(n)}</p>" for n in c["notes"]]
+        out += _html_audit(c, _audit_name(topic))
+    out += [f"<p><em>Note.</em> {html_text(n)}</p>" for n in c["notes"]]
     if c["references"]:
         out.append(f"<p><strong>References:</strong> {h('; '.join(c['references']))}</p>")
-    return out + ["</section>"]
+    return [line for line in out if line] + ["</section>"]
 
 
 def render_claim_html(c: dict) -> str:
     """One claim as an HTML fragment (its section of a page): what a notebook shows of a claim."""
-    return "\n".join(_html_claim(c, on_page=False)) + "\n"
+    return "\n".join(_html_claim(c)) + "\n"
 
 
 def render_verdict_html(c: dict, answers: dict) -> str:
     """A verdict as an HTML fragment: the outcome, each quantity's verdicts and the answers."""
     status = "passed" if c["passed"] else "failed"
-    out = [f'<div><p class="verdict {status}"><strong>{h(c["id"])}: {status}</strong>: {h(verdict_text(c))}</p>',
-           "<table><tr><th>quantity</th><th>derived</th><th>symbolic</th><th>numeric</th></tr>"]
+    out = [f'<div><p class="verdict {status}"><strong>{h(c["heading"])}</strong> <code>{h(c["id"])}</code>: '
+           f"{h(verdict_line(c))}</p>", "<table><tr><th>quantity</th><th>derived</th><th>checked</th></tr>"]
     for q in c["quantities"]:
         out.append(f"<tr><td><code>{h(q['name'])}</code></td><td>{_mathml(q['derived'])}</td>"
-                   f"<td>{h(q['symbolic'])}</td><td>{h(q['numeric'])} (max error {h(error_bound(q['max_error']))}, "
-                   f"tolerance {q['tolerance']:g})</td></tr>")
+                   f"<td>{h(quantity_check(q))}</td></tr>")
     out.append("</table>")
     for name, a in answers.items():
         out.append(render_answer_html(name, a))
@@ -337,15 +466,19 @@ def render_verdict_html(c: dict, answers: dict) -> str:
 
 def render_answer_html(name: str, a: dict) -> str:
     """An answer's grade and the reason, as an HTML fragment."""
+    diagnosis = f"<br><em>{h(a['diagnosis'])}</em>" if a.get("diagnosis") else ""
     return (f"<p><strong>answer <code>{h(name)} = {h(a['given'])}</code>: {h(a['verdict'].upper())}</strong><br>"
-            f"{h(a['reason'])}</p>")
+            f"{h(a['reason'])}{diagnosis}</p>")
 
 
 def render_claim_latex_cell(c: dict) -> str:
-    """A claim for a notebook's ``text/latex`` display, which MathJax typesets: prose stays plain
-    text (only ``$`` escaped), the steps and quantities are displayed maths."""
-    prose = lambda text: text.replace("$", r"\$")  # noqa: E731
-    out = [f"{prose(c['id'])}: {prose(c['statement'])}"]
+    """A claim for a notebook's ``text/latex`` display, which MathJax typesets: prose with its
+    maths inline, the steps and quantities displayed."""
+    def prose(p):
+        return "".join(part["text"].replace("$", r"\$") if "text" in part else f"${part['latex']}$"
+                       for part in p["parts"])
+
+    out = [f"{c['heading']} ({c['id']}): {prose(c['statement'])}"]
     for i, s in enumerate(c["steps"], 1):
         out.append(f"{i}. {prose(s['text'])}" + (f" $$ {s['math']['latex']} $$" if s["math"] else ""))
     out += [rf"$$ \text{{{q['name'].replace('_', ' ')}}} = {q['derived']['latex']} $$" for q in c["quantities"]]
@@ -353,7 +486,8 @@ def render_claim_latex_cell(c: dict) -> str:
 
 
 def _html_loop(loop: dict) -> list:
-    out = [f"<p><strong>{h(_heading(loop['plant_name']))}</strong> under the <strong>{h(loop['law_name'])}</strong></p>"]
+    out = [f"<p><strong>{html_text(_capitalised(loop['plant_name']))}</strong> under the "
+           f"<strong>{html_text(loop['law_name'])}</strong></p>"]
     out += _html_steps(loop["steps"]) + ["<p><strong>Closed loop</strong></p>"]
     out += [_mathml(e, True) for e in loop["closed"]]
     if loop["solvable"]:
@@ -367,48 +501,60 @@ def _nav(data: dict, topic: dict | None) -> str:
         slugs = [t["slug"] for t in data["topics"]]
         i = slugs.index(topic["slug"])
         if i > 0:
-            links.append(f'<a href="{page_name(slugs[i - 1])}.html">&#8592; {h(slugs[i - 1])}</a>')
+            links.append(f'<a href="{page_name(slugs[i - 1])}.html">&#8592; {h(data["topics"][i - 1]["title"]["plain"])}'
+                         "</a>")
         if i + 1 < len(slugs):
-            links.append(f'<a href="{page_name(slugs[i + 1])}.html">{h(slugs[i + 1])} &#8594;</a>')
+            links.append(f'<a href="{page_name(slugs[i + 1])}.html">{h(data["topics"][i + 1]["title"]["plain"])} '
+                         "&#8594;</a>")
     return " &#183; ".join(links)
 
 
 def render_html_page(topic: dict, data: dict) -> str:
-    body = [f"<h1>{h(topic['slug'])}: {h(topic['title'])}</h1>"]
-    body += [f"<p>{h(' '.join(p.split()))}</p>" for p in topic["text"].split("\n\n") if p.strip()]
-    body.append("<h2>The loop</h2>")
+    body = [f'<h1>{html_text(topic["title"])}<a class="id" href="#">{h(topic["slug"])}</a></h1>']
+    if topic["lede"]:
+        body.append(f'<p class="lede">{html_text(topic["lede"])}</p>')
+    body += [f"<p>{html_text(p)}</p>" for p in topic["text"]]
+    body.append('<h2 id="the-loop">The loop</h2>')
     for loop in _loops(topic):
         body += _html_loop(loop)
     body.append("<h2>Claims</h2>")
+    plan = derivations(topic, topic["claims"])
     for c in topic["claims"]:
-        body += _html_claim(c)
+        body += _html_claim(c, topic, plan)
     if topic["figures"]:
         body.append("<h2>Figures</h2>")
-        for f in topic["figures"]:
-            body.append(f'<figure><img src="figures/{h(f["file"])}.svg" alt="{h(f["alt"])}" width="{f["width"]}" '
-                        f'height="{f["height"]}"><figcaption>{h(f["caption"])}</figcaption></figure>')
-    return _html_document(f"{topic['slug']} · controlproofs notes", _nav(data, topic), body)
+        for k, f in enumerate(topic["figures"], 1):
+            caption = f"<strong>Figure {k}.</strong> {html_text(f['title'])}." + (
+                f" {html_text(f['caption'])}" if f["caption"] else "")
+            body.append(f'<figure id="figure-{k}"><img src="figures/{h(f["file"])}.svg" alt="{h(f["alt"])}" '
+                        f'width="{f["width"]}" height="{f["height"]}"><figcaption>{caption}</figcaption></figure>')
+    return _html_document(f"{topic['title']['plain']} · {data['settings']['title']}", _nav(data, topic), body)
 
 
 def render_html_index(data: dict) -> str:
-    body = [f"<h1>{h(data['settings']['title'])}</h1>",
-            "<p>Built by <code>controlproofs notes</code> from the derivations; every claim is derived with SymPy "
-            "and checked by simulation.</p>"]
+    body = [f"<h1>{h(data['settings']['title'])}</h1>", f"<p>{h(_intro(data))}</p>", "<h2>Topics</h2>"]
+    listing = []
     for t in data["topics"]:
         if t["section"]:
-            if len(body) > 2:
-                body.append("</table>")
-            body += [f"<h2>{h(t['section'])}</h2>",
-                     "<table><tr><th>claim</th><th>statement</th><th>symbolic</th><th>numeric</th></tr>"]
+            if listing:
+                body += ['<ul class="topics">', *listing, "</ul>"]
+                listing = []
+            body.append(f"<h3>{html_text(t['section'])}</h3>")
+        lede = f": {html_text(t['lede'])}" if t["lede"] else ""
+        listing.append(f'<li><a href="{page_name(t["slug"])}.html">{html_text(t["title"])}</a>{lede}</li>')
+    body += ['<ul class="topics">', *listing, "</ul>"]
+    body += ["<h2>The claims</h2>", "<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>"]
+    for t in data["topics"]:
         for c in t["claims"]:
-            body.append(f'<tr><td><a class="id" href="{page_name(t["slug"])}.html#{anchor(c["id"])}">{h(c["id"])}</a>'
-                        f"</td><td>{h(c['statement'])}</td><td>{h(c['symbolic'])}</td>"
-                        f"<td>{h(numeric_short(c['numeric']))}</td></tr>")
-    body += ["</table>", "<h2>Where the lecture is imprecise</h2>"]
-    for t, c in all_audits(data):
-        body += _html_audit(c)
-    body += ["<h2>Topics</h2>", "<ul>"] + [f'<li><a href="{page_name(t["slug"])}.html">{h(t["slug"])}</a>: '
-                                           f"{h(t['title'])}</li>" for t in data["topics"]] + ["</ul>"]
+            body.append(f'<tr><td><a href="{page_name(t["slug"])}.html#{anchor(c["id"])}">{h(c["heading"])}</a><br>'
+                        f'<span class="id">{h(c["id"])}</span></td><td>{html_text(c["statement"])}</td>'
+                        f"<td>{h(verdict_word(c))}</td></tr>")
+    body.append("</table>")
+    audits = all_audits(data)
+    if audits:
+        body.append(f"<h2>{h(audits_title(data))}</h2>")
+        for t, c in audits:
+            body += _html_audit(c, t["title"]["plain"], f"{page_name(t['slug'])}.html")
     body += ["<h2>Build settings</h2>", "<ul>"] + [f"<li>{h(line)}</li>" for line in _settings_lines(data["settings"])]
     body.append("</ul>")
     return _html_document(data["settings"]["title"], _nav(data, None), body)
@@ -426,21 +572,37 @@ TEX_PREAMBLE = r"""% The preamble of the notes (controlproofs notes); a claim's 
 \usepackage{amsmath,amssymb}
 \usepackage{graphicx}
 \usepackage{longtable,booktabs,array}
+\usepackage{flafter}
 \usepackage[hidelinks]{hyperref}
 \ifdefined\pdftrailerid \pdftrailerid{} \fi
 \setlength{\parindent}{0pt}
 \setlength{\parskip}{0.5ex plus 0.3ex}
 \setlength{\emergencystretch}{3em}
 \allowdisplaybreaks
+\clubpenalty=10000 \widowpenalty=10000
+% floats: a figure may fill most of a page, never comes before the text it belongs to (flafter),
+% and stays in its section: \cpfloatbarrier, before a topic, puts out every figure still waiting
+% (what placeins does, in two lines of its own)
+\renewcommand{\topfraction}{0.9}\renewcommand{\textfraction}{0.07}\renewcommand{\floatpagefraction}{0.75}
+\makeatletter
+\newcommand{\cpfloatbarrier}{\par\begingroup\let\@elt\relax\edef\@tempa{\@botlist\@deferlist\@dbldeferlist}%
+  \ifx\@tempa\@empty\else\clearpage\fi\endgroup}
+\makeatother
+% \cpneed{length}: start a new page here unless that much room is left (a heading never ends a page)
+\newcommand{\cpneed}[1]{\par\penalty-100\vskip 0pt plus #1\penalty-200\vskip 0pt plus -#1\relax}
+% \cphead{words}: a run-in heading inside a claim, kept with what follows it
+\newcommand{\cphead}[1]{\cpneed{0.18\textheight}\smallskip\textbf{#1}\par\nobreak\smallskip}
+% a claim's id beside its heading, small, never broken
+\newcommand{\cpid}[1]{\hfill{\footnotesize\mbox{\texttt{#1}}}}
 % \cpfit{maths}: a display that still does not fit the line after splitting is scaled to fit.
 \newsavebox{\cpbox}
 \newcommand{\cpfit}[1]{\sbox{\cpbox}{$\displaystyle #1$}%
   \ifdim\wd\cpbox>0.97\linewidth\resizebox{0.97\linewidth}{!}{\usebox{\cpbox}}\else\usebox{\cpbox}\fi}
 \newcommand{\cpinline}[1]{\sbox{\cpbox}{$#1$}%
   \ifdim\wd\cpbox>0.5\linewidth\resizebox{0.5\linewidth}{!}{\usebox{\cpbox}}\else\usebox{\cpbox}\fi}
-% the audit box: the lecture's words against the exact analysis
-\newenvironment{cpaudit}[1]{\par\medskip\noindent\begin{minipage}{\linewidth}\hrule\smallskip
-  \textbf{Where the lecture is imprecise} (\texttt{#1})\par\smallskip}{\smallskip\hrule\end{minipage}\par\medskip}
+% the audit box: the lecture's words against the exact analysis; it may break across pages
+\newenvironment{cpaudit}[1]{\par\cpneed{0.2\textheight}\medskip\hrule\smallskip\noindent\textbf{#1}\par\nobreak
+  \smallskip}{\par\smallskip\hrule\medskip}
 """
 
 _TEX_SPECIAL = {"\\": r"\textbackslash{}", "{": r"\{", "}": r"\}", "$": r"\$", "&": r"\&", "#": r"\#",
@@ -449,25 +611,33 @@ _TEX_RE = re.compile("|".join(re.escape(c) for c in _TEX_SPECIAL))
 
 
 def tex_prose(text: str) -> str:
-    """Prose for a LaTeX document: every special character escaped, lines allowed to break after
-    a slash.
+    """Plain text for a LaTeX document: every special character escaped, lines allowed to break
+    after a slash.
 
-    >>> tex_prose("limsup |v| <= D/k_p, 50% of x^2")
-    'limsup |v| <= D/\\\\allowbreak{}k\\\\_p, 50\\\\% of x\\\\textasciicircum{}2'
+    >>> tex_prose("50% of x_1/y")
+    '50\\\\% of x\\\\_1/\\\\allowbreak{}y'
     """
     escaped = _TEX_RE.sub(lambda m: _TEX_SPECIAL[m.group()], text)
     return escaped.replace("/", r"/\allowbreak{}")
 
 
-def tex_caption(title: str) -> str:
-    """A figure's mathtext title as LaTeX: its ``$...$`` kept as maths, the prose between escaped."""
-    parts = re.split(r"(\$[^$]*\$)", title)
-    return "".join(part if part.startswith("$") and part.endswith("$") and len(part) > 1 else tex_prose(part)
-                   for part in parts)
+def tex_text(prose: dict) -> str:
+    """Prose for LaTeX: the text escaped, the maths inline (scaled down if it is very wide)."""
+    return "".join(tex_prose(p["text"]) if "text" in p else r"\(\cpinline{" + p["latex"] + r"}\)"
+                   for p in prose["parts"])
 
 
-def _tex_id(cid: str) -> str:
-    return r"\texttt{" + tex_prose(cid).replace("-", r"-\allowbreak{}") + "}"
+def tex_heading(prose: dict) -> str:
+    """Prose for a LaTeX heading, which also goes to the contents and the PDF's bookmarks: the
+    maths typeset there and written plainly in the bookmarks."""
+    return "".join(tex_prose(p["text"]) if "text" in p else
+                   r"\texorpdfstring{\(" + p["latex"] + r"\)}{" + tex_prose(_plain_maths(p)) + "}"
+                   for p in prose["parts"])
+
+
+def _plain_maths(part: dict) -> str:
+    """A maths part in plain words for a PDF bookmark: its MathML's text, which is Unicode."""
+    return re.sub(r"<[^>]+>", "", part["mathml"]).replace("&#8289;", "").strip()
 
 
 def _tex_math(forms: dict) -> str:
@@ -482,100 +652,124 @@ def _tex_steps(steps: list, first: int = 1) -> list:
     if not steps:
         return []
     out = [r"\begin{enumerate}", rf"  \setcounter{{enumi}}{{{first - 1}}}"] if first > 1 else [r"\begin{enumerate}"]
-    out += [r"  \item " + tex_prose(s["text"]) + (" " + _tex_display(s["math"]) if s["math"] else "") for s in steps]
+    out += [r"  \item " + tex_text(s["text"]) + (" " + _tex_display(s["math"]) if s["math"] else "") for s in steps]
     return out + [r"\end{enumerate}"]
 
 
-def render_tex_claim(c: dict, level: str = "subsection", on_page: bool = False) -> str:
+def _tex_derivation(pieces: list) -> list:
+    out = []
+    for piece in pieces:
+        if piece[0] == "steps":
+            out += _tex_steps(piece[2], piece[1])
+        else:
+            before, name, after = _same_words(*piece[1:])
+            target = "topic-loop" if piece[3] == "loop" else "claim:" + piece[3]["id"]
+            named = tex_prose(name) if piece[3] == "loop" else r"\hyperref[" + target + "]{" + tex_prose(name) + "}"
+            out += [tex_prose(before) + named + tex_prose(after), ""]
+    return out
+
+
+def render_tex_claim(c: dict, level: str = "subsection", topic: dict | None = None, plan: dict | None = None) -> str:
     """One claim as a LaTeX fragment: statement, verdict, derivation, quantities, region, audit,
-    notes and references (what ``derive`` prints as text). ``on_page``: within its topic's section,
-    where the steps that close the loop stand once above."""
-    out = [rf"\{level}{{{_tex_id(c['id'])}}}", r"\label{claim:" + c["id"] + "}",
-           r"\emph{" + tex_prose(c["statement"]) + "}",
-           ""]
+    notes and references (what ``derive`` prints as text). On a topic's section (``topic`` and
+    ``plan`` given) the steps shown earlier on the page are not repeated."""
+    out = [r"\cpneed{0.25\textheight}", rf"\{level}{{{tex_prose(c['heading'])}\cpid{{{tex_prose(c['id'])}}}}}",
+           r"\label{claim:" + c["id"] + "}", r"\emph{" + tex_text(c["statement"]) + "}", ""]
     if _has_verdict(c):
-        out += [r"\textbf{Verdict:} " + ("passed" if c["passed"] else "FAILED") + ": " + tex_prose(verdict_text(c)) + ".",
-                ""]
-    first, steps, lead = _own_steps(c, on_page)
-    out += [r"\textbf{Derivation}"] + ([tex_prose(lead)] if lead else []) + _tex_steps(steps, first)
-    out += [r"\textbf{Quantities}", r"\begin{itemize}"]
+        out += [r"\textbf{" + tex_prose(verdict_line(c)) + "}", ""]
+    out += [r"\cphead{Derivation}"] + _tex_derivation((plan or derivations(None, [c]))[c["id"]])
+    stated = _stated(topic or {})
+    out += [r"\cphead{Quantities}", r"\begin{itemize}"]
     for q in c["quantities"]:
-        line = (r"  \item \texttt{" + tex_prose(q["name"]) + "}, derived: " + _tex_display(q["derived"]) +
-                "the lecture's form: " + _tex_display(q["claimed"]))
+        line = r"  \item \texttt{" + tex_prose(q["name"]) + "} " + _tex_display(q["derived"])
+        line += f"({tex_prose(stated)})" if q["same"] else tex_prose(stated) + ": " + _tex_display(q["claimed"])
         if "symbolic" in q:
-            line += tex_prose(f"Symbolic {q['symbolic']}; numeric {q['numeric']} (max error "
-                              f"{error_bound(q['max_error'])}, tolerance {q['tolerance']:g}).")
+            line += " " + tex_prose(quantity_check(q).capitalize()) + "."
         out.append(line)
     out.append(r"\end{itemize}")
     region = _tex_math(c["region"]) if c["region"] else "every value the symbols' assumptions allow"
     draws = ", ".join(f"{_tex_math(p['math'])} in [{lo}, {hi}]" for p, lo, hi in _ranges(c))
     out += [r"\textbf{Admissible region:} " + region + ". Draws from " + draws + ".", ""]
     if c["audit"]:
-        out += _tex_audit(c)
-    out += [r"\emph{Note.} " + tex_prose(n) + "\n" for n in c["notes"]]
+        out += _tex_audit(c, _audit_name(topic))
+    out += [r"\emph{Note.} " + tex_text(n) + "\n" for n in c["notes"]]
     if c["references"]:
         out += [r"\textbf{References:} " + tex_prose("; ".join(c["references"])), ""]
     return "\n".join(out) + "\n"
 
 
-def _tex_audit(c: dict) -> list:
-    out = [r"\begin{cpaudit}{" + tex_prose(c["id"]) + "}", r"\begin{itemize}"]
+def _tex_audit(c: dict, title: str, link: bool = False) -> list:
+    name = (r"\hyperref[claim:" + c["id"] + "]{" + tex_prose(c["heading"]) + "}") if link else tex_prose(c["heading"])
+    out = [r"\begin{cpaudit}{" + tex_prose(title) + ": " + name + "}", r"\begin{itemize}"]
     for a in c["audit"]:
-        out.append(r"  \item \emph{" + tex_prose(a["reading"]) + "}: the lecture " + _tex_display(a["lecture"]) +
-                   "the exact analysis " + _tex_display(a["exact"]) + r"\textbf{" + _holds(a["holds"]) + "} (" +
-                   tex_prose(a["explanation"]) + ").")
+        shown = "; ".join(tex_text(s["label"]) + ": " + _tex_math(s["math"]) for s in a["shown"])
+        out.append(r"  \item \emph{" + tex_text(a["reading"]) + "}. " + shown + r". \textbf{" + _holds(a["holds"]) +
+                   ":} " + tex_text(a["explanation"]) + ".")
     return out + [r"\end{itemize}", r"\end{cpaudit}", ""]
 
 
 def _tex_loop(loop: dict) -> list:
-    out = [r"\textbf{" + tex_prose(_heading(loop["plant_name"])) + r"} under the \textbf{" +
-           tex_prose(loop["law_name"]) + "}"] + _tex_steps(loop["steps"])
-    out += [r"\textbf{Closed loop}"] + [_tex_display(e) for e in loop["closed"]]
+    out = [r"\textbf{" + tex_text(_capitalised(loop["plant_name"])) + r"} under the \textbf{" +
+           tex_text(loop["law_name"]) + "}"] + _tex_steps(loop["steps"])
+    out += [r"\cphead{Closed loop}"] + [_tex_display(e) for e in loop["closed"]]
     if loop["solvable"]:
         out.append("solvable when " + _tex_math(loop["solvable"]))
     return out + [""]
 
 
-def render_tex_topic(topic: dict) -> str:
-    out = [r"\section{" + tex_prose(topic["slug"]) + "}", r"\label{topic:" + topic["slug"] + "}",
-           r"\textbf{" + tex_prose(topic["title"]) + "}", ""]
-    out += [tex_prose(" ".join(p.split())) + "\n" for p in topic["text"].split("\n\n") if p.strip()]
-    out += [r"\subsection*{The loop}"] + _tex_loop_all(topic)
+def render_tex_topic(topic: dict, part: dict | None = None) -> str:
+    """A topic as a section of the LaTeX document; ``part``, the heading of the lecture's section
+    it opens, goes first, kept on the page with the topic's own heading."""
+    out = [r"\cpfloatbarrier", r"\cpneed{0.4\textheight}" if part else r"\cpneed{0.3\textheight}"]
+    if part:
+        out += [r"\part*{" + tex_heading(part) + "}", r"\addcontentsline{toc}{part}{" + tex_heading(part) + "}",
+                r"\nopagebreak"]
+    out += [r"\section[" + tex_heading(topic["title"]) + "]{" + tex_heading(topic["title"]) + r"\cpid{" +
+            tex_prose(topic["slug"]) + "}}", r"\label{topic:" + topic["slug"] + "}"]
+    if topic["lede"]:
+        out += [r"\emph{" + tex_text(topic["lede"]) + "}", ""]
+    out += [tex_text(p) + "\n" for p in topic["text"]]
+    out += [r"\cpneed{0.2\textheight}", r"\subsection*{The loop}"] + [line for loop in _loops(topic)
+                                                                       for line in _tex_loop(loop)]
+    # the figures float from here, near the top of the topic, so that they find a place inside it
+    # (the barrier that opens the next topic puts out any still waiting, before that topic begins)
+    for k, f in enumerate(topic["figures"], 1):
+        caption = tex_text(f["title"]) + "." + (" " + tex_text(f["caption"]) if f["caption"] else "")
+        out += [r"\begin{figure}[tbp]", r"\centering", r"\includegraphics[width=0.92\linewidth]{figures/" + f["file"] +
+                ".pdf}", r"\caption{" + caption + r"}\label{figure:" + f["file"] + "}", r"\end{figure}", ""]
+    plan = derivations(topic, topic["claims"])
     for c in topic["claims"]:
-        out.append(render_tex_claim(c, on_page=True))
-    for f in topic["figures"]:
-        out += [r"\begin{figure}[htbp]", r"\centering", r"\includegraphics[width=0.8\linewidth]{figures/" + f["file"] +
-                ".pdf}", r"\caption{" + tex_caption(f["title"]) + "}", r"\end{figure}", ""]
+        out.append(render_tex_claim(c, topic=topic, plan=plan))
     return "\n".join(out) + "\n"
-
-
-def _tex_loop_all(topic: dict) -> list:
-    return [line for loop in _loops(topic) for line in _tex_loop(loop)]
 
 
 def render_tex_document(data: dict) -> str:
     out = [r"\input{preamble}", r"\title{" + tex_prose(data["settings"]["title"]) + "}",
            r"\author{built by \texttt{controlproofs notes}}", r"\date{}", r"\begin{document}", r"\maketitle",
-           r"\tableofcontents", r"\clearpage", r"\section*{The claims}", r"\addcontentsline{toc}{section}{The claims}",
-           r"\begin{longtable}{@{}>{\raggedright}p{0.29\linewidth}>{\raggedright}p{0.41\linewidth}p{0.1\linewidth}"
-           r"p{0.1\linewidth}@{}}", r"\toprule claim & statement & symbolic & numeric \\ \midrule \endhead"]
+           tex_prose(_intro(data)), "", r"\tableofcontents", r"\clearpage", r"\section*{The claims}",
+           r"\addcontentsline{toc}{section}{The claims}",
+           r"\begin{longtable}{@{}>{\raggedright}p{0.27\linewidth}>{\raggedright}p{0.5\linewidth}"
+           r">{\raggedright\arraybackslash}p{0.17\linewidth}@{}}", r"\toprule claim & statement & verdict \\ \midrule \endhead"]
     for t in data["topics"]:
         for c in t["claims"]:
-            link = r"\hyperref[claim:" + c["id"] + "]{" + _tex_id(c["id"]) + "}"
-            out.append(" & ".join([link, tex_prose(c["statement"]), c["symbolic"], c["numeric"]["status"]]) + r" \\")
-    out += [r"\bottomrule", r"\end{longtable}", r"\section*{Where the lecture is imprecise}",
-            r"\addcontentsline{toc}{section}{Where the lecture is imprecise}"]
-    for _, c in all_audits(data):
-        out += _tex_audit(c)
+            link = r"\hyperref[claim:" + c["id"] + "]{" + tex_prose(c["heading"]) + "}"
+            short = verdict_word(c)
+            out.append(" & ".join([link + r" \newline {\footnotesize\texttt{" + tex_prose(c["id"]) + "}}",
+                                   tex_text(c["statement"]), short]) + r" \\")
+    out += [r"\bottomrule", r"\end{longtable}"]
+    audits = all_audits(data)
+    if audits:
+        out += [r"\section*{" + audits_title(data) + "}", r"\addcontentsline{toc}{section}{" + audits_title(data) + "}"]
+        for t, c in audits:
+            out += _tex_audit(c, t["title"]["plain"], link=True)
     out += [r"\section*{Build settings}", r"\begin{itemize}"] + [r"  \item " + tex_prose(line)
                                                                   for line in _settings_lines(data["settings"])]
     out += [r"\end{itemize}", r"\clearpage"]
     section = None
     for t in data["topics"]:
-        if t["section"] and t["section"] != section:
-            section = t["section"]
-            out.append(r"\part*{" + tex_prose(section) + "}")
-        out.append(render_tex_topic(t))
+        opens = t["section"] if t["section"] and t["section"] != section else None
+        section = t["section"] or section
+        out.append(render_tex_topic(t, opens))
     out.append(r"\end{document}")
     return "\n".join(out) + "\n"
 
@@ -590,22 +784,41 @@ def _cell(kind: str, source: str, number: int) -> dict:
     return cell
 
 
+#: The code of a notebook's figure cell: the figure shown as an image (SVG), whatever the
+#: notebook's matplotlib backend.
+FIGURE_CELL = "show(plot_figure(cp.get_figure({name!r}), titled=False))"
+FIGURE_SETUP = """from IPython.display import SVG
+
+from controlproofs.plotting import figure_bytes, plot_figure
+
+
+def show(fig):
+    \"\"\"A figure as the image a notebook shows and saves.\"\"\"
+    return SVG(figure_bytes(fig, "svg"))"""
+
+
 def render_notebook(topic: dict, settings: dict) -> str:
     """A notebook (nbformat 4.5) whose cells rebuild the topic's derivations and run their checks
-    with the public API, and draw its figures. Saved without outputs."""
+    with the public API, and draw its figures as images. Saved without outputs."""
     seed, draws = settings["seed"], settings["draws"]
-    cells = [("markdown", f"# {md_prose(topic['slug'])}: {md_prose(topic['title'])}\n\n" +
-              "\n\n".join(md_prose(" ".join(p.split())) for p in topic["text"].split("\n\n") if p.strip())),
+    head = [f"# {md_text(topic['title'])}", f"`{topic['slug']}`"]
+    if topic["lede"]:
+        head.append(f"*{md_text(topic['lede'])}*")
+    head += [md_text(p) for p in topic["text"]]
+    cells = [("markdown", "\n\n".join(head)),
              ("code", "import controlproofs as cp" + "".join(
                  f"\ncp.add_derivations({folder!r})  # as given to controlproofs notes --derivations"
                  for folder in settings.get("derivations", ())))]
     for c in topic["claims"]:
-        cells += [("markdown", f"## `{c['id']}`\n\n> {md_prose(c['statement'])}"),
+        cells += [("markdown", f"## {md_prose(c['heading'])}\n\n`{c['id']}`\n\n> {md_text(c['statement'])}"),
                   ("code", f"claim = cp.get_claim({c['id']!r})\nclaim"),
                   ("code", f"verdict = cp.check_claim(claim, seed={seed}, draws={draws})\nverdict")]
     if topic["figures"]:
-        cells.append(("code", "from controlproofs.plotting import plot_figure"))
-        cells += [("code", f"plot_figure(cp.get_figure({f['name']!r}))") for f in topic["figures"]]
+        cells.append(("markdown", "## Figures"))
+        cells.append(("code", FIGURE_SETUP))
+        for k, f in enumerate(topic["figures"], 1):
+            cells += [("markdown", f"**Figure {k}.** {md_text(f['title'])}."),
+                      ("code", FIGURE_CELL.format(name=f["name"]))]
     notebook = {"cells": [_cell(kind, source, i) for i, (kind, source) in enumerate(cells, 1)],
                 "metadata": {"kernelspec": {"display_name": "Python 3", "language": "python", "name": "python3"},
                              "language_info": {"name": "python"}},

@@ -44,8 +44,24 @@ def wrap_title(text: str, width: int = 60) -> str:
     return "\n".join(lines)
 
 
+_TITLED = {"on": True}
+
+
+def mathtext(text: str) -> str:
+    """Prose with maths between dollars (:mod:`controlproofs.prose`) as matplotlib mathtext:
+    each piece of maths in LaTeX.
+
+    >>> mathtext("PD under $d = D sin(omega t)$")
+    'PD under $d = D \\\\sin{\\\\left(\\\\omega t \\\\right)}$'
+    """
+    from .prose import forms
+
+    return "".join(p["text"] if "text" in p else f"${p['latex']}$" for p in forms(text)["parts"])
+
+
 def _title(ax, text: str, width: int = 60) -> None:
-    ax.set_title(wrap_title(text, width), fontsize=9)
+    if _TITLED["on"]:
+        ax.set_title(wrap_title(mathtext(text), width), fontsize=9)
 
 
 def _start(traj, x: str, y: str) -> str:
@@ -143,16 +159,33 @@ def plot_lines(data: LinePlot) -> Figure:
     return fig
 
 
-def plot_figure(data) -> Figure:
-    """Draw any figure data by its type."""
+def plot_figure(data, titled: bool = True) -> Figure:
+    """Draw any figure data by its type; ``titled=False`` leaves the title out (the notes print
+    it as the caption).
+
+    >>> import controlproofs as cp
+    >>> fig = plot_figure(cp.get_figure("double-integrator/relay"))
+    >>> fig.axes[0].get_xlabel()
+    '$x_{1}$'
+    """
     drawers = {PhasePortrait: plot_phase_portrait, TimeResponses: plot_time_responses, ErrorSweep: plot_error_sweep,
                PoleLocus: plot_pole_locus, LinePlot: plot_lines}
-    return drawers[type(data)](data)
+    import matplotlib
+
+    _TITLED["on"] = titled
+    try:
+        with matplotlib.rc_context({"path.simplify": False}):  # paths take the setting when made
+            return drawers[type(data)](data)
+    finally:
+        _TITLED["on"] = True
 
 
 #: Settings that make a saved figure a function of its data alone: fixed SVG ids and no dates
 #: or versions in the files.
-REPRODUCIBLE = {"svg.hashsalt": "controlproofs", "svg.id": "figure", "svg.fonttype": "path", "pdf.compression": 6}
+#: Paths are not simplified: which points simplification drops depends on round-off, and the
+#: notes compare figures point by point (:func:`controlproofs.notes_folder.same_figure`).
+REPRODUCIBLE = {"svg.hashsalt": "controlproofs", "svg.id": "figure", "svg.fonttype": "path", "pdf.compression": 6,
+                "path.simplify": False}
 _NO_METADATA = {"svg": {"Date": None, "Creator": None}, "pdf": {"CreationDate": None, "Creator": None, "Producer": None},
                 "png": {"Software": None}}
 

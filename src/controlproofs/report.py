@@ -18,6 +18,7 @@ from .analysis.conditions import describe
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import DerivationError, InputError
 from .limits import LimitError
+from .prose import plain as plain_prose
 from .registry import claim_ids, get_claim, resolve
 from .typeset import latex
 
@@ -60,16 +61,17 @@ def derivation_dict(claim: Claim) -> dict:
     """``{"id", "statement", "steps": [{"text", "latex", "expr"}], "quantities", ...}`` for ``derive``."""
     return {
         "id": claim.id,
-        "statement": claim.statement,
-        "steps": [{"text": s.text, "latex": latex(s.expr) if s.expr is not None else "",
+        "statement": plain_prose(claim.statement),
+        "steps": [{"text": plain_prose(s.text), "latex": latex(s.expr) if s.expr is not None else "",
                    "expr": str(s.expr) if s.expr is not None else None,
                    "plain": plain(s.expr) if s.expr is not None else ""} for s in claim.steps],
         "quantities": {q.name: str(q.derived) for q in claim.quantities},
         "claimed": {q.name: str(q.claimed) for q in claim.quantities},
         "region": describe(claim.region),
-        "audit": [{"reading": a.reading, "lecture": str(a.lecture), "exact": str(a.exact), "holds": a.holds,
-                   "explanation": a.explanation} for a in claim.audit],
-        "notes": list(claim.notes),
+        "audit": [{"reading": plain_prose(a.reading), "lecture": str(a.lecture), "exact": str(a.exact),
+                   "labels": [plain_prose(x) for x in a.labels], "holds": a.holds,
+                   "explanation": plain_prose(a.explanation)} for a in claim.audit],
+        "notes": [plain_prose(n) for n in claim.notes],
         "references": list(claim.references),
     }
 
@@ -79,7 +81,7 @@ def verdict_dict(verdict: Verdict) -> dict:
     n = verdict.numeric
     return {
         "id": verdict.claim.id,
-        "statement": verdict.claim.statement,
+        "statement": plain_prose(verdict.claim.statement),
         "quantities": {q.name: str(q.derived) for q in verdict.quantities},
         "symbolic": verdict.symbolic.value,
         "numeric": {"status": n.status.value, "max_error": _number(n.max_error), "tolerance": n.tolerance,
@@ -201,47 +203,83 @@ def math_forms(expr) -> dict:
     ``display`` (LaTeX broken to fit a page) and ``mathml`` (a ``<math>`` element's content)."""
     from .typeset import mathml_body, tex_display
 
+    if isinstance(expr, (tuple, list, sp.Tuple)) and len(expr) == 1:
+        return math_forms(expr[0])
+    if isinstance(expr, (tuple, list, sp.Tuple)):
+        # several equations side by side, as a lecture writes them: no brackets, no trailing comma
+        rows = [math_forms(e) for e in expr]
+        return {"plain": "; ".join(r["plain"] for r in rows), "latex": r",\quad ".join(r["latex"] for r in rows),
+                "display": r",\quad ".join(r["display"] for r in rows),
+                "mathml": '<mo separator="true">,</mo><mspace width="1em"/>'.join(
+                    f"<mrow>{r['mathml']}</mrow>" for r in rows)}
     expr = sp.sympify(expr)
     return {"plain": plain(expr), "latex": latex(expr), "display": tex_display(expr), "mathml": mathml_body(expr)}
 
 
 def loop_dict(loop) -> dict:
     """The plant, the law, the steps that close the loop and the closed loop, typeset."""
-    return {"name": loop.name, "plant_name": loop.plant.name, "law_name": loop.law.name,
+    from .prose import forms
+
+    return {"name": loop.name, "plant_name": forms(loop.plant.name), "law_name": forms(loop.law.name),
             "steps": [_step_forms(s) for s in loop.steps],
             "closed": [math_forms(e) for e in loop.equations()],
             "solvable": None if loop.solvable == sp.true else math_forms(loop.solvable)}
 
 
 def _step_forms(step) -> dict:
-    return {"text": step.text, "math": None if step.expr is None else math_forms(step.expr)}
+    from .prose import forms
+
+    return {"text": forms(step.text), "math": None if step.expr is None else math_forms(step.expr)}
+
+
+def heading(cid: str) -> str:
+    """A claim's heading in words, from the last part of its id: ``first-order/pd/ultimate-bound``
+    is "Ultimate bound".
+
+    >>> heading("first-order/pd/ultimate-bound")
+    'Ultimate bound'
+    """
+    words = cid.rsplit("/", 1)[-1].replace("-", " ").replace("_", " ").strip()
+    return words[:1].upper() + words[1:]
 
 
 def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
     """Everything a page of the notes shows of one claim: its derivation typeset
-    (:func:`math_forms`) and ``verdict``, a :func:`verdict_dict` (left out when None, as in
-    ``derive``). Plain data, so that the pages are rendered (and cached) without SymPy."""
+    (:func:`math_forms`, prose by :func:`controlproofs.prose.forms`) and ``verdict``, a
+    :func:`verdict_dict` (left out when None, as in ``derive``). Plain data, so that the pages are
+    rendered (and cached) without SymPy."""
+    from .prose import forms
+
+    where = f"{claim.id}"
+    quantities = []
+    for q in claim.quantities:
+        derived, claimed = math_forms(q.derived), math_forms(q.claimed)
+        quantities.append({"name": q.name, "derived": derived, "claimed": claimed,
+                           "same": derived["latex"] == claimed["latex"]})
     out = {
         "id": claim.id,
-        "statement": claim.statement,
+        "heading": heading(claim.id),
+        "statement": forms(claim.statement, f"{where}: statement"),
         "loop": loop_dict(claim.loop),
         "steps": [_step_forms(s) for s in claim.steps],
         # how many of the steps close the loop (a topic page shows those once, above its claims)
         "loop_steps": len(claim.loop.steps) if claim.steps[:len(claim.loop.steps)] == tuple(claim.loop.steps) else 0,
-        "quantities": [{"name": q.name, "derived": math_forms(q.derived), "claimed": math_forms(q.claimed)}
-                       for q in claim.quantities],
+        "quantities": quantities,
         "region": None if claim.region == sp.true else math_forms(claim.region),
         "parameters": [{"name": p.name, "math": math_forms(p.symbol), "low": p.low, "high": p.high}
                        for p in claim.parameters],
-        "audit": [{"reading": a.reading, "lecture": math_forms(a.lecture), "exact": math_forms(a.exact),
-                   "holds": a.holds, "explanation": a.explanation} for a in claim.audit],
-        "notes": list(claim.notes),
+        "audit": [{"reading": forms(a.reading, f"{where}: audit"),
+                   "shown": [{"label": forms(label), "math": math_forms(e)}
+                             for label, e in zip(a.labels, (a.lecture, a.exact))],
+                   "holds": a.holds, "explanation": forms(a.explanation, f"{where}: audit")} for a in claim.audit],
+        "notes": [forms(n, f"{where}: note") for n in claim.notes],
         "references": list(claim.references),
     }
     if verdict is not None:
         details = {q["name"]: q for q in verdict["details"]}
         for q in out["quantities"]:
-            q.update({k: details[q["name"]][k] for k in ("symbolic", "symbolic_reason", "numeric", "max_error",
-                                                           "tolerance", "samples")})
-        out.update(symbolic=verdict["symbolic"], numeric=verdict["numeric"], passed=verdict["passed"])
+            q.update({k: details[q["name"]][k] for k in ("symbolic", "numeric", "tolerance", "samples")})
+        out.update(symbolic=verdict["symbolic"], numeric={k: verdict["numeric"][k] for k in
+                                                          ("status", "tolerance", "draws", "seed")},
+                   passed=verdict["passed"])
     return out

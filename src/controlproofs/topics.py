@@ -15,10 +15,31 @@ from .portraits import figure_modules
 from .registry import claim_ids, module_of
 
 
+def split_title(line: str) -> tuple:
+    """A docstring's first line as ``(title, lede)``: the words before the first colon outside
+    maths, and what follows it (the law, a one-line summary), without the closing full stop.
+
+    >>> split_title("Proportional control of the first-order plant: $u_fb = -k_p v$.")
+    ('Proportional control of the first-order plant', '$u_fb = -k_p v$')
+    >>> split_title("The relay $u = -k sign(x1)$.")
+    ('The relay $u = -k sign(x1)$', '')
+    """
+    line = line.strip().rstrip(".")
+    in_maths = False
+    for i, ch in enumerate(line):
+        if ch == "$":
+            in_maths = not in_maths
+        elif ch == ":" and not in_maths and line[i + 1:i + 2] in (" ", ""):
+            return line[:i].strip(), line[i + 1:].strip()
+    return line, ""
+
+
 def topics() -> list:
     """The topics in lecture order, one per derivation module with a claim or a figure:
-    ``{"slug", "module", "title", "text", "section", "claims", "figures"}``. The slug is what the
-    module's claim ids share (``first-order/pd``); the title and text are the module's docstring;
+    ``{"slug", "module", "title", "lede", "text", "lecture", "section", "claims", "figures"}``. The
+    slug is what the module's claim ids share (``first-order/pd``); the title, lede and text come
+    from the module's docstring (:func:`split_title`, prose with maths between dollars);
+    ``lecture`` says whether the topic is the lecture's or one's own;
     ``section`` is the section the topic opens (the package's ``SECTIONS``, or a module's own
     ``SECTION``), or None."""
     ids = claim_ids()
@@ -43,9 +64,10 @@ def topics() -> list:
         else:
             common = parts[0] if parts else [name.rsplit(".", 1)[-1].replace("_", "-")]
         doc = inspect.getdoc(module) or name.rsplit(".", 1)[-1]
-        title, _, text = doc.partition("\n\n")
-        out.append({"slug": "/".join(common) or name.rsplit(".", 1)[-1], "module": name, "title": " ".join(title.split()),
-                    "text": text.strip(),
+        first, _, text = doc.partition("\n\n")
+        title, lede = split_title(" ".join(first.split()))
+        out.append({"slug": "/".join(common) or name.rsplit(".", 1)[-1], "module": name, "title": title, "lede": lede,
+                    "text": text.strip(), "lecture": name.startswith(LECTURE_PACKAGE + "."),
                     "section": getattr(module, "SECTION", None) or sections.get(name),
                     "claims": mine, "figures": drawn})
     return out

@@ -10,12 +10,11 @@ the first name it hands out in an IPython session.
 
 from __future__ import annotations
 
-import sympy as sp
-
 from .answers.judge import AnswerVerdict
 from .claims import Claim, Verdict
-from .pages import render_answer_html, render_claim_html, render_claim_latex_cell, render_verdict_html
-from .report import claim_notes, verdict_dict
+from .pages import md_text, render_answer_html, render_claim_html, render_claim_latex_cell, render_verdict_html
+from .prose import forms
+from .report import claim_notes, math_forms, verdict_dict
 from .typeset import latex
 
 
@@ -32,9 +31,10 @@ def claim_latex(claim: Claim) -> str:
 
 
 def claim_markdown(claim: Claim) -> str:
-    lines = [f"**{claim.id}**: {claim.statement}", ""]
-    lines += [f"1. {s.text} ${sp.latex(s.expr)}$" if s.expr is not None else f"1. {s.text}" for s in claim.steps]
-    lines += [f"- `{q.name}` = ${sp.latex(q.derived)}$" for q in claim.quantities]
+    lines = [f"**{claim.id}**: {md_text(forms(claim.statement))}", ""]
+    lines += [f"1. {md_text(forms(s.text))} ${math_forms(s.expr)['latex']}$" if s.expr is not None else f"1. {md_text(forms(s.text))}"
+              for s in claim.steps]
+    lines += [f"- `{q.name}` = ${latex(q.derived)}$" for q in claim.quantities]
     return "\n".join(lines)
 
 
