@@ -17,7 +17,7 @@ import pytest
 from controlproofs import cli, notes, notes_folder, pages
 from controlproofs.prose import forms
 from controlproofs.registry import find_claims
-from controlproofs.topics import topics
+from controlproofs.outline import topics
 
 TEXT_FORMATS = "md,html,tex,ipynb"
 ROOT = Path(__file__).resolve().parent.parent

@@ -44,7 +44,7 @@ def _curves(ax):
 @pytest.mark.parametrize("name", figure_names())
 def test_every_figure_is_titled_labelled_typeset_and_has_a_legend_for_several_curves(name):
     from controlproofs.plotting import plot_figure
-    from controlproofs.topics import topics
+    from controlproofs.outline import topics
 
     fig = plot_figure(get_figure(name))
     ax = fig.axes[0]
@@ -63,7 +63,7 @@ def test_every_figure_is_titled_labelled_typeset_and_has_a_legend_for_several_cu
 
 
 def test_every_topic_has_a_figure():
-    from controlproofs.topics import topics
+    from controlproofs.outline import topics
 
     assert all(t["figures"] for t in topics())
 

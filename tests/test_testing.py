@@ -80,3 +80,15 @@ def test_the_readme_example_runs():
     code = section[section.index("```python") + len("```python"):]
     code = code[:code.index("```")]
     exec(compile(code, "README.md", "exec"), {})
+
+
+def test_a_hurwitz_mistake_is_shown_where_the_conditions_part_whatever_symbols_the_boundary_names():
+    """The boundary of the conditions names some symbols only (here the gains): the others take
+    values too, so the counterexample's roots can be computed (it raised TypeError before)."""
+    import sympy as sp
+
+    from controlproofs.testing import assert_hurwitz
+
+    symbols = {n: sp.Symbol(n, positive=True) for n in ("J", "b", "K")} | {n: sp.Symbol(n, real=True) for n in ("k_p", "k_i")}
+    with pytest.raises(AssertionError, match=r"is not .*\n.*derived.*\n  at J=.*the roots are"):
+        assert_hurwitz("J*s**2 + K*k_p*s + K*k_i", "(k_i > 0) & (b + K*k_p > 0)", symbols=symbols)

@@ -57,7 +57,7 @@ _EXPORTS = {
                    "pole_locus", "steady_amplitude", "time_responses",),
     ".registry": ("add_derivations", "all_claims", "claim", "claim_ids", "find_claims", "get_claim",),
     ".prose": ("ProseError", "maths",),
-    ".topics": ("topics",),
+    ".outline": ("topics",),
     ".simulation": ("Trajectory", "simulate", "simulate_fixed_step", "simulate_loop", "simulate_switching",
                     "simulate_unsolved",),
     ".symbolic": ("Comparison", "Symbolic",),

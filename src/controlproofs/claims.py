@@ -40,6 +40,17 @@ class Parameter:
     Admissibility is the symbol's assumptions (``positive``) and the claim's ``region``; the box
     only says where draws are taken and may reach outside the region's interesting part (a
     Hurwitz claim draws negative gains too).
+
+    Examples
+    --------
+    A gain drawn from ``[1, 4]``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k_p = sp.Symbol("k_p", positive=True)
+    >>> p = cp.Parameter(k_p, 1.0, 4.0)
+    >>> p.name, p.low, p.high
+    ('k_p', 1.0, 4.0)
     """
 
     symbol: sp.Symbol
@@ -77,7 +88,19 @@ class Quantity:
 def quantity(name: str, derived: sp.Basic, claimed: str, check: NumericCheck | None = None,
              comparison: Comparison = Comparison.EXPRESSION, given: sp.Basic = sp.true,
              series: tuple | None = None) -> dict:
-    """A quantity for :func:`make_claim`, by keyword; ``series=(tau, 2)`` states it to ``O(tau**2)``."""
+    """A quantity for :func:`make_claim`, by keyword; ``series=(tau, 2)`` states it to ``O(tau**2)``.
+
+    Examples
+    --------
+    A quantity given by keyword, here a root stated to first order in ``tau``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> tau = sp.Symbol("tau", positive=True)
+    >>> q = cp.quantity("fast", -1 / tau, "-1/tau", cp.EigenvalueSeries(tau, "fast", 1), series=(tau, 1))
+    >>> q
+    {'name': 'fast', 'derived': -1/tau, 'claimed': '-1/tau', 'check': EigenvalueSeries(small=tau, branch='fast', order=1, tolerance=0.2), 'comparison': <Comparison.SERIES: 'equal as series to the stated order'>, 'given': True, 'small': tau, 'order': 1}
+    """
     small, order = series if series else (None, None)
     if series:
         comparison = Comparison.SERIES
@@ -104,6 +127,20 @@ class Claim:
         The proof, in order.
     region : SymPy boolean
         The admissible range beyond the symbols' assumptions (``k_d > -1``).
+
+    Examples
+    --------
+    A claim of the lecture, as the registry builds it:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/p/constant-disturbance")
+    >>> claim.statement
+    'a constant $d$ is not rejected: $v -> d/k_p$'
+    >>> [(q.name, q.derived, q.claimed) for q in claim.quantities]
+    [('v_inf', d/k_p, d/k_p)]
+    >>> [p.name for p in claim.parameters]
+    ['k_p', 'd']
     """
 
     id: str
@@ -209,6 +246,23 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     The statement, the notes and the audit's readings are prose with maths between dollars
     (:mod:`controlproofs.prose`): ``"the bound is $D/k_p$, tight"``. Each is read here, so that
     maths that cannot be read stops the derivation with its text, not the notes build later.
+
+    Examples
+    --------
+    A claim of one's own: a statement, the loop, and each quantity with how it is checked:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> rest = cp.derive_equilibrium(loop)
+    >>> mine = cp.make_claim("mine/integrator/rest", "a constant $d$ leaves $x -> d/k$", loop, results=[rest],
+    ...                      parameters=[cp.Parameter(k, 0.5, 2.0), cp.Parameter(d, -1.0, 1.0)],
+    ...                      quantities=[("x_inf", rest["x"], "d/k", cp.FinalValue(x))])
+    ...
+    >>> cp.check_claim(mine, draws=2).passed
+    True
     """
     from .prose import check
 
@@ -250,7 +304,20 @@ class QuantityVerdict:
 
 @dataclass(frozen=True)
 class Verdict:
-    """The outcome of checking one claim (and any answers given for its quantities)."""
+    """The outcome of checking one claim (and any answers given for its quantities).
+
+    Examples
+    --------
+    The verdict on a claim, with the seed its draws came from:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> verdict = cp.check_claim(cp.get_claim("first-order/p/constant-disturbance"), draws=2)
+    >>> verdict.passed, verdict.seed, verdict.draws
+    (True, 0, 2)
+    >>> [(q.name, q.symbolic.status.value, q.numeric.status.value) for q in verdict.quantities]
+    [('v_inf', 'proved', 'passed')]
+    """
 
     claim: Claim
     quantities: tuple
@@ -316,6 +383,16 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     InputError
         On a fixed value outside the admissible range or of an unknown name, an unknown quantity
         or a bad expression; all of them before any work is done.
+
+    Examples
+    --------
+    Check a claim symbolically and by simulation at seeded random draws:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> verdict = cp.check_claim(cp.get_claim("first-order/p/closed-loop"), seed=1, draws=2)
+    >>> verdict.passed, verdict.seed
+    (True, 1)
     """
     if not isinstance(claim, Claim):
         raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")

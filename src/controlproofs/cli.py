@@ -164,8 +164,9 @@ def _parser() -> argparse.ArgumentParser:
     no.add_argument("--out", default="docs/notes", help="the notes folder, replaced as a whole (default docs/notes)")
     no.add_argument("--format", default=None, metavar="LIST",
                     help="comma-separated formats from md, html, tex, pdf, ipynb (default: all)")
-    no.add_argument("--check", action="store_true", help="build into a temporary folder and compare with --out: "
-                    "exit 1 listing the files that differ (the PDF is not compared)")
+    no.add_argument("--check", action="store_true", help="build afresh and compare with --out: exit 1 listing the "
+                    "files that differ (the PDF is not compared, figures within a tolerance far below what can be "
+                    "seen, so another machine's last digits never decide)")
     no.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     no.add_argument("--seed", type=int, default=0, help="seed of the checks' parameter draws (default 0)")
     no.add_argument("--draws", type=int, default=5, help="parameter draws per claim (default 5)")

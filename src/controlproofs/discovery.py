@@ -73,6 +73,20 @@ def add_derivations(folder, lecture: bool = True) -> None:
     ------
     InputError
         When ``folder`` is not a readable folder of Python files.
+
+    Examples
+    --------
+    Load one's own derivations from a folder (``cp.add_derivations("my_course/")``); a path that is
+    no folder is refused:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> try:
+    ...     cp.add_derivations("/no/such/folder")
+    ... except cp.InputError as err:
+    ...     print(err)
+    ...
+    --derivations '/no/such/folder': not a folder
     """
     path = Path(folder).expanduser()
     if not path.is_dir():

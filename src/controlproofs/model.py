@@ -29,7 +29,18 @@ t = sp.Symbol("t", real=True)
 
 @dataclass(frozen=True)
 class Step:
-    """One step of a proof: a sentence and, optionally, the expression it produced."""
+    """One step of a proof: a sentence and, optionally, the expression it produced.
+
+    Examples
+    --------
+    One step of a derivation: a sentence, with its maths between dollars, and a display:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> step = cp.Step("Solve for $x$:", sp.Eq(sp.Symbol("x"), 2))
+    >>> step.text, step.expr
+    ('Solve for $x$:', Eq(x, 2))
+    """
 
     text: str
     expr: sp.Basic | None = None
@@ -93,6 +104,19 @@ class Plant:
         output). None declared: the states are what is measured.
     steps : tuple of Step
         How the plant was made (a realisation, an interconnection), shown before the loop's.
+
+    Examples
+    --------
+    The double integrator, with its input and disturbance:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> plant.states, plant.rhs
+    ((x1, x2), (x2, d + u))
+    >>> plant.equations()
+    (Eq(x1_dot, x2), Eq(x2_dot, d + u))
     """
 
     states: tuple
@@ -161,6 +185,18 @@ class Law:
         as parameters), and inputs of its transfer functions.
     steps : tuple of Step
         How the law was made (a compensator's realisation), shown after the law.
+
+    Examples
+    --------
+    A proportional law with its gain:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x = sp.Symbol("x", real=True)
+    >>> k = sp.Symbol("k", positive=True)
+    >>> law = cp.Law(-k * x, (k,), name="P law")
+    >>> law.control, law.parameters
+    (-k*x, (k,))
     """
 
     control: sp.Expr
@@ -181,6 +217,20 @@ class ClosedLoop:
     none. ``steps`` are the moves that built it. ``plant`` and ``law`` are kept so that a numeric
     check can evaluate the loop without the symbolic solution. ``outputs`` are the plant's outputs
     along the loop (in the states, ``d`` and the references), ``inputs`` the law's references.
+
+    Examples
+    --------
+    A plant closed by a law, by substitution:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> loop.states, loop.rhs
+    ((x,), (d - k*x,))
+    >>> loop.equations()
+    (Eq(x_dot, d - k*x),)
     """
 
     states: tuple

@@ -161,7 +161,7 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
     cached = _load_cached(cache)
     if cached is not None:
         return cached
-    from .topics import topics
+    from .outline import topics
     from .executor import parallel_map
 
     found = topics()

@@ -21,7 +21,18 @@ _FIGURES: dict = {}
 
 @dataclass(frozen=True)
 class PhasePortrait:
-    """Trajectories in the plane of two states, with curves to draw beside them (a surface)."""
+    """Trajectories in the plane of two states, with curves to draw beside them (a surface).
+
+    Examples
+    --------
+    The data of a phase portrait:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> portrait = cp.get_figure("double-integrator/twisting")
+    >>> type(portrait).__name__, portrait.x, portrait.y
+    ('PhasePortrait', 'x1', 'x2')
+    """
 
     name: str
     title: str
@@ -36,7 +47,21 @@ def phase_portrait(name: str, title: str, loop: ClosedLoop, params: Mapping[str,
                    t_end: float = 10.0, x: str | None = None, y: str | None = None, disturbance=0.0,
                    curves: Sequence[tuple] = (), caption: str = "", samples: int = 2001) -> PhasePortrait:
     """Simulate ``loop`` from each of ``starts``; ``curves`` are ``(label, expr, (lo, hi))`` with
-    ``expr`` the ``y`` coordinate as a function of the ``x`` state (a sliding surface)."""
+    ``expr`` the ``y`` coordinate as a function of the ``x`` state (a sliding surface).
+
+    Examples
+    --------
+    Trajectories of a loop in its phase plane:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> loop = cp.close_loop(plant, cp.Law(-2 * x1 - x2))
+    >>> portrait = cp.phase_portrait("mine/pd", "PD: $u = -2 x_1 - x_2$", loop, {}, [{"x1": 1.0, "x2": 0.0}], t_end=2.0)
+    >>> portrait.x, portrait.y, len(portrait.trajectories)
+    ('x1', 'x2', 1)
+    """
     x = x or loop.states[0].name
     y = y or loop.states[1].name
     trajectories = tuple(simulate_loop(loop, params, s, disturbance, t_end, samples) for s in starts)
@@ -50,7 +75,18 @@ def phase_portrait(name: str, title: str, loop: ClosedLoop, params: Mapping[str,
 
 
 def figure(name: str) -> Callable:
-    """Register the decorated function (no arguments, returns a :class:`PhasePortrait`) as figure ``name``."""
+    """Register the decorated function (no arguments, returns a :class:`PhasePortrait`) as figure ``name``.
+
+    Examples
+    --------
+    The decorator of a figure function (``@cp.figure("my-course/motor")`` above a function that
+    returns, say, a :func:`phase_portrait`):
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> callable(cp.figure("my-course/motor"))
+    True
+    """
 
     def register(build: Callable) -> Callable:
         _FIGURES[name] = build
@@ -60,6 +96,17 @@ def figure(name: str) -> Callable:
 
 
 def figure_names() -> tuple:
+    """The names of every registered figure, in lecture order.
+
+    Examples
+    --------
+    The names of every registered figure:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> cp.figure_names()[:2]
+    ('first-order/feedforward', 'first-order/p')
+    """
     return tuple(figure_modules())
 
 
@@ -84,6 +131,16 @@ def get_figure(name: str) -> PhasePortrait:
     ------
     DerivationError
         When a figure of one's own raises or runs past its limit (naming its file and line).
+
+    Examples
+    --------
+    A figure's data, computed from its derivation:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> portrait = cp.get_figure("double-integrator/pd")
+    >>> type(portrait).__name__, portrait.x, portrait.y, len(portrait.trajectories)
+    ('PhasePortrait', 'x1', 'x2', 3)
     """
     from .discovery import is_own
     from .errors import DerivationError
@@ -118,7 +175,18 @@ def _draw(build: Callable, own: bool, where: str):
 
 @dataclass(frozen=True)
 class TimeResponses:
-    """One state against time for a sweep of a parameter (the lecture's "slowly decreasing tau")."""
+    """One state against time for a sweep of a parameter (the lecture's "slowly decreasing tau").
+
+    Examples
+    --------
+    The data of time responses:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> plot = cp.get_figure("high-gain/tau-sweep")
+    >>> type(plot).__name__, plot.parameter, plot.state
+    ('TimeResponses', 'tau', 'x1')
+    """
 
     name: str
     title: str
@@ -130,7 +198,18 @@ class TimeResponses:
 
 @dataclass(frozen=True)
 class ErrorSweep:
-    """An error against a small parameter on log-log axes, with the fitted slope."""
+    """An error against a small parameter on log-log axes, with the fitted slope.
+
+    Examples
+    --------
+    The data of an error sweep figure:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> sweep = cp.get_figure("high-gain/tikhonov")
+    >>> type(sweep).__name__, sweep.parameter
+    ('ErrorSweep', 'tau')
+    """
 
     name: str
     title: str
@@ -145,7 +224,18 @@ class ErrorSweep:
 
 @dataclass(frozen=True)
 class PoleLocus:
-    """Eigenvalues of the numeric Jacobian as a parameter sweeps (complex plane)."""
+    """Eigenvalues of the numeric Jacobian as a parameter sweeps (complex plane).
+
+    Examples
+    --------
+    The data of a pole locus:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> locus = cp.get_figure("actuator/poles")
+    >>> type(locus).__name__, locus.parameter
+    ('PoleLocus', 'tau')
+    """
 
     name: str
     title: str
@@ -157,6 +247,21 @@ class PoleLocus:
 
 def time_responses(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
                    values: Sequence[float], state: str, x0: dict, disturbance=0.0, t_end: float = 10.0) -> TimeResponses:
+    """The response of ``state`` for each value of ``parameter``: the data of a figure of time responses.
+
+    Examples
+    --------
+    A state's response for several values of a parameter:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> plot = cp.time_responses("mine/k", "$x$ for a few $k$", loop, {}, "k", (0.5, 2.0), "x", {"x": 1.0}, t_end=2.0)
+    >>> plot.parameter, len(plot.curves)
+    ('k', 2)
+    """
     curves = []
     for value in values:
         traj = simulate_loop(loop, dict(params, **{parameter: value}), x0, disturbance, t_end, 1001)
@@ -168,7 +273,18 @@ def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, fl
                 values: Sequence[float], state: str, reduced: sp.Expr, x0: dict, t_start: float,
                 t_end: float = 4.0, reference: float | None = None) -> ErrorSweep:
     """``max |state - reduced(t)|`` over ``[t_start, t_end]`` for each value, and the log-log slope;
-    ``reference`` is the order the derivation predicts, drawn beside it."""
+    ``reference`` is the order the derivation predicts, drawn beside it.
+
+    Examples
+    --------
+    High gain: the error of the reduced solution, measured at several ``tau``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> sweep = cp.get_figure("high-gain/tikhonov")
+    >>> sweep.parameter, len(sweep.values), round(sweep.slope, 1)
+    ('tau', 4, 1.0)
+    """
     from .simulation import simulate
 
     names = list(dict.fromkeys([*params, parameter])) + [f"{k}_0" for k in x0]
@@ -189,6 +305,22 @@ def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, fl
 
 def pole_locus(name: str, title: str, loop: ClosedLoop, params: Mapping[str, float], parameter: str,
                values: Sequence[float]) -> PoleLocus:
+    """The poles of ``loop`` at each value of ``parameter``: the data of a pole-locus figure.
+
+    Examples
+    --------
+    The poles of a loop as a parameter sweeps:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> k = sp.Symbol("k", positive=True)
+    >>> loop = cp.close_loop(plant, cp.Law(-k * x1 - x2, (k,)))
+    >>> locus = cp.pole_locus("mine/locus", "the poles as $k$ grows", loop, {}, "k", (0.1, 1.0, 10.0))
+    >>> locus.parameter, len(locus.poles)
+    ('k', 3)
+    """
     from .simulation import loop_jacobian
 
     poles = tuple(tuple(np.linalg.eigvals(loop_jacobian(loop, dict(params, **{parameter: v})))) for v in values)
@@ -200,7 +332,18 @@ class LinePlot:
     """Curves against one variable: responses of several loops, or a derived expression against a
     frequency, with simulated points beside it. ``lines`` are ``(label, xs, ys, style)`` with style
     ``"line"``, ``"dashed"`` (a derived level or bound) or ``"points"`` (measured by simulation);
-    labels and axis titles are matplotlib mathtext."""
+    labels and axis titles are matplotlib mathtext.
+
+    Examples
+    --------
+    The data of a figure of lines:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> plot = cp.get_figure("first-order/p")
+    >>> type(plot).__name__, plot.xlabel
+    ('LinePlot', 'time $t$')
+    """
 
     name: str
     title: str
@@ -219,7 +362,21 @@ class LinePlot:
 def compare_responses(name: str, title: str, state: str, runs: Sequence[tuple], t_end: float = 10.0,
                       levels: Sequence[tuple] = (), ylabel: str | None = None, caption: str = "") -> LinePlot:
     """``state`` against time for each run ``(label, loop, params, x0, disturbance)``, with the
-    horizontal ``levels`` ``(label, value)`` dashed (a derived bound or final value)."""
+    horizontal ``levels`` ``(label, value)`` dashed (a derived bound or final value).
+
+    Examples
+    --------
+    Responses of one loop under several disturbances, on one plot:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> plot = cp.compare_responses("mine/p", "P control under $d = 1$ and $d = -1$", "x", [("$d = 1$", loop, {"k": 2.0}, {"x": 0.0}, 1), ("$d = -1$", loop, {"k": 2.0}, {"x": 0.0}, -1)], t_end=2.0)
+    >>> [line[0] for line in plot.lines]
+    ['$d = 1$', '$d = -1$']
+    """
     from .typeset import label as math_label
 
     lines = []
@@ -236,7 +393,19 @@ def derived_curves(name: str, title: str, expr: sp.Expr, variable: sp.Symbol, va
                    measure: Callable | None = None, logx: bool = True, logy: bool = True, caption: str = "",
                    measured_label: str = "simulated") -> LinePlot:
     """The derived ``expr`` against ``variable`` for each value of ``sweep = (symbol, values)``,
-    and, when ``measure(params, x)`` is given, the measured value at a few points of each curve."""
+    and, when ``measure(params, x)`` is given, the measured value at a few points of each curve.
+
+    Examples
+    --------
+    A derived expression drawn against a parameter, for a few values of another:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k, w = sp.symbols("k omega", positive=True)
+    >>> plot = cp.derived_curves("mine/amplitude", "the amplitude $1/sqrt(k^2 + omega^2)$", 1 / sp.sqrt(k**2 + w**2), w, [0.1, 1.0, 10.0], {}, (k, (1.0, 2.0)), "$\\omega$", "amplitude")
+    >>> [line[0] for line in plot.lines]
+    ['$k = 1$ (derived)', '$k = 2$ (derived)']
+    """
     from .typeset import latex
 
     symbol, sweep_values = sweep
@@ -258,7 +427,20 @@ def derived_curves(name: str, title: str, expr: sp.Expr, variable: sp.Symbol, va
 def steady_amplitude(loop: ClosedLoop, params: Mapping[str, float], state: str, disturbance: sp.Expr,
                      frequency: float, periods: int = 30) -> float:
     """The largest ``|state|`` over the last five periods of a run ``periods`` periods long
-    under ``disturbance`` at angular ``frequency`` (its transient gone)."""
+    under ``disturbance`` at angular ``frequency`` (its transient gone).
+
+    Examples
+    --------
+    The amplitude a loop settles to under a sinusoidal disturbance, measured:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> round(cp.steady_amplitude(loop, {"k": 1.0}, "x", sp.sin(cp.t), 1.0), 4)
+    0.7071
+    """
     period = 2 * np.pi / frequency
     traj = simulate_loop(loop, params, {x.name: 0.0 for x in loop.states}, disturbance, periods * period, 40 * periods)
     tail = traj.t >= (periods - 5) * period

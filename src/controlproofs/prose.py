@@ -39,7 +39,22 @@ _NOT_FACTORS = {"in", "is", "and", "or", "not"}
 
 
 class ProseError(DerivationError):
-    """Maths in a derivation's prose that cannot be read (an unbalanced ``$``, a syntax error)."""
+    """Maths in a derivation's prose that cannot be read (an unbalanced ``$``, a syntax error).
+
+    Examples
+    --------
+    Maths in a derivation's prose that cannot be read is refused with where it stands:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> from controlproofs.prose import check
+    >>> try:
+    ...     check("the bound is $D/$", "my/claim: statement")
+    ... except cp.ProseError as err:
+    ...     print(err)
+    ...
+    my/claim: statement: cannot read $D/$ (invalid syntax)
+    """
 
 
 def split(text: str) -> list:

@@ -36,6 +36,22 @@ def claim(cid: str) -> Callable:
     An id is words of letters, digits, ``-``, ``_`` and ``.`` joined by ``/``
     (``my-course/pid/hurwitz``). The same builder loaded again (its module imported a second
     time) replaces itself; another builder of the same id is an error naming both.
+
+    Examples
+    --------
+    The decorator of a derivation function (``@cp.claim("my-course/pid/hurwitz")`` above it); an id
+    is words joined by ``/``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> callable(cp.claim("my-course/pid/hurwitz"))
+    True
+    >>> try:
+    ...     cp.claim("not an id")
+    ... except ValueError as err:
+    ...     print(err)
+    ...
+    'not an id' is not a claim id: words of letters, digits, '-', '_', '.' joined by '/'
     """
     if not isinstance(cid, str) or not _ID.match(cid) or len(cid) > 200:
         raise ValueError(f"{cid!r} is not a claim id: words of letters, digits, '-', '_', '.' joined by '/'")
@@ -78,7 +94,17 @@ def _loaded_ids(generation: int) -> tuple:
 
 def claim_ids() -> tuple:
     """Every claim id: the loaded derivations' in lecture order, then any registered since (a
-    claim registered at any time is visible)."""
+    claim registered at any time is visible).
+
+    Examples
+    --------
+    The ids of every registered claim, in lecture order:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> cp.claim_ids()[:3]
+    ('first-order/feedforward', 'first-order/p/closed-loop', 'first-order/p/ultimate-bound')
+    """
     ids = _loaded_ids(discovery.generation())
     if len(ids) != len(_BUILDERS) or any(c not in _BUILDERS for c in ids):
         extra = [c for c in _BUILDERS if c not in ids]
@@ -255,9 +281,31 @@ def listing(ids=()) -> list:
 
 
 def find_claims(ids=()) -> list:
-    """The claims selected by ``ids`` (all claims when empty), in lecture order."""
+    """The claims selected by ``ids`` (all claims when empty), in lecture order.
+
+    Examples
+    --------
+    Claims by id or by the prefix they share:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [c.id for c in cp.find_claims(["first-order/p"])]
+    ['first-order/p/closed-loop', 'first-order/p/ultimate-bound', 'first-order/p/constant-disturbance']
+    """
     return [get_claim(c) for c in (resolve(ids) if ids else claim_ids())]
 
 
 def all_claims() -> list:
+    """Every registered claim, built, in lecture order.
+
+    Examples
+    --------
+    Every claim, built:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claims = cp.all_claims()
+    >>> claims[0].id
+    'first-order/feedforward'
+    """
     return find_claims(())

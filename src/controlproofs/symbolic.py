@@ -23,7 +23,17 @@ from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, tim
 
 
 class Symbolic(enum.Enum):
-    """The outcome of a symbolic check; the value is what reports print."""
+    """The outcome of a symbolic check; the value is what reports print.
+
+    Examples
+    --------
+    The outcomes of a symbolic check:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [s.value for s in cp.Symbolic]
+    ['proved', 'refuted', 'unproved']
+    """
 
     PROVED = "proved"
     REFUTED = "refuted"
@@ -31,7 +41,19 @@ class Symbolic(enum.Enum):
 
 
 class Comparison(enum.Enum):
-    """How two results are compared."""
+    """How two results are compared.
+
+    Examples
+    --------
+    How a quantity's derived form is compared with what is claimed or answered:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [c.name for c in cp.Comparison]
+    ['EXPRESSION', 'POLYNOMIAL', 'MULTISET', 'CONDITION', 'PROPORTIONAL', 'SERIES']
+    >>> cp.get_claim("first-order/pi/eigenvalues").quantity("hurwitz").comparison
+    <Comparison.CONDITION: 'equivalent conditions in the admissible region'>
+    """
 
     EXPRESSION = "equal expressions"
     POLYNOMIAL = "polynomials equal up to a non-zero factor"

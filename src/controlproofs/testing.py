@@ -307,7 +307,10 @@ def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, reg
     if same:
         return derived
     free = sorted((poly.free_symbols | expected.free_symbols) - {s}, key=str)
-    for point in _boundary_points(sp.And(derived, expected), where) + _rational_points(free, where, count=200):
+    tried = _rational_points(free, where, count=200)
+    # a point on the conditions' boundary names only some symbols: the others take a rational point's values
+    edges = [{**tried[0], **point} for point in _boundary_points(sp.And(derived, expected), where)] if tried else []
+    for point in edges + tried:
         said, truth = expected.xreplace(point), derived.xreplace(point)
         if said in (sp.true, sp.false) and truth in (sp.true, sp.false) and said != truth:
             roots = np.roots([complex(c) for c in sp.Poly(poly.xreplace(point), s).all_coeffs()])

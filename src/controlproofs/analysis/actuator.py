@@ -17,7 +17,20 @@ from .result import Result, fresh_symbol, names_in
 
 
 def saturate(value: sp.Expr, limit: sp.Symbol) -> sp.Expr:
-    """``sat_U(value) = Max(-U, Min(U, value))``."""
+    """``sat_U(value) = Max(-U, Min(U, value))``.
+
+    Examples
+    --------
+    ``sat_U(value)``: the value held in ``[-U, U]``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> U = sp.Symbol("U", positive=True)
+    >>> cp.saturate(sp.Integer(5), U).subs(U, 2)
+    2
+    >>> cp.saturate(sp.Rational(1, 2), U).subs(U, 2)
+    1/2
+    """
     return sp.Max(-limit, sp.Min(limit, value))
 
 
@@ -34,6 +47,16 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     -------
     Result
         ``limit_law``, ``slide_condition`` and ``region``.
+
+    Examples
+    --------
+    A saturated high-gain law slides where its limit beats the disturbance:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("actuator/saturation")
+    >>> claim.quantity("slide_condition").derived
+    U > D + k_p*Abs(x2)/k_d
     """
     plant = loop.plant
     taken = names_in(loop, sigma, U, D, tau) | {"t"}
@@ -88,6 +111,16 @@ def derive_delay_limit(gain: sp.Symbol, h: sp.Symbol) -> Result:
     -------
     Result
         ``gain_limit`` and ``crossing_frequency``.
+
+    Examples
+    --------
+    The largest gain ``a`` for which ``v' = -a v(t - h)`` is stable:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> a, h = sp.symbols("a h", positive=True)
+    >>> cp.derive_delay_limit(a, h)["gain_limit"]
+    pi/(2*h)
     """
     s, w = sp.Symbol("s"), sp.Symbol("omega", positive=True)
     equation = s + gain * sp.exp(-s * h)

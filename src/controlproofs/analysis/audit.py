@@ -23,6 +23,20 @@ class AuditEntry:
     ``exact`` are the two results compared and ``labels`` name them as the notes show them
     (``("the lecture", "exact")``, ``("PD", "P at the same decay rate")``); ``holds`` is True,
     False, or None when SymPy cannot decide; ``explanation`` says why, in prose.
+
+    Examples
+    --------
+    The lecture's reading of the PD bound, against the exact one:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> entry = cp.get_claim("first-order/pd/ultimate-bound").audit[0]
+    >>> entry.reading
+    'worst case: the bound is $D/k_p$ scaled by $1/(1 + k_d)$'
+    >>> entry.lecture, entry.exact, entry.holds
+    (D/(k_p*(k_d + 1)), D/k_p, False)
+    >>> entry.labels
+    ('the lecture', 'exact')
     """
 
     reading: str

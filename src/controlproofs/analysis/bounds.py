@@ -41,6 +41,18 @@ def bound_ultimate(loop: ClosedLoop, D: sp.Symbol, region: sp.Basic = sp.true) -
     -------
     Result
         ``bound`` and ``decay_rate`` (``a``).
+
+    Examples
+    --------
+    The exact ultimate bound of a scalar linear loop under ``|d| <= D``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.bound_ultimate(loop, D)["bound"]
+    D/k
     """
     x, a, b = _scalar_coefficients(loop, region)
     positive = positives_of(region)
@@ -76,6 +88,19 @@ def bound_ultimate_lyapunov(loop: ClosedLoop, D: sp.Symbol, mu: sp.Symbol, regio
     -------
     Result
         ``lyapunov_bound`` and ``V``.
+
+    Examples
+    --------
+    Khalil's Lyapunov bound, with the fraction ``mu`` of the decrease kept:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> mu = sp.Symbol("mu", positive=True)
+    >>> cp.bound_ultimate_lyapunov(loop, D, mu)["lyapunov_bound"]
+    D/(k*mu)
     """
     x, a, b = _scalar_coefficients(loop, region)
     positive = positives_of(region)

@@ -16,7 +16,20 @@ from ..prose import maths
 
 
 def rate_along(loop: ClosedLoop, F: sp.Expr) -> sp.Expr:
-    """``dF/dt`` along the loop: ``sum_i dF/dx_i * x_i'`` (with ``d`` as in the loop)."""
+    """``dF/dt`` along the loop: ``sum_i dF/dx_i * x_i'`` (with ``d`` as in the loop).
+
+    Examples
+    --------
+    The rate of an expression along a loop's trajectories:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.rate_along(loop, x**2 / 2)
+    x*(d - k*x)
+    """
     return sum(sp.diff(F, x) * f for x, f in zip(loop.states, loop.rhs))
 
 
@@ -32,6 +45,20 @@ def derive_polar(loop: ClosedLoop, x: sp.Symbol, y: sp.Symbol, scale: sp.Expr) -
     Result
         ``r``, ``theta`` (``atan2``), ``r_dot``, ``theta_dot`` and, when ``theta'`` is constant,
         ``period``.
+
+    Examples
+    --------
+    Position-only feedback turns at a constant rate in polar coordinates:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> k = sp.Symbol("k", positive=True)
+    >>> loop = cp.close_loop(plant, cp.Law(-k * x1, (k,)))
+    >>> polar = cp.derive_polar(loop, x1, x2, sp.sqrt(k))
+    >>> polar["r_dot"], polar["theta_dot"]
+    (0, -sqrt(k))
     """
     loop = _undisturbed(loop)
     r = sp.sqrt((scale * x) ** 2 + y ** 2)
@@ -71,6 +98,16 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
     Result
         ``xi1``, ``xi2``, ``lambda1``, ``lambda2``, ``det`` and ``repeated`` (the condition on
         the parameters for a repeated root).
+
+    Examples
+    --------
+    PD on the double integrator decouples in the coordinates of its eigenvectors:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/pd/decoupling")
+    >>> claim.quantity("xi1").derived
+    k2*x1/2 + x1*sqrt(-4*k1 + k2**2)/2 + x2
     """
     A = linearize(loop)
     if A.shape != (2, 2):
@@ -132,6 +169,19 @@ def derive_energy(loop: ClosedLoop, position: sp.Symbol, velocity: sp.Symbol) ->
     -------
     Result
         ``energy`` and ``energy_dot``.
+
+    Examples
+    --------
+    The relay ``u = -k sign(x1)`` conserves an energy:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> k = sp.Symbol("k", positive=True)
+    >>> loop = cp.close_loop(plant, cp.Law(-k * sp.sign(x1), (k,)))
+    >>> cp.derive_energy(loop, x1, x2)["energy"]
+    k*Abs(x1) + x2**2/2
     """
     loop = _undisturbed(loop)
     if sp.simplify(loop.rate(position) - velocity) != 0:
@@ -163,7 +213,21 @@ def _as_abs(expr: sp.Expr, x: sp.Symbol) -> sp.Expr:
 
 
 def derive_limits(solution: Result, names, var: sp.Symbol = t) -> Result:
-    """``limit(x(t), t, oo)`` of each named entry of ``solution``, named ``<name>_inf``."""
+    """``limit(x(t), t, oo)`` of each named entry of ``solution``, named ``<name>_inf``.
+
+    Examples
+    --------
+    The limits as ``t -> oo`` of a free response:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> limits = cp.derive_limits(cp.derive_free_response(loop), ["x"])
+    >>> limits["x_inf"]
+    0
+    """
     steps, out = [], {}
     for name in names:
         value = sp.limit(solution[name], var, sp.oo)

@@ -78,7 +78,18 @@ def bounded(function, *args, what: str):
 
 
 def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
-    """The roots of ``char_poly`` with their multiplicities, as a tuple (a multiset)."""
+    """The roots of ``char_poly`` with their multiplicities, as a tuple (a multiset).
+
+    Examples
+    --------
+    The roots of a characteristic polynomial:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k = sp.Symbol("k", positive=True)
+    >>> cp.derive_eigenvalues(cp.s**2 + k)["eigenvalues"]
+    (-I*sqrt(k), I*sqrt(k))
+    """
     roots = bounded(_roots, char_poly, var, what=f"the roots of a degree-{sp.degree(char_poly, var)} polynomial")
     if sum(roots.values()) != sp.degree(char_poly, var):
         raise DerivationError(f"SymPy found only some roots of {char_poly}")
@@ -172,7 +183,17 @@ def _roots(char_poly, var) -> dict:
 
 
 def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
-    """The Routh array of ``char_poly`` (rows of symbolic entries, highest power first)."""
+    """The Routh array of ``char_poly`` (rows of symbolic entries, highest power first).
+
+    Examples
+    --------
+    The rows of the Routh array of ``s^3 + 2 s^2 + 3 s + 1``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> cp.routh_array(cp.s**3 + 2 * cp.s**2 + 3 * cp.s + 1)
+    [[1, 3], [2, 1], [5/2, 0], [1, 0]]
+    """
     return routh_table(char_poly, var)[0]
 
 
@@ -253,6 +274,17 @@ def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     -------
     Result
         ``omega_n`` and ``zeta``.
+
+    Examples
+    --------
+    Natural frequency and damping of ``s^2 + k2 s + k1``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k1, k2 = sp.symbols("k1 k2", positive=True)
+    >>> form = cp.derive_second_order_form(cp.s**2 + k2 * cp.s + k1)
+    >>> form["omega_n"], form["zeta"]
+    (sqrt(k1), k2/(2*sqrt(k1)))
     """
     coeffs = sp.Poly(char_poly, var).all_coeffs()
     if len(coeffs) != 3:
@@ -266,7 +298,20 @@ def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
 
 
 def classify_stability(eigenvalues) -> Result:
-    """Asymptotic stability from the real parts of the eigenvalues (True, False, or None)."""
+    """Asymptotic stability from the real parts of the eigenvalues (True, False, or None).
+
+    Examples
+    --------
+    Stability from the real parts of the eigenvalues:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k = sp.Symbol("k", positive=True)
+    >>> cp.classify_stability([-k, -2 * k])["asymptotically_stable"]
+    True
+    >>> cp.classify_stability([sp.I * k, -sp.I * k])["asymptotically_stable"]
+    False
+    """
     parts = [sp.simplify(sp.re(e)) for e in eigenvalues]
     if all(p.is_negative for p in parts):
         verdict, text = sp.true, "Every real part is negative: asymptotically stable."
@@ -289,6 +334,17 @@ def derive_eigenvalue_series(char_poly: sp.Expr, epsilon: sp.Symbol, var: sp.Sym
     -------
     Result
         ``slow`` and ``fast`` (one of each for a quadratic), and ``roots`` (exact).
+
+    Examples
+    --------
+    The slow and fast roots of ``tau s^2 + k_d s + k_p`` as ``tau -> 0``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> tau, k_p, k_d = sp.symbols("tau k_p k_d", positive=True)
+    >>> series = cp.derive_eigenvalue_series(tau * cp.s**2 + k_d * cp.s + k_p, tau)
+    >>> series["slow"], series["fast"]
+    (-k_p/k_d - k_p**2*tau/k_d**3, -k_d/tau + k_p/k_d)
     """
     roots = derive_eigenvalues(char_poly, var)["eigenvalues"]
     steps = [Step("The exact roots:", roots)]

@@ -27,7 +27,17 @@ class FeedforwardResult(Result):
 
 
 def initial_value(x: sp.Symbol) -> sp.Symbol:
-    """The symbol of ``x(0)``, named ``x_0`` (``v_0``, ``x1_0``)."""
+    """The symbol of ``x(0)``, named ``x_0`` (``v_0``, ``x1_0``).
+
+    Examples
+    --------
+    The symbol of a state's initial value:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> cp.initial_value(sp.Symbol("x1", real=True))
+    x1_0
+    """
     return sp.Symbol(f"{x.name}_0", real=True)
 
 
@@ -41,6 +51,19 @@ def derive_feedforward(plant: Plant, feedback: sp.Symbol) -> FeedforwardResult:
     FeedforwardResult
         ``u_ff``, the rate of each state under ``u = u_ff + feedback`` (named ``v_dot``, ...),
         and ``plant``: the plant with input ``feedback``.
+
+    Examples
+    --------
+    The feed-forward that cancels a plant's drift:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> v, u, d = sp.symbols("v u d", real=True)
+    >>> b, m = sp.symbols("b m", positive=True)
+    >>> u_fb = sp.Symbol("u_fb", real=True)
+    >>> surge = cp.Plant((v,), ((u - b * v * sp.Abs(v) + d) / m,), u, d, (b, m), name="surge model")
+    >>> cp.derive_feedforward(surge, u_fb)["u_ff"]
+    b*v*Abs(v)
     """
     u, d = plant.input, plant.disturbance
     driven = [(x, f) for x, f in zip(plant.states, plant.rhs) if sp.sympify(f).has(u)]
@@ -75,6 +98,16 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
     Result
         ``manifold`` (``g``, or a tuple of them), ``order`` (of the reduced model) and
         ``<state>_reduced`` for every state, as functions of ``t``.
+
+    Examples
+    --------
+    High gain on the first-order plant: at ``tau = 0`` the state is algebraic:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/high-gain/order-reduction")
+    >>> claim.quantity("v_reduced").derived
+    0
     """
     fast, algebraic = [], []
     steps = []
@@ -128,7 +161,20 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
 
 
 def derive_free_response(loop: ClosedLoop) -> Result:
-    """The solution of the loop with ``d = 0`` from ``x(0) = x_0``, by the matrix exponential."""
+    """The solution of the loop with ``d = 0`` from ``x(0) = x_0``, by the matrix exponential.
+
+    Examples
+    --------
+    The free response ``x(t) = exp(A t) x_0``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.derive_free_response(loop)["x"]
+    x_0*exp(-k*t)
+    """
     A = sp.Matrix(loop.rhs).subs(loop.disturbance, 0).jacobian(loop.states)
     if A.has(*loop.states) or sp.simplify(A * sp.Matrix(loop.states) - sp.Matrix(loop.rhs).subs(loop.disturbance, 0)) != sp.zeros(len(loop.states), 1):
         raise DerivationError(f"{loop.name}: the free response needs a linear loop")
@@ -150,6 +196,18 @@ def derive_peak(loop: ClosedLoop, signal: sp.Expr, name: str = "u", initial_only
     -------
     Result
         ``initial`` and, when it could be shown, ``peak``.
+
+    Examples
+    --------
+    The control at ``t = 0`` of a high-gain loop:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.derive_peak(loop, loop.control, initial_only=True)["initial"]
+    -k*x_0
     """
     if initial_only:
         initial = sp.factor_terms(signal.subs(loop.disturbance, 0).subs({x: initial_value(x) for x in loop.states}))
@@ -182,6 +240,16 @@ def derive_error_order(slow_eigenvalue: sp.Expr, reduced_solution: sp.Expr, epsi
     -------
     Result
         ``error_order``.
+
+    Examples
+    --------
+    High gain: the order in ``tau`` of the error of the reduced solution:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("high-gain/tikhonov")
+    >>> claim.quantity("error_order").derived
+    1
     """
     reduced_rate = sp.simplify(sp.diff(reduced_solution, t) / reduced_solution)
     steps = [Step(f"The reduced {maths(state)} decays at the rate", reduced_rate)]

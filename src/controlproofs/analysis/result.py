@@ -17,6 +17,21 @@ class Result:
     The steps come from the same computation that gives the quantities, so the narrative and
     the answer cannot drift apart. ``notes`` hold remarks the renderers show beside the steps
     (a condition used, a reference).
+
+    Examples
+    --------
+    What an analysis returns: named quantities and the steps that derived them:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> result = cp.derive_equilibrium(loop)
+    >>> result["x"]
+    d/k
+    >>> [step.text for step in result.steps]
+    ['With a constant $d$, set every rate to zero:', 'The unique equilibrium is']
     """
 
     quantities: Mapping[str, sp.Basic]

@@ -37,6 +37,18 @@ def derive_noise_through_law(law: sp.Expr, measured: sp.Symbol, measured_rate: s
     Result
         ``gain`` (the amplitude of ``n'`` over that of ``n``), ``u_noise`` (the amplitude of the
         derivative term alone) and ``u_noise_total`` (the whole law's noise).
+
+    Examples
+    --------
+    What noise ``a sin(omega t)`` on a measured ``y`` does through a PD law:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> y, y_dot = sp.symbols("y y_dot", real=True)
+    >>> k1, k2, a, omega = sp.symbols("k1 k2 a omega", positive=True)
+    >>> noise = cp.derive_noise_through_law(-k1 * y - k2 * y_dot, y, y_dot, a * sp.sin(omega * cp.t), omega, k2)
+    >>> noise["gain"], noise["u_noise"]
+    (omega, a*k2*omega)
     """
     n_dot = sp.diff(noise, t)
     steps = [Step("The noise and its derivative:", sp.Tuple(sp.Eq(sp.Symbol("n"), noise), sp.Eq(sp.Symbol("n_dot"), n_dot)))]

@@ -28,6 +28,16 @@ def derive_sliding_set(loop: ClosedLoop, sigma: sp.Expr, unknown: sp.Symbol) -> 
     -------
     Result
         ``sigma_dot`` and ``<unknown>_inf``.
+
+    Examples
+    --------
+    Super-twisting: on ``sigma = 0`` the integral state cancels the disturbance:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/super-twisting")
+    >>> claim.quantity("phi_inf").derived
+    -d
     """
     sigma_dot = sp.expand(rate_along(loop, sigma))
     steps = [Step(f"Along the loop, {maths(sp.Eq(sp.Symbol('sigma'), sigma, evaluate=False))} has", sp.Eq(sp.Symbol("sigma_dot"), sigma_dot))]
@@ -54,6 +64,17 @@ def cite_condition(condition: sp.Basic, reference: str, remark: str = "") -> Res
 
     The claim that carries it checks it numerically; the symbolic check then compares the
     lecture's statement with the cited condition.
+
+    Examples
+    --------
+    A condition taken from the literature, cited rather than derived:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k1, k2, L = sp.symbols("k1 k2 L", positive=True)
+    >>> result = cp.cite_condition(k2 > L, "A. Levant, Int. J. Control 58(6), 1993")
+    >>> result["condition"], result.references
+    (k2 > L, ('A. Levant, Int. J. Control 58(6), 1993',))
     """
     steps = [Step(f"Cited, not derived: {reference} gives the sufficient condition", condition)]
     if remark:
@@ -70,6 +91,20 @@ def derive_equivalent_control(loop: ClosedLoop, sigma: sp.Expr, control: sp.Symb
     -------
     Result
         ``u_eq``.
+
+    Examples
+    --------
+    The control that keeps ``sigma = x2 + c x1`` at zero:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> c, K = sp.symbols("c K", positive=True)
+    >>> sigma = x2 + c * x1
+    >>> loop = cp.close_loop(plant, cp.Law(-c * x2 - K * sp.sign(sigma), (c, K)))
+    >>> cp.derive_equivalent_control(loop, sigma, u)["u_eq"]
+    -c*x2 - d
     """
     plant = loop.plant
     sigma_dot = sp.expand(sum(sp.diff(sigma, x) * f for x, f in zip(plant.states, plant.rhs)))
@@ -91,6 +126,16 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
     Result
         ``sigma_dot``, ``reach_time_bound`` (in the initial states ``x_0``), ``u_bound`` and the
         sliding dynamics ``sliding`` (the remaining state's rate on ``sigma = 0``).
+
+    Examples
+    --------
+    Sliding mode with a finite gain ``K = D + eta``: the reaching time and the control bound:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("sliding-mode/finite-gain")
+    >>> claim.quantity("reach_time_bound").derived
+    Abs(c*x1_0 + x2_0)/eta
     """
     from .reduction import initial_value
 

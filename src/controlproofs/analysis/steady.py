@@ -22,6 +22,18 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
     -------
     Result
         One quantity per state, named by the state (``v``, ``z``, ...).
+
+    Examples
+    --------
+    The rest state under a constant disturbance:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.derive_equilibrium(loop)["x"]
+    d/k
     """
     steps = [Step("With a constant $d$, set every rate to zero:", sp.Tuple(*[sp.Eq(f, 0) for f in loop.rhs]))]
     solutions = sp.solve(list(loop.rhs), list(loop.states), dict=True)
@@ -36,7 +48,20 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
 
 
 def derive_transfer(loop: ClosedLoop, state: sp.Symbol) -> Result:
-    """The transfer function from ``d`` to ``state`` of the loop linearised at the origin."""
+    """The transfer function from ``d`` to ``state`` of the loop linearised at the origin.
+
+    Examples
+    --------
+    The transfer function from the disturbance to a state:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> cp.derive_transfer(loop, x)["G"]
+    1/(k + s)
+    """
     A = linearize(loop)
     B = sp.Matrix(loop.rhs).diff(loop.disturbance).subs({x: 0 for x in loop.states})
     C = sp.Matrix([[1 if x == state else 0 for x in loop.states]])
@@ -50,6 +75,19 @@ def derive_amplitude(loop: ClosedLoop, state: sp.Symbol, D: sp.Symbol, omega: sp
 
     Valid when the loop is asymptotically stable (the transient dies out), so ``region`` should
     contain the stability condition.
+
+    Examples
+    --------
+    The steady amplitude of a state under ``d = D sin(omega t)``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> omega = sp.Symbol("omega", positive=True)
+    >>> cp.derive_amplitude(loop, x, D, omega)["amplitude"]
+    D/sqrt(k**2 + omega**2)
     """
     transfer = derive_transfer(loop, state)
     num, den = sp.fraction(sp.together(transfer["G"]))

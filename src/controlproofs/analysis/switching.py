@@ -55,6 +55,16 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
     Result
         ``q``, ``half_time`` (the time of the half-turn from ``v0 = 1``) and ``accelerations``;
         with ``D`` also ``q_worst`` and ``condition``.
+
+    Examples
+    --------
+    Twisting: each half turn shrinks the crossing of the ``x2`` axis by ``q``:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/twisting/zero-crossings")
+    >>> claim.quantity("q").derived
+    sqrt(k1 - k2)/sqrt(k1 + k2)
     """
     positive = positives_of(region)
     v0 = sp.Symbol("v0", positive=True)
@@ -140,6 +150,16 @@ def derive_convergence_time(half_turn: Result, v0: sp.Symbol, region: sp.Basic =
     -------
     Result
         ``T`` and ``q_below_one`` (True when shown).
+
+    Examples
+    --------
+    Twisting: the half turns' times summed to the time to reach the origin:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/twisting/finite-time")
+    >>> claim.quantity("T").derived
+    x2_0*(k1 + k2 + sqrt(k1**2 - k2**2))/(sqrt(k1 - k2)*(k1 + k2)**(3/2)*(-sqrt(k1 - k2)/sqrt(k1 + k2) + 1))
     """
     positive = positives_of(region)
     q, tau = half_turn["q"], half_turn["half_time"]

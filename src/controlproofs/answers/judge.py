@@ -34,7 +34,17 @@ from .reading import Kind
 
 
 class Numeric(enum.Enum):
-    """The outcome of a numeric check; the value is what reports print."""
+    """The outcome of a numeric check; the value is what reports print.
+
+    Examples
+    --------
+    The outcomes of a numeric check:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [n.value for n in cp.Numeric]
+    ['passed', 'failed', 'skipped']
+    """
 
     PASSED = "passed"
     FAILED = "failed"
@@ -42,7 +52,17 @@ class Numeric(enum.Enum):
 
 
 class Grade(enum.Enum):
-    """The verdict on an answer; the value is what reports and JSON print."""
+    """The verdict on an answer; the value is what reports and JSON print.
+
+    Examples
+    --------
+    The three verdicts on an answer:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [g.value for g in cp.Grade]
+    ['right', 'wrong', 'unproved']
+    """
 
     RIGHT = "right"
     WRONG = "wrong"
@@ -69,6 +89,21 @@ class AnswerVerdict:
     :mod:`.diagnosis`); it adds to the counterexample in ``reason``.
     ``right`` holds only when SymPy proved the answer and simulation did not contradict it; an
     answer SymPy could neither prove nor refute is ``UNPROVED``, never right.
+
+    Examples
+    --------
+    An answer judged against a claim's quantity:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/p/constant-disturbance")
+    >>> verdict = cp.check_answer(claim, "v_inf", "d/(2*k_p)")
+    >>> verdict.grade
+    <Grade.WRONG: 'wrong'>
+    >>> verdict.given
+    'd/(2*k_p)'
+    >>> verdict.diagnosis
+    'half the right value (it is 1/2 times d/k_p)'
     """
 
     name: str

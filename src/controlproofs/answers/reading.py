@@ -10,7 +10,17 @@ from ..expressions import is_condition
 
 
 class Kind(enum.Enum):
-    """What a quantity's value is; an answer must be of the same kind."""
+    """What a quantity's value is; an answer must be of the same kind.
+
+    Examples
+    --------
+    What a quantity's value is:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [k.name for k in cp.Kind]
+    ['SCALAR', 'LIST', 'CONDITION']
+    """
 
     SCALAR = "an expression"
     LIST = "a list such as [a, b]"

@@ -98,7 +98,20 @@ def series(*blocks, output: str = "y", input: str = "u", disturbance: str = "d",
 
 
 def parallel(*blocks, output: str = "y", input: str = "u", disturbance: str = "d", name: str | None = None) -> Plant:
-    """The plant of ``blocks`` in parallel: one input, the outputs added, ``Y = (G_1 + ... + G_k)(U + D)``."""
+    """The plant of ``blocks`` in parallel: one input, the outputs added, ``Y = (G_1 + ... + G_k)(U + D)``.
+
+    Examples
+    --------
+    Two plants side by side, their outputs added:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> a = cp.plant_from_transfer_function(1 / (cp.s + 1))
+    >>> b = cp.plant_from_transfer_function(2 / (cp.s + 3))
+    >>> both = cp.parallel(a, b)
+    >>> sp.factor(cp.transfer_function(both))
+    TransferFunction(3*s + 5, (s + 1)*(s + 3), s)
+    """
     if len(blocks) < 2:
         raise InputError("parallel takes two blocks or more")
     return _combine([_block(G, f"y{i}") for i, G in enumerate(blocks, 1)], "parallel", output, input, disturbance, name)

@@ -167,7 +167,23 @@ def dc_gain(system, output=None, input=None):
 
 def state_space(system, output=None, input=None):
     """The SymPy ``StateSpace`` of a linear plant or loop, from ``input`` to ``output`` (every
-    channel by default)."""
+    channel by default).
+
+    Examples
+    --------
+    The SymPy state space of a linear loop:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> system = cp.state_space(loop)  # from the disturbance to the state and the control
+    >>> system.A, system.B, system.C
+    (Matrix([[-k]]), Matrix([[1]]), Matrix([
+    [ 1],
+    [-k]]))
+    """
     from sympy.physics.control import StateSpace
 
     ins = None if input is None else [input]
@@ -223,6 +239,19 @@ def to_control(system, params: Mapping[str, float], inputs: Sequence | None = No
     InputError
         Without python-control, without a finite value for every parameter, or at values where
         the loop cannot be closed (``k_d = -1``) or a matrix is not finite and real.
+
+    Examples
+    --------
+    A python-control system of a loop with its parameters put in (python-control is an extra):
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> system = cp.to_control(loop, {"k": 2.0})
+    >>> system.input_labels, system.output_labels
+    (['d'], ['x', 'u'])
     """
     import numpy as np
 

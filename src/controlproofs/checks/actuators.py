@@ -26,6 +26,24 @@ class ReachTime(NumericCheck):
     Disturbances ``D``, ``-D``, ``D sin(3t)`` and the worst ``D sign(sigma)`` (which opposes the
     law and makes the bound tight). The error is the larger of the violation (a measured time above
     the bound) and the slack of the worst case, relative to the bound.
+
+    Examples
+    --------
+    How ``sliding-mode/finite-gain`` checks its quantity ``reach_time_bound``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("sliding-mode/finite-gain")
+    >>> q = claim.quantity("reach_time_bound")
+    >>> q.check
+    ReachTime(sigma=c*x1 + x2, D=D, tolerance=1e-06)
+    >>> at = {'c': 1.25, 'D': 0.55, 'eta': 0.6, 'x1_0': 1.0, 'x2_0': 0.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     sigma: sp.Expr
@@ -55,6 +73,24 @@ class ControlBound(NumericCheck):
     two states, one with ``sigma > 0`` and ``x2 > 0`` and its mirror image, so that the velocity
     takes both signs, under ``d = D sin(2t)``. Error: the largest excess of ``|u|`` over the bound,
     or the smallest gap of either run (the bound is reached while reaching), relative to the bound.
+
+    Examples
+    --------
+    How ``sliding-mode/finite-gain`` checks its quantity ``u_bound``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("sliding-mode/finite-gain")
+    >>> q = claim.quantity("u_bound")
+    >>> q.check
+    ControlBound(D=D, tolerance=1e-09)
+    >>> at = {'c': 1.25, 'D': 0.55, 'eta': 0.6, 'x1_0': 1.0, 'x2_0': 0.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     D: sp.Symbol
@@ -86,6 +122,24 @@ class EquivalentControl(NumericCheck):
     about ``100 h``, a fifth of the tolerance); after reaching, the
     control is averaged over moving windows of 0.02 and compared with the candidate along the
     trajectory, under ``d = D sin(w t)`` with a random ``w``. Error relative to the gain ``K``.
+
+    Examples
+    --------
+    How ``sliding-mode/equivalent-control`` checks its quantity ``u_eq``: measured at one point of
+    the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("sliding-mode/equivalent-control")
+    >>> q = claim.quantity("u_eq")
+    >>> q.check
+    EquivalentControl(sigma=c*x1 + x2, D=D, gain=D + eta, tolerance=0.005)
+    >>> at = {'c': 1.25, 'D': 0.55, 'eta': 0.6}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     sigma: sp.Expr
@@ -132,6 +186,24 @@ class LayerInvariance(NumericCheck):
     ``50 tau``; the point stays when ``max |sigma| <= 1.02 U tau``. ``mode`` says what the candidate is:
     ``"condition"`` (in the states) or ``"region"`` (the bound on ``|position|``). Error: the share
     of points where the candidate and the simulation disagree.
+
+    Examples
+    --------
+    How ``actuator/saturation`` checks its quantity ``slide_condition``: measured at one point of
+    the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("actuator/saturation")
+    >>> q = claim.quantity("slide_condition")
+    >>> q.check
+    LayerInvariance(sigma=k_d*x2 + k_p*x1, position=x1, velocity=x2, mode='condition', scale=U*k_d**2/k_p**2, U=U, D=D, tau=tau, tolerance=0.0)
+    >>> at = {'k_p': 1.25, 'k_d': 1.25, 'U': 2.0, 'D': 0.45, 'tau': 0.005}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, sp.Not(q.derived), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     sigma: sp.Expr
@@ -189,6 +261,24 @@ class DelayStability(NumericCheck):
     Method of steps (DOP853, ``rtol = 1e-6``: the envelope ratios, about 0.4 and 2.6, are far from 1) from the constant history 1 over ``30 h``; the envelope's growth is the
     ratio of the largest ``|v|`` over the last and the first tenth. Error 1 unless it decays below
     and grows above.
+
+    Examples
+    --------
+    How ``actuator/delay`` checks its quantity ``gain_limit``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("actuator/delay")
+    >>> q = claim.quantity("gain_limit")
+    >>> q.check
+    DelayStability(gain=tau, h=h, factors=(0.95, 1.05), tolerance=0.0)
+    >>> at = {'h': 0.275, 'tau': 0.55}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     gain: sp.Symbol

@@ -47,6 +47,24 @@ class ReducedSolution(NumericCheck):
     (``t >= 20 small`` for the largest ``small``, the same window for all). The check passes when
     the log-log slope of the error against ``small`` is ``order`` within ``tolerance``: a wrong
     reduced model leaves an error that does not vanish (slope near 0).
+
+    Examples
+    --------
+    How ``first-order/high-gain/order-reduction`` checks its quantity ``v_reduced``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/high-gain/order-reduction")
+    >>> q = claim.quantity("v_reduced")
+    >>> q.check
+    ReducedSolution(state=v, small=tau, disturbance=D*cos(omega*t), order=1.0, factors=(1.0, 0.3, 0.1), t_end=4.0, tolerance=0.15)
+    >>> at = {'tau': 0.011, 'D': 1.05, 'omega': 1.65, 'v_0': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, q.derived + sp.exp(-cp.t), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -75,6 +93,24 @@ class EigenvalueSeries(NumericCheck):
     (``"slow"``: the smallest magnitude, ``"fast"``: the largest) is compared with the candidate.
     A series correct to ``O(small^order)`` leaves an error of slope ``order`` in ``small``; a wrong
     term leaves a smaller slope. Error: ``|slope - order|``.
+
+    Examples
+    --------
+    How ``high-gain/eigenvalues`` checks its quantity ``slow``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("high-gain/eigenvalues")
+    >>> q = claim.quantity("slow")
+    >>> q.check
+    EigenvalueSeries(small=tau, branch='slow', order=2, tolerance=0.2)
+    >>> at = {'k_p': 1.75, 'k_d': 2.0, 'tau': 0.013}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     small: sp.Symbol
@@ -108,6 +144,24 @@ class VanishingAfterLayer(NumericCheck):
     the distance ``|g(x(t))|/|grad g(x(t))|`` (invariant to a factor of ``g`` free of the states, as
     the symbolic comparison is) is measured at each ``tau`` in :data:`TAU_DECADE` over the same
     window after the boundary layer, ``t >= 20 max(tau)``. Error: ``|slope - 1|``.
+
+    Examples
+    --------
+    How ``high-gain/singular-perturbation`` checks its quantity ``manifold``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("high-gain/singular-perturbation")
+    >>> q = claim.quantity("manifold")
+    >>> q.check
+    VanishingAfterLayer(small=tau, disturbance=0, t_end=3.0, tolerance=0.15)
+    >>> at = {'k_p': 1.75, 'k_d': 2.0, 'tau': 0.013}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, q.derived + sp.Symbol("x1", real=True), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     small: sp.Symbol
@@ -141,6 +195,24 @@ class TikhonovSlope(NumericCheck):
     random state under ``disturbance``; the error is ``max |state(t) - reduced(t)|`` over the
     window after the boundary layer, ``t >= 20 max(tau)``, the same for every ``tau``. The candidate is the order of the error: the fitted log-log slope is compared
     with it (Khalil, Theorem 11.1).
+
+    Examples
+    --------
+    How ``high-gain/tikhonov`` checks its quantity ``error_order``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("high-gain/tikhonov")
+    >>> q = claim.quantity("error_order")
+    >>> q.check
+    TikhonovSlope(state=x1, small=tau, reduced=x1_0*exp(-k_p*t/k_d), disturbance=0, t_end=4.0, tolerance=0.1)
+    >>> at = {'k_p': 1.75, 'k_d': 2.0, 'tau': 0.013}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -167,6 +239,24 @@ class InitialControl(NumericCheck):
     The loop is simulated (d = 0) at the drawn ``tau`` and a tenth of it; the control is evaluated
     along each trajectory. Error: the relative difference between the candidate and ``u(0)``
     (at both ``tau``), plus a failure if ``peak - |u(0)|`` grows like ``1/tau``.
+
+    Examples
+    --------
+    How ``high-gain/control-peak`` checks its quantity ``u_0``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("high-gain/control-peak")
+    >>> q = claim.quantity("u_0")
+    >>> q.check
+    InitialControl(small=tau, tolerance=1e-09)
+    >>> at = {'k_p': 1.75, 'k_d': 2.0, 'tau': 0.013, 'x1_0': 1.0, 'x2_0': -0.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     small: sp.Symbol

@@ -45,6 +45,17 @@ class NumericCheck:
     """Base class. Subclasses set ``tolerance`` and implement ``measure``.
 
     ``draw_factor`` multiplies the number of parameter draws (conditions need many samples).
+
+    Examples
+    --------
+    Every numeric check is one: ``measure`` takes the loop, a candidate and one draw:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> issubclass(cp.FinalValue, cp.NumericCheck)
+    True
+    >>> cp.FinalValue(sp.Symbol("v", real=True)).tolerance
+    1e-06
     """
 
     tolerance: float = 1e-6

@@ -43,6 +43,24 @@ class RateAlongFlow(NumericCheck):
     periods of an oscillation) by ``DOP853`` with ``rtol = 1e-12``, augmented by ``q' = candidate(x)``, so the
     integral is as exact as the trajectory. An angle is unwrapped. Error relative to the largest
     of ``|F|`` and its change.
+
+    Examples
+    --------
+    How ``double-integrator/position-only/polar`` checks its quantity ``r_dot``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/position-only/polar")
+    >>> q = claim.quantity("r_dot")
+    >>> q.check
+    RateAlongFlow(F=sqrt(k*x1**2 + x2**2), angle=False, tolerance=1e-08)
+    >>> at = {'k': 2.25}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, q.derived + 1, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     F: sp.Expr
@@ -77,6 +95,24 @@ class Conserved(NumericCheck):
     rest position (``position = 0``) for several speeds, where an energy is the kinetic
     ``velocity**2/2``. Error: the larger of the drift along the trajectory and the deviation from
     the kinetic energy, relative to the energy.
+
+    Examples
+    --------
+    How ``double-integrator/relay`` checks its quantity ``energy``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/relay")
+    >>> q = claim.quantity("energy")
+    >>> q.check
+    Conserved(position=x1, velocity=x2, tolerance=1e-08)
+    >>> at = {'k': 2.25}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     position: sp.Symbol
@@ -103,7 +139,26 @@ class Conserved(NumericCheck):
 
 @dataclass(frozen=True)
 class Period(NumericCheck):
-    """The time between successive upward crossings of ``x = 0`` (event location), averaged."""
+    """The time between successive upward crossings of ``x = 0`` (event location), averaged.
+
+    Examples
+    --------
+    How ``double-integrator/position-only/polar`` checks its quantity ``period``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/position-only/polar")
+    >>> q = claim.quantity("period")
+    >>> q.check
+    Period(state=x1, tolerance=1e-08)
+    >>> at = {'k': 2.25}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     state: sp.Symbol
     tolerance: float = 1e-8
@@ -136,6 +191,24 @@ class ModalCoordinate(NumericCheck):
     coefficient on ``velocity``: it is measured by a finite difference of the candidate along the
     trajectory, so a multiple of the coordinate fails too. Error: the larger of the deviation from
     ``xi(0) exp(lambda t)`` relative to ``max |xi|`` and ``|d xi/d velocity - 1|``.
+
+    Examples
+    --------
+    How ``double-integrator/pd/decoupling`` checks its quantity ``xi1``: measured at one point of
+    the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/pd/decoupling")
+    >>> q = claim.quantity("xi1")
+    >>> q.check
+    ModalCoordinate(position=x1, velocity=x2, branch='upper', tolerance=1e-07)
+    >>> at = {'k1': 2.25, 'k2': 2.25}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     position: sp.Symbol
@@ -174,6 +247,24 @@ class DifferentiatedNoise(NumericCheck):
     measured: ``"gain"`` (amplitude of ``y' - rate_of`` over that of ``n``), ``"derivative"`` (of the
     law's derivative term), ``"law"`` (of the whole law's error). Amplitudes are first Fourier
     coefficients over two whole periods.
+
+    Examples
+    --------
+    How ``double-integrator/differentiator-noise`` checks its quantity ``gain``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/differentiator-noise")
+    >>> q = claim.quantity("gain")
+    >>> q.check
+    DifferentiatedNoise(measured=x1, rate_of=x2, noise=a*sin(omega*t), omega=omega, part='gain', tolerance=1e-06)
+    >>> at = {'k1': 2.25, 'k2': 2.25, 'a': 0.051, 'omega': 27.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     measured: sp.Symbol
@@ -227,7 +318,26 @@ def _amplitude(signal, ts, w):
 @dataclass(frozen=True)
 class SecondOrderParameter(NumericCheck):
     """``omega_n = sqrt(lambda1 lambda2)`` or ``zeta = -(lambda1 + lambda2)/(2 omega_n)`` from the
-    eigenvalues of the numeric Jacobian."""
+    eigenvalues of the numeric Jacobian.
+
+    Examples
+    --------
+    How ``double-integrator/pd/eigenvalues`` checks its quantity ``omega_n``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/pd/eigenvalues")
+    >>> q = claim.quantity("omega_n")
+    >>> q.check
+    SecondOrderParameter(which='omega_n', tolerance=1e-06)
+    >>> at = {'k1': 1.0, 'k2': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     which: str
     tolerance: float = 1e-6

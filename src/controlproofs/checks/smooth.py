@@ -21,6 +21,24 @@ class MatchesTrajectory(NumericCheck):
     Both are integrated from the same random initial state under ``d = a0 + a1 sin(w t)`` (random
     ``a0, a1, w``): the candidate loop by :func:`simulate`, the plant and law as written by
     :func:`simulate_unsolved`. Error: the largest difference relative to the largest ``|state|``.
+
+    Examples
+    --------
+    How ``first-order/feedforward`` checks its quantity ``v_dot``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/feedforward")
+    >>> q = claim.quantity("v_dot")
+    >>> q.check
+    MatchesTrajectory(state=v, tolerance=1e-07)
+    >>> at = {'m': 1.75, 'b': 1.05, 'u_fb': 0.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -46,6 +64,24 @@ class FinalValue(NumericCheck):
     Integrates from the drawn initial state (``<state>_0``, else random) to ``t = SETTLE/rate``
     (``rate``: the slowest non-zero decay rate of the numeric Jacobian). Error relative to
     ``max(1, |value|)``.
+
+    Examples
+    --------
+    How ``first-order/p/constant-disturbance`` checks its quantity ``v_inf``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/p/constant-disturbance")
+    >>> q = claim.quantity("v_inf")
+    >>> q.check
+    FinalValue(state=v, tolerance=1e-06)
+    >>> at = {'k_p': 2.5, 'd': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -77,6 +113,24 @@ class SteadyAmplitude(NumericCheck):
 
     After the transient (``SETTLE/rate``), the first Fourier coefficient over two whole periods
     (trapezoid rule, exact to rounding for a periodic signal) gives the amplitude.
+
+    Examples
+    --------
+    How ``first-order/pi/time-varying`` checks its quantity ``amplitude``: measured at one point of
+    the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/pi/time-varying")
+    >>> q = claim.quantity("amplitude")
+    >>> q.check
+    SteadyAmplitude(state=v, tolerance=1e-06)
+    >>> at = {'k_p': 2.5, 'k_i': 2.25, 'D': 1.05, 'omega': 1.65}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -103,6 +157,24 @@ class UltimateBound(NumericCheck):
     ``|state|`` after the transient. Error: the larger of the violation
     ``(largest limsup - candidate)`` and the slack ``(candidate - largest limsup)``, relative to
     the candidate, so a bound that is too small or too large fails.
+
+    Examples
+    --------
+    How ``first-order/p/ultimate-bound`` checks its quantity ``bound``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/p/ultimate-bound")
+    >>> q = claim.quantity("bound")
+    >>> q.check
+    UltimateBound(state=v, tolerance=1e-06)
+    >>> at = {'k_p': 2.5, 'D': 1.05, 'mu': 0.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -135,6 +207,24 @@ class LyapunovRadius(NumericCheck):
     ``W = -V'`` with ``d = 0`` is the nominal decrease. The loop is integrated from far outside
     under the worst constant disturbance ``d = D`` (for ``state > 0``) until ``V'(D) + (1 - mu) W``
     changes sign (event location); ``|state|`` there is the measured radius.
+
+    Examples
+    --------
+    How ``first-order/p/ultimate-bound`` checks its quantity ``lyapunov_bound``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/p/ultimate-bound")
+    >>> q = claim.quantity("lyapunov_bound")
+    >>> q.check
+    LyapunovRadius(state=v, V=v**2/2, tolerance=1e-08)
+    >>> at = {'k_p': 2.5, 'D': 1.05, 'mu': 0.5}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -161,7 +251,26 @@ class LyapunovRadius(NumericCheck):
 
 @dataclass(frozen=True)
 class DecayRate(NumericCheck):
-    """The exponential decay rate of ``state`` with ``d = 0``: ``ln(x(T/2)/x(T))/(T/2)``."""
+    """The exponential decay rate of ``state`` with ``d = 0``: ``ln(x(T/2)/x(T))/(T/2)``.
+
+    Examples
+    --------
+    How ``first-order/pd/ultimate-bound`` checks its quantity ``decay_rate``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/pd/ultimate-bound")
+    >>> q = claim.quantity("decay_rate")
+    >>> q.check
+    DecayRate(state=v, tolerance=1e-06)
+    >>> at = {'k_p': 2.5, 'k_d': 0.75, 'D': 1.05, 'omega': 1.65}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     state: sp.Symbol
     tolerance: float = 1e-6
@@ -177,7 +286,26 @@ class DecayRate(NumericCheck):
 
 @dataclass(frozen=True)
 class Eigenvalues(NumericCheck):
-    """The candidate eigenvalues against ``numpy.linalg.eigvals`` of the numeric Jacobian."""
+    """The candidate eigenvalues against ``numpy.linalg.eigvals`` of the numeric Jacobian.
+
+    Examples
+    --------
+    How ``double-integrator/position-only/eigenvalues`` checks its quantity ``eigenvalues``:
+    measured at one point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/position-only/eigenvalues")
+    >>> q = claim.quantity("eigenvalues")
+    >>> q.check
+    Eigenvalues(tolerance=1e-06)
+    >>> at = {'k': 2.25}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, sp.Tuple(*[2 * e for e in q.derived]), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     tolerance: float = 1e-6
 
@@ -203,7 +331,26 @@ def _match(reference: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True)
 class CharacteristicPolynomial(NumericCheck):
-    """The candidate's monic coefficients against those of the numeric Jacobian's polynomial."""
+    """The candidate's monic coefficients against those of the numeric Jacobian's polynomial.
+
+    Examples
+    --------
+    How ``first-order/pi/eigenvalues`` checks its quantity ``char_poly``: measured at one point of
+    the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/pi/eigenvalues")
+    >>> q = claim.quantity("char_poly")
+    >>> q.check
+    CharacteristicPolynomial(var=s, tolerance=1e-06)
+    >>> at = {'k_p': 1.0, 'k_i': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, q.derived + 1, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     var: sp.Symbol
     tolerance: float = 1e-6
@@ -230,6 +377,24 @@ class StabilityCondition(NumericCheck):
     An eigenvalue with ``|Re| <= MARGINAL`` (relative to the spectral radius; the finite-difference
     Jacobian is accurate to about 1e-10) counts as marginal. Error 1 at a point where the condition
     and the eigenvalues disagree, else 0.
+
+    Examples
+    --------
+    How ``first-order/pi/eigenvalues`` checks its quantity ``hurwitz``: measured at one point of the
+    admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/pi/eigenvalues")
+    >>> q = claim.quantity("hurwitz")
+    >>> q.check
+    StabilityCondition(tolerance=0.0, draw_factor=40)
+    >>> at = {'k_p': 1.0, 'k_i': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, sp.Not(q.derived), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     tolerance: float = 0.0
@@ -255,7 +420,26 @@ class StabilityCondition(NumericCheck):
 
 @dataclass(frozen=True)
 class Peak(NumericCheck):
-    """The largest ``|signal|`` along the free response (``d = 0``) from the drawn initial state."""
+    """The largest ``|signal|`` along the free response (``d = 0``) from the drawn initial state.
+
+    Examples
+    --------
+    How ``first-order/high-gain/control-peak`` checks its quantity ``u_peak``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/high-gain/control-peak")
+    >>> q = claim.quantity("u_peak")
+    >>> q.check
+    Peak(signal=-v/tau, tolerance=1e-06)
+    >>> at = {'tau': 0.055, 'v_0': 1.0}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
+    """
 
     signal: sp.Expr
     tolerance: float = 1e-6

@@ -35,6 +35,24 @@ class CrossingRatio(NumericCheck):
     Simulated exactly from ``(0, 1)`` under ``disturbance`` until the origin (or 12 half-turns).
     The detail also counts the crossings of both axes before ``|x|`` falls below each radius in
     :data:`COUNT_RADII`: for a Zeno trajectory they grow without bound as the radius shrinks.
+
+    Examples
+    --------
+    How ``double-integrator/twisting/zero-crossings`` checks its quantity ``q``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/twisting/zero-crossings")
+    >>> q = claim.quantity("q")
+    >>> q.check
+    CrossingRatio(position=x1, velocity=x2, disturbance=0, tolerance=1e-08)
+    >>> at = {'k1': 3.0, 'k2': 1.6}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     position: sp.Symbol
@@ -73,6 +91,24 @@ class ConvergenceTime(NumericCheck):
     ``x2``-axis the time still to go is then of the order of its square root, so the arrival time
     is taken as the limit of the crossing times of ``position = 0``, which accumulate
     geometrically: Aitken's extrapolation of the last three (exact for a geometric sequence).
+
+    Examples
+    --------
+    How ``double-integrator/twisting/finite-time`` checks its quantity ``T``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/twisting/finite-time")
+    >>> q = claim.quantity("T")
+    >>> q.check
+    ConvergenceTime(position=x1, velocity=x2, tolerance=1e-09)
+    >>> at = {'k1': 3.0, 'k2': 1.6, 'x2_0': 1.6}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     position: sp.Symbol
@@ -107,6 +143,24 @@ class ConvergenceCondition(NumericCheck):
     reaches the origin, or when its crossing speeds fall by a mean factor below 0.999 per half
     turn; it does not when it slides on an axis or stops crossing. Error 1 where the candidate and
     the simulation disagree.
+
+    Examples
+    --------
+    How ``double-integrator/twisting/robust`` checks its quantity ``condition``: measured at one
+    point of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/twisting/robust")
+    >>> q = claim.quantity("condition")
+    >>> q.check
+    ConvergenceCondition(position=x1, velocity=x2, disturbances=(D*sign(x2), D), draw_factor=4, tolerance=0.0)
+    >>> at = {'k1': 3.0, 'k2': 1.6, 'D': 1.025}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, sp.Not(q.derived), at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     position: sp.Symbol
@@ -160,6 +214,24 @@ class SlidingLimit(NumericCheck):
     ``MAX_DOUBLINGS`` times) while the error is above the tolerance: a true claim passes at every
     draw, and a false one keeps its error however long it runs. Draws where ``given`` (the
     hypothesis) fails are skipped.
+
+    Examples
+    --------
+    How ``double-integrator/super-twisting`` checks its quantity ``phi_inf``: measured at one point
+    of the admissible region, the derived form passes and a false one fails.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/super-twisting")
+    >>> q = claim.quantity("phi_inf")
+    >>> q.check
+    SlidingLimit(state=phi, sigma=c*x1 + x2, L=L, given=(k2 > L) & (k1**2 >= 4*L*(L + k2)/(-L + k2)), h=0.0002, t_end=6.0)
+    >>> at = {'c': 1.25, 'L': 0.6, 'k1': 6.5, 'k2': 1.55}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
+    >>> bool(q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0)).error > q.check.tolerance)
+    True
     """
 
     state: sp.Symbol
@@ -210,6 +282,22 @@ class SufficientCondition(NumericCheck):
     chunk after chunk from where it stopped (the adversarial disturbance depends only on the
     state), for at most ``MAX_CHUNKS`` chunks. Draws where the candidate fails assert nothing (a
     sufficient condition). Error 1 where it holds and the simulation does not converge.
+
+    Examples
+    --------
+    How ``double-integrator/super-twisting`` checks its condition: at a point where it holds, the
+    simulated trajectory under the adversarial disturbance converges.
+
+    >>> import numpy as np
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("double-integrator/super-twisting")
+    >>> q = claim.quantity("condition")
+    >>> q.check
+    SufficientCondition(sigma=c*x1 + x2, L=L, draw_factor=4, h=0.001, t_end=8.0, tolerance=0.0)
+    >>> at = {'c': 1.25, 'L': 0.6, 'k1': 6.5, 'k2': 1.55}
+    >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
+    True
     """
 
     sigma: sp.Expr

@@ -48,6 +48,19 @@ def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, s
         whichever method.
     InputError
         When the run would take more steps than its method allows.
+
+    Examples
+    --------
+    Simulate a loop; the method is chosen for it (stiff, with events for switching laws):
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> traj = cp.simulate_loop(loop, {"k": 1.0}, {"x": 1.0}, t_end=1.0, samples=2)
+    >>> round(float(traj["x"][-1]), 6)
+    0.367879
     """
     import numpy as np
 

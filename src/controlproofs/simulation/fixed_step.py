@@ -75,6 +75,19 @@ def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mappi
     """Integrate by explicit Euler with step ``h``; keep every ``every``-th point.
 
     ``disturbance`` may depend on ``t``, the states and the parameters.
+
+    Examples
+    --------
+    A switching loop integrated with a fixed step (for chattering sliding modes):
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> loop = cp.close_loop(plant, cp.Law(-x2 - sp.sign(x2 + x1)))
+    >>> traj = cp.simulate_fixed_step(loop, {}, {"x1": 1.0, "x2": 0.0}, t_end=0.5, h=1e-3, every=100)
+    >>> traj.method, len(traj.t)
+    ('explicit Euler, h = 0.001', 6)
     """
     if not (h > 0 and math.isfinite(h)) or not (t_end > 0 and math.isfinite(t_end)):
         raise ModelError(f"h and t_end must be positive numbers, not {h}, {t_end}")

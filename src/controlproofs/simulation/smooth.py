@@ -44,6 +44,21 @@ class Trajectory:
 
     ``method``, ``rtol``, ``atol`` and ``nfev`` say how it was computed; ``events`` holds, per
     event function, the times at which it fired; ``message`` is the solver's.
+
+    Examples
+    --------
+    A simulated trajectory, its columns by state name:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k, D = sp.symbols("k D", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    >>> traj = cp.simulate_loop(loop, {"k": 2.0}, {"x": 1.0}, t_end=1.0, samples=3)
+    >>> traj.names
+    ('x',)
+    >>> [round(float(v), 4) for v in traj["x"]]
+    [1.0, 0.3679, 0.1353]
     """
 
     t: np.ndarray
@@ -352,6 +367,17 @@ def simulate_unsolved(loop: ClosedLoop, params: Mapping[str, float], x0=None, di
     The law is evaluated as written; when it uses rates, ``x' = f(x, u(x, x'), d)`` is solved
     for ``x'`` at every evaluation by Newton's method with a finite-difference Jacobian (to a
     residual of ``NEWTON_TOL`` relative), starting from the rates of the previous evaluation.
+
+    Examples
+    --------
+    A loop whose law uses a rate (an algebraic loop), integrated as an implicit system:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> claim = cp.get_claim("first-order/pd/closed-loop")
+    >>> traj = cp.simulate_unsolved(claim.loop, {"k_p": 1.0, "k_d": 1.0}, {"v": 1.0}, t_end=1.0)
+    >>> round(float(traj["v"][-1]), 4)
+    0.6065
     """
     u, f, integrals, names, n_plant, implicit = _compile_unsolved(loop)
     p = _values(names, params, loop.name)

@@ -194,6 +194,19 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
     SimulationError
         On a failed arc, or when ``max_switches`` is reached before ``t_end`` (the message says
         whether the trajectory was accumulating).
+
+    Examples
+    --------
+    A switching law integrated from switch to switch, by event location:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d = sp.symbols("x1 x2 u d", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    >>> loop = cp.close_loop(plant, cp.Law(-sp.sign(x1)))
+    >>> traj = cp.simulate_switching(loop, {}, {"x1": 1.0, "x2": 0.0}, t_end=1.0)
+    >>> traj.method
+    'exact arcs and events'
     """
     if not (t_end > 0 and np.isfinite(t_end)):
         raise ModelError(f"t_end must be a positive number, not {t_end}")

@@ -1,4 +1,4 @@
-"""Topics: one derivation module each, the pages of the notes.
+"""The outline of the notes: its topics, one derivation module each, the pages of the notes.
 
 A topic is a derivation module with a claim or a figure; its slug is what its claim ids share
 (``first-order/pd``), its title and text its docstring.
@@ -41,7 +41,19 @@ def topics() -> list:
     from the module's docstring (:func:`split_title`, prose with maths between dollars);
     ``lecture`` says whether the topic is the lecture's or one's own;
     ``section`` is the section the topic opens (the package's ``SECTIONS``, or a module's own
-    ``SECTION``), or None."""
+    ``SECTION``), or None.
+
+    Examples
+    --------
+    The notes' topics, in lecture order:
+
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> [t["slug"] for t in cp.topics()[:3]]
+    ['first-order/feedforward', 'first-order/p', 'first-order/pi']
+    >>> cp.topics()[1]["title"]
+    'Proportional control of the first-order plant'
+    """
     ids = claim_ids()
     figures = figure_modules()
     package = importlib.import_module(LECTURE_PACKAGE)
