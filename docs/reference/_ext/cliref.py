@@ -1,0 +1,71 @@
+"""``.. controlproofs-command:: NAME``: a command of the command line, documented from the parser
+the program itself uses (its description, usage and every option with its help and default), so
+the page cannot drift from ``controlproofs NAME --help``."""
+
+from __future__ import annotations
+
+import argparse
+
+from docutils import nodes
+from docutils.parsers.rst import Directive
+
+
+def commands() -> dict:
+    """``{name: subparser}`` of ``controlproofs``."""
+    from controlproofs.cli import _parser
+
+    parser = _parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    return dict(sub.choices)
+
+
+def _help(action: argparse.Action) -> str:
+    text = action.help or ""
+    if action.default not in (None, False, argparse.SUPPRESS) and "default" not in text and action.option_strings:
+        text += f" (default: {action.default})"
+    if action.choices:
+        text += " One of: " + ", ".join(map(str, action.choices)) + "."
+    return text
+
+
+class CommandDirective(Directive):
+    required_arguments = 1
+    has_content = False
+
+    def run(self):
+        name = self.arguments[0]
+        found = commands()
+        if name not in found:
+            raise self.error(f"controlproofs has no command {name!r} (it has {', '.join(found)})")
+        parser = found[name]
+        out = []
+        about = parser.description or next((a.help for a in _choices_actions() if a.dest == name), "")
+        if about:
+            out.append(nodes.paragraph(text=about))
+        usage = parser.format_usage().replace("usage: ", "").strip()
+        out.append(nodes.literal_block(usage, usage, language="none"))
+        table = nodes.definition_list()
+        for action in parser._actions:
+            if isinstance(action, argparse._HelpAction):
+                continue
+            names = ", ".join(action.option_strings) or (action.metavar or action.dest)
+            if action.option_strings and action.nargs != 0:
+                names += " " + (action.metavar or action.dest.upper())
+            item = nodes.definition_list_item()
+            item += nodes.term("", "", nodes.literal(text=names))
+            item += nodes.definition("", nodes.paragraph(text=_help(action)))
+            table += item
+        out.append(table)
+        return out
+
+
+def _choices_actions():
+    from controlproofs.cli import _parser
+
+    sub = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+    return sub._choices_actions
+
+
+def setup(app):
+    app.add_directive("controlproofs-command", CommandDirective)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,0 +1,1 @@
+"""A course's own derivations: the guide's DC motor."""

@@ -1,0 +1,81 @@
+"""The reference a user learns from: every public name documented with a running example, a
+page per command of the command line, and the guide's code run as the guide shows it."""
+
+from __future__ import annotations
+
+import inspect
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import controlproofs as cp
+
+ROOT = Path(__file__).resolve().parent.parent
+REFERENCE = ROOT / "docs" / "reference"
+GUIDE = REFERENCE / "guide"
+
+
+@pytest.mark.parametrize("name", cp.__all__)
+def test_every_public_name_has_a_docstring_with_an_example(name):
+    obj = getattr(cp, name)
+    if name in ("s", "t"):  # symbols: their page says what they are, with an example
+        assert re.search(rf"^\.\. data:: {name}\n\n.*?>>> ", (REFERENCE / "api" / "models.rst").read_text(), re.S | re.M)
+        return
+    doc = inspect.getdoc(obj) or ""
+    assert doc and ">>> " in doc, f"{name} has no example in its docstring"
+
+
+def test_every_public_name_is_on_a_page_of_the_api():
+    shown = set()
+    for page in (REFERENCE / "api").glob("*.rst"):
+        shown |= set(re.findall(r"^\.\. (?:autofunction|autoclass|autoexception|data):: (\w+)", page.read_text(), re.M))
+    assert set(cp.__all__) - shown == set()
+    assert shown - set(cp.__all__) == set()  # and nothing that is not public
+
+
+def test_every_command_has_a_page_made_from_its_parser():
+    sys.path.insert(0, str(REFERENCE / "_ext"))
+    try:
+        import cliref
+    finally:
+        sys.path.remove(str(REFERENCE / "_ext"))
+    index = (REFERENCE / "cli" / "index.rst").read_text()
+    for name in cliref.commands():
+        page = REFERENCE / "cli" / f"{name}.rst"
+        assert page.is_file(), name
+        assert f".. controlproofs-command:: {name}" in page.read_text()
+        assert f"   {name}\n" in index
+
+
+def _run(*args, cwd=ROOT, timeout=600):
+    return subprocess.run([sys.executable, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
+def test_the_guides_derivations_check_as_the_guide_shows():
+    proc = _run("-m", "controlproofs.cli", "check", "--derivations", str(GUIDE / "course"), "--no-lecture")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[-1] == "2 of 2 claims passed"
+    shown = (REFERENCE / "guide.rst").read_text()
+    for line in lines:  # the page shows what the command prints, but the last digits of an error
+        assert re.sub(r"max error [^,]+", "", line) in re.sub(r"max error [^,]+", "", shown), line
+
+
+def test_the_guides_notes_build_as_one_topic(tmp_path):
+    proc = _run("-m", "controlproofs.cli", "notes", "--derivations", str(GUIDE / "course"), "--no-lecture", "--out",
+                str(tmp_path / "motor-notes"), "--format", "md,html,ipynb")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert ": 1 topic, 2 of 2 claims passed" in proc.stdout
+    page = (tmp_path / "motor-notes" / "motor--pi.md").read_text()
+    assert page.startswith("# Speed control of a DC motor") and "figures/motor--pi.svg" in page
+
+
+def test_the_guides_teaching_test_passes_and_catches_the_mistake(tmp_path):
+    proc = _run("-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "--rootdir", str(GUIDE), "-c",
+                os.devnull, "--claims-dir", "course", "test_motor.py", cwd=GUIDE)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "3 passed" in proc.stdout
