@@ -8,7 +8,7 @@ import sympy as sp
 
 import controlproofs as cp
 from controlproofs.prose import ProseError, check, forms, maths, plain, read, split
-from controlproofs.typeset import latex, mathml_body
+from controlproofs.typeset import mathml_body
 
 
 def parts(text: str) -> list:
