@@ -431,8 +431,10 @@ def layout_faults(pages: list, data: dict) -> list:
         if first <= i < len(pages) - 1 and (lines[-1][1] - top) / (bottom - top) < 0.5:
             faults.append(f"page {i + 1} is more than half blank")
     # where each topic begins and where each figure's caption stands, as (page, height on it)
-    starts = [next(((i, y0) for i, (_, lines) in enumerate(pages) for y0, _, text in lines
-                    if i >= first and opens(text, t)), None) for t in data["topics"]]
+    # a long title wraps: its heading is one line or two
+    starts = [next(((i, lines[j][0]) for i, (_, lines) in enumerate(pages) if i >= first for j in range(len(lines))
+                    if opens(lines[j][2], t) or (j + 1 < len(lines) and opens(lines[j][2] + lines[j + 1][2], t))), None)
+              for t in data["topics"]]
     captions = {int(m.group(1)): (i, y0) for i, (_, lines) in enumerate(pages) for y0, _, text in lines
                 for m in [re.match(r"Figure (\d+):", text)] if m}
     number = 0
@@ -582,7 +584,7 @@ def test_titles_are_the_lectures_words_with_the_id_a_small_unbroken_anchor(built
     assert re.search(r'<h1>Proportional-derivative control of the first-order plant<a class="id"[^>]*>first-order/pd</a>',
                      pd)
     assert re.search(r"\.id \{[^}]*white-space: nowrap", (built / "notes.css").read_text())
-    assert r"\newcommand{\cpid}[1]{\hfill{\footnotesize\mbox{" in pages.TEX_PREAMBLE  # an mbox never breaks
+    assert r"{\footnotesize\mbox{\texttt{#1}}}" in pages.TEX_PREAMBLE  # an mbox never breaks
     assert [t["title"]["plain"] for t in data["topics"][:2]] == ["Feed-forward for the surge model",
                                                                   "Proportional control of the first-order plant"]
 

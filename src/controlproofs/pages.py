@@ -588,12 +588,18 @@ TEX_PREAMBLE = r"""% The preamble of the notes (controlproofs notes); a claim's 
 \newcommand{\cpfloatbarrier}{\par\begingroup\let\@elt\relax\edef\@tempa{\@botlist\@deferlist\@dbldeferlist}%
   \ifx\@tempa\@empty\else\clearpage\fi\endgroup}
 \makeatother
-% \cpneed{length}: start a new page here unless that much room is left (a heading never ends a page)
-\newcommand{\cpneed}[1]{\par\penalty-100\vskip 0pt plus #1\penalty-200\vskip 0pt plus -#1\relax}
+% \cpneed{length}: start a new page here unless that much room is left (a heading never ends a page);
+% measured as the needspace package does, so that a page is never ended early while room is left
+\makeatletter
+\newcommand{\cpneed}[1]{\par\penalty-100\begingroup\setlength{\dimen@}{#1}\dimen@ii\pagegoal
+  \advance\dimen@ii-\pagetotal\ifdim\dimen@>\dimen@ii\ifdim\dimen@ii>\z@\vfil\fi\break\fi\endgroup}
+\makeatother
 % \cphead{words}: a run-in heading inside a claim, kept with what follows it
 \newcommand{\cphead}[1]{\cpneed{0.18\textheight}\smallskip\textbf{#1}\par\nobreak\smallskip}
 % a claim's id beside its heading, small, never broken
-\newcommand{\cpid}[1]{\hfill{\footnotesize\mbox{\texttt{#1}}}}
+% (flush right on the heading's last line if it fits there, else on a line of its own below: the
+% TeXbook's \signed, so that a line the id leaves is never stretched)
+\newcommand{\cpid}[1]{\unskip\nobreak\hfil\penalty50\hskip1em\hbox{}\nobreak\hfill{\footnotesize\mbox{\texttt{#1}}}}
 % \cpfit{maths}: a display that still does not fit the line after splitting is scaled to fit.
 \newsavebox{\cpbox}
 \newcommand{\cpfit}[1]{\sbox{\cpbox}{$\displaystyle #1$}%
