@@ -6,9 +6,6 @@ from __future__ import annotations
 
 import argparse
 
-from docutils import nodes
-from docutils.parsers.rst import Directive
-
 
 def commands() -> dict:
     """``{name: subparser}`` of ``controlproofs``."""
@@ -28,35 +25,48 @@ def _help(action: argparse.Action) -> str:
     return text
 
 
-class CommandDirective(Directive):
-    required_arguments = 1
-    has_content = False
+def _directive():
+    """The directive's class, made when Sphinx loads the extension (docutils comes with Sphinx;
+    :func:`commands` alone needs nothing but the program)."""
+    from docutils import nodes
+    from docutils.parsers.rst import Directive
 
-    def run(self):
-        name = self.arguments[0]
-        found = commands()
-        if name not in found:
-            raise self.error(f"controlproofs has no command {name!r} (it has {', '.join(found)})")
-        parser = found[name]
-        out = []
-        about = parser.description or next((a.help for a in _choices_actions() if a.dest == name), "")
-        if about:
-            out.append(nodes.paragraph(text=about))
-        usage = parser.format_usage().replace("usage: ", "").strip()
-        out.append(nodes.literal_block(usage, usage, language="none"))
-        table = nodes.definition_list()
-        for action in parser._actions:
-            if isinstance(action, argparse._HelpAction):
-                continue
-            names = ", ".join(action.option_strings) or (action.metavar or action.dest)
-            if action.option_strings and action.nargs != 0:
-                names += " " + (action.metavar or action.dest.upper())
-            item = nodes.definition_list_item()
-            item += nodes.term("", "", nodes.literal(text=names))
-            item += nodes.definition("", nodes.paragraph(text=_help(action)))
-            table += item
-        out.append(table)
-        return out
+    class CommandDirective(Directive):
+        required_arguments = 1
+        has_content = False
+
+        def run(self):
+            return _render(self, nodes)
+
+    return CommandDirective
+
+
+def _render(directive, nodes) -> list:
+    """The nodes of one command's page: what it does, its usage, and every option."""
+    name = directive.arguments[0]
+    found = commands()
+    if name not in found:
+        raise directive.error(f"controlproofs has no command {name!r} (it has {', '.join(found)})")
+    parser = found[name]
+    out = []
+    about = parser.description or next((a.help for a in _choices_actions() if a.dest == name), "")
+    if about:
+        out.append(nodes.paragraph(text=about))
+    usage = parser.format_usage().replace("usage: ", "").strip()
+    out.append(nodes.literal_block(usage, usage, language="none"))
+    table = nodes.definition_list()
+    for action in parser._actions:
+        if isinstance(action, argparse._HelpAction):
+            continue
+        names = ", ".join(action.option_strings) or (action.metavar or action.dest)
+        if action.option_strings and action.nargs != 0:
+            names += " " + (action.metavar or action.dest.upper())
+        item = nodes.definition_list_item()
+        item += nodes.term("", "", nodes.literal(text=names))
+        item += nodes.definition("", nodes.paragraph(text=_help(action)))
+        table += item
+    out.append(table)
+    return out
 
 
 def _choices_actions():
@@ -67,5 +77,5 @@ def _choices_actions():
 
 
 def setup(app):
-    app.add_directive("controlproofs-command", CommandDirective)
+    app.add_directive("controlproofs-command", _directive())
     return {"parallel_read_safe": True, "parallel_write_safe": True}
