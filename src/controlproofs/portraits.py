@@ -402,7 +402,8 @@ def derived_curves(name: str, title: str, expr: sp.Expr, variable: sp.Symbol, va
     >>> import sympy as sp
     >>> import controlproofs as cp
     >>> k, w = sp.symbols("k omega", positive=True)
-    >>> plot = cp.derived_curves("mine/amplitude", "the amplitude $1/sqrt(k^2 + omega^2)$", 1 / sp.sqrt(k**2 + w**2), w, [0.1, 1.0, 10.0], {}, (k, (1.0, 2.0)), "$\\omega$", "amplitude")
+    >>> plot = cp.derived_curves("mine/amplitude", "the amplitude $1/sqrt(k^2 + omega^2)$", 1 / sp.sqrt(k**2 + w**2),
+    ...                          w, [0.1, 1.0, 10.0], {}, (k, (1.0, 2.0)), "frequency", "amplitude")
     >>> [line[0] for line in plot.lines]
     ['$k = 1$ (derived)', '$k = 2$ (derived)']
     """
