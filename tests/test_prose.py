@@ -76,3 +76,14 @@ def test_brackets_around_one_line_are_not_stretched_and_fractions_keep_theirs():
     assert flat.count('stretchy="false"') == 2 and 'lspace="0"' in flat
     tall = mathml_body(k * (1 + 1 / b))  # a bracket around a fraction stretches to its height
     assert "<mfrac>" in tall and 'stretchy="false"' not in tall
+
+
+def test_equations_side_by_side_have_no_tuple_brackets_and_subscripts_keep_their_comma():
+    from controlproofs.report import math_forms
+
+    x1, x2, k = sp.symbols("x1 x2 k")
+    one = math_forms(sp.Tuple(sp.Eq(0, -k * x1)))  # a one-tuple was shown as ( 0 = -k x1 , )
+    assert one == math_forms(sp.Eq(0, -k * x1)) and r"\left(" not in one["latex"]
+    two = math_forms(sp.Tuple(sp.Eq(x1, 1), sp.Eq(x2, 2)))
+    assert two["latex"] == r"x_{1} = 1,\quad x_{2} = 2" and "(" not in two["mathml"]
+    assert mathml_body(sp.Symbol("x2_0")) == "<msub><mi>x</mi><mrow><mn>2</mn><mo>,</mo><mn>0</mn></mrow></msub>"
