@@ -169,12 +169,30 @@ def test_grade_sets_exactness_and_tolerance_per_quantity(tmp_path, capsys):
     ("double-integrator/pd/eigenvalues", "eigenvalues", "[-k2, (-k2 + sqrt(k2**2 - 4*k1))/2]", "-k2 is wrong"),
     ("actuator/delay", "gain_limit", "1.58/h", "wrong in the 3rd figure"),
     ("first-order/high-gain/control-peak", "u_peak", "v_0/tau", ""),
+    # a cited condition with k2 - L in a denominator: its boundary once made the diagnosis raise
+    ("double-integrator/super-twisting", "condition", "k2 > L", "necessary but not sufficient: at "),
 ])
 def test_a_wrong_answer_is_diagnosed_and_keeps_its_counterexample(cid, name, text, diagnosis):
     verdict = answer(cid, name, text)
     assert verdict.grade is cp.Grade.WRONG
     assert diagnosis in verdict.diagnosis
     assert "refuted" in verdict.reason or "failed" in verdict.reason  # the counterexample stays
+
+
+def test_a_condition_is_called_necessary_or_sufficient_only_where_sympy_shows_it():
+    """Points alone show only that a condition is not the right one: the popular super-twisting
+    tuning holds where Levant's condition does not, and fails where it holds (at k2 just above L),
+    so it is neither; a sample that finds only the first point must not call it necessary."""
+    from controlproofs.answers.diagnosis import _holds, diagnose_condition
+
+    k1, k2, L = sp.symbols("k1 k2 L", positive=True)
+    levant = (k2 > L) & (k1 ** 2 >= 4 * L * (k2 + L) / (k2 - L))
+    popular = (k2 > sp.Rational(11, 10) * L) & (k1 > sp.Rational(3, 2) * sp.sqrt(L))
+    only_yours = {L: sp.Rational(15, 16), k1: 2, k2: sp.Rational(9, 8)}
+    assert diagnose_condition(popular, levant, (), [only_yours]).startswith("not sufficient: at L=15/16")
+    only_levant = {L: 1, k1: 100, k2: sp.Rational(21, 20)}
+    assert diagnose_condition(popular, levant, (), [only_yours, only_levant]).startswith("neither sufficient nor")
+    assert _holds(levant, {L: 1, k1: 2, k2: 1}) is None  # on k2 = L the condition has no truth value
 
 
 def test_the_diagnosis_shows_in_check_grade_and_the_testing_api(tmp_path, capsys):

@@ -90,7 +90,12 @@ def diagnose_expression(answer: sp.Expr, derived: sp.Expr, positive=()) -> str:
 
 
 def _holds(cond, point):
-    value = sp.sympify(cond).xreplace(point)
+    """Whether ``cond`` holds at ``point`` (exactly); None where it has no truth value (on the
+    boundary ``k2 = L`` a condition with ``k2 - L`` in a denominator compares ``zoo``)."""
+    try:
+        value = sp.sympify(cond).xreplace(point)
+    except (TypeError, ValueError, ZeroDivisionError):
+        return None
     if value in (sp.true, sp.false):
         return bool(value)
     try:
@@ -125,15 +130,21 @@ def diagnose_condition(answer, derived, positive=(), points=()) -> str:
             refused = point
         if a and not d and allowed is None:
             allowed = point
-    if refused is not None and (sufficient or allowed is None):
+    # "sufficient" and "necessary" are said only where SymPy shows the implication; a point alone
+    # shows only that the answer is not the other one
+    if refused is not None and sufficient:
         return (f"sufficient but not necessary: at {_show(refused)} the derived condition holds and yours does not"
-                + (" (yours implies it, as SymPy shows)" if sufficient else ""))
-    if allowed is not None and (necessary or refused is None):
+                " (yours implies it, as SymPy shows)")
+    if allowed is not None and necessary:
         return (f"necessary but not sufficient: at {_show(allowed)} yours holds and the derived condition does not"
-                + (" (it implies yours, as SymPy shows)" if necessary else ""))
+                " (it implies yours, as SymPy shows)")
     if refused is not None and allowed is not None:
         return (f"neither sufficient nor necessary: at {_show(refused)} only the derived condition holds, at "
                 f"{_show(allowed)} only yours")
+    if allowed is not None:
+        return f"not sufficient: at {_show(allowed)} yours holds and the derived condition does not"
+    if refused is not None:
+        return f"not necessary: at {_show(refused)} the derived condition holds and yours does not"
     return ""
 
 

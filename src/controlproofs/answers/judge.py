@@ -260,6 +260,15 @@ def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) ->
     written = sp.sympify(expr).xreplace({m: sp.Float(d.value, d.figures + 1) for m, d in decimals.items()})
     sample = setup.sample(q.given)
     points = list(sample.points)
+    # the point that refuted the answer shows the diagnosis first (a condition SymPy refuted at a
+    # point the sample does not hold, as for a cited condition with a square root)
+    names = {str(x): x for x in sp.sympify(written).free_symbols | sp.sympify(q.derived).free_symbols}
+    try:
+        found = {names[k]: sp.Rational(v) for k, v in decision.counterexample if k in names}
+    except (TypeError, ValueError):
+        found = {}
+    if found:
+        points.insert(0, {**(points[0] if points else {}), **found})
     if q.kind is Kind.CONDITION:  # a boundary is where >= and > differ
         from ..symbolic import boundary_points
 
