@@ -205,9 +205,7 @@ def test_check_fails_on_a_changed_statement_step_or_figure_and_on_nothing_else(b
 
 def test_a_figure_is_the_same_under_rounding_noise_and_differs_when_a_curve_moves(built):
     for name in ("figures/first-order--pd.svg", "figures/first-order--pd.pdf"):
-        body = (built / name).read_bytes() if (built / name).exists() else None
-        if body is None:
-            continue
+        body = (built / name).read_bytes()  # the module's build writes both (md and tex)
         if name.endswith(".pdf"):
             import zlib
 
@@ -424,9 +422,9 @@ def layout_faults(pages: list, data: dict) -> list:
     for i, (_, lines) in enumerate(pages):
         if not lines:
             continue
-        tail = [re.sub(r"^\d+", "", _norm(lines[-1][2]))] + [re.sub(r"^\d+", "", _norm(lines[-2][2] + lines[-1][2]))
-                                                            for _ in [0] if len(lines) > 1]
-        if i >= first and headings & set(tail):
+        # the page's last line, and its last two (a heading that wraps), without a heading's number
+        ends = [lines[-1][2]] + ([lines[-2][2] + lines[-1][2]] if len(lines) > 1 else [])
+        if i >= first and headings & {re.sub(r"^\d+", "", _norm(text)) for text in ends}:
             faults.append(f"page {i + 1} ends with the heading {lines[-1][2]!r}")
         if first <= i < len(pages) - 1 and (lines[-1][1] - top) / (bottom - top) < 0.5:
             faults.append(f"page {i + 1} is more than half blank")

@@ -65,9 +65,9 @@ def test_code_builds_prose_maths_that_reads_back():
     v_dot, k_p = sp.Symbol("v_dot"), sp.Symbol("k_p")
     assert maths(sp.Eq(v_dot, -k_p ** 2, evaluate=False)) == "$v' = -k_p^2$"
     for expr in (sp.Symbol("x2_0") / 3, sp.sqrt(k_p) + 1, sp.Abs(v_dot), -k_p * sp.Symbol("tau") ** 2):
-        shown = forms(maths(expr))["parts"]
-        assert len(shown) == 1 and sp.simplify(sp.sympify(sp.sstr(read(maths(expr)[1:-1]))) - expr) == 0 \
-            if not isinstance(read(maths(expr)[1:-1]), sp.Basic) else sp.simplify(read(maths(expr)[1:-1]) - expr) == 0
+        written = maths(expr)
+        assert len(forms(written)["parts"]) == 1  # one piece of maths, nothing left as text
+        assert sp.simplify(read(written[1:-1]) - expr) == 0  # and it reads back as the expression
 
 
 def test_brackets_around_one_line_are_not_stretched_and_fractions_keep_theirs():

@@ -5,6 +5,7 @@ Build it with ``sphinx-build -W -b html docs/reference docs/reference/_build/htm
 of its pages run with ``-b doctest``, those of the docstrings in the test suite.
 """
 
+import doctest
 import sys
 from pathlib import Path
 
@@ -36,7 +37,7 @@ add_module_names = False
 # ``python -m doctest`` runs it, so they are not run a second time here
 doctest_test_doctest_blocks = ""
 doctest_global_setup = "import sympy as sp\nimport controlproofs as cp\n"
-doctest_default_flags = 0 | __import__("doctest").ELLIPSIS
+doctest_default_flags = doctest.ELLIPSIS
 
 html_theme = "alabaster"
 html_theme_options = {"description": "Derive a control lecture's proofs with SymPy, check them by simulation",

@@ -132,7 +132,6 @@ class Claim:
     --------
     A claim of the lecture, as the registry builds it:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/p/constant-disturbance")
     >>> claim.statement
@@ -310,7 +309,6 @@ class Verdict:
     --------
     The verdict on a claim, with the seed its draws came from:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> verdict = cp.check_claim(cp.get_claim("first-order/p/constant-disturbance"), draws=2)
     >>> verdict.passed, verdict.seed, verdict.draws
@@ -388,7 +386,6 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     --------
     Check a claim symbolically and by simulation at seeded random draws:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> verdict = cp.check_claim(cp.get_claim("first-order/p/closed-loop"), seed=1, draws=2)
     >>> verdict.passed, verdict.seed

@@ -79,7 +79,6 @@ def add_derivations(folder, lecture: bool = True) -> None:
     Load one's own derivations from a folder (``cp.add_derivations("my_course/")``); a path that is
     no folder is refused:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> try:
     ...     cp.add_derivations("/no/such/folder")

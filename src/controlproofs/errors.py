@@ -14,7 +14,6 @@ class InputError(ValueError):
     --------
     Input a user gave that cannot be used (here: an unknown claim id):
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> try:
     ...     cp.get_claim("first-order/nope")

@@ -47,7 +47,6 @@ def topics() -> list:
     --------
     The notes' topics, in lecture order:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [t["slug"] for t in cp.topics()[:3]]
     ['first-order/feedforward', 'first-order/p', 'first-order/pi']

@@ -27,7 +27,6 @@ class PhasePortrait:
     --------
     The data of a phase portrait:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> portrait = cp.get_figure("double-integrator/twisting")
     >>> type(portrait).__name__, portrait.x, portrait.y
@@ -82,7 +81,6 @@ def figure(name: str) -> Callable:
     The decorator of a figure function (``@cp.figure("my-course/motor")`` above a function that
     returns, say, a :func:`phase_portrait`):
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> callable(cp.figure("my-course/motor"))
     True
@@ -102,7 +100,6 @@ def figure_names() -> tuple:
     --------
     The names of every registered figure:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> cp.figure_names()[:2]
     ('first-order/feedforward', 'first-order/p')
@@ -136,7 +133,6 @@ def get_figure(name: str) -> PhasePortrait:
     --------
     A figure's data, computed from its derivation:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> portrait = cp.get_figure("double-integrator/pd")
     >>> type(portrait).__name__, portrait.x, portrait.y, len(portrait.trajectories)
@@ -181,7 +177,6 @@ class TimeResponses:
     --------
     The data of time responses:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> plot = cp.get_figure("high-gain/tau-sweep")
     >>> type(plot).__name__, plot.parameter, plot.state
@@ -204,7 +199,6 @@ class ErrorSweep:
     --------
     The data of an error sweep figure:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> sweep = cp.get_figure("high-gain/tikhonov")
     >>> type(sweep).__name__, sweep.parameter
@@ -230,7 +224,6 @@ class PoleLocus:
     --------
     The data of a pole locus:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> locus = cp.get_figure("actuator/poles")
     >>> type(locus).__name__, locus.parameter
@@ -279,7 +272,6 @@ def error_sweep(name: str, title: str, loop: ClosedLoop, params: Mapping[str, fl
     --------
     High gain: the error of the reduced solution, measured at several ``tau``:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> sweep = cp.get_figure("high-gain/tikhonov")
     >>> sweep.parameter, len(sweep.values), round(sweep.slope, 1)
@@ -338,7 +330,6 @@ class LinePlot:
     --------
     The data of a figure of lines:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> plot = cp.get_figure("first-order/p")
     >>> type(plot).__name__, plot.xlabel

@@ -45,7 +45,6 @@ class ProseError(DerivationError):
     --------
     Maths in a derivation's prose that cannot be read is refused with where it stands:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> from controlproofs.prose import check
     >>> try:

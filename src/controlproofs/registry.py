@@ -42,7 +42,6 @@ def claim(cid: str) -> Callable:
     The decorator of a derivation function (``@cp.claim("my-course/pid/hurwitz")`` above it); an id
     is words joined by ``/``:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> callable(cp.claim("my-course/pid/hurwitz"))
     True
@@ -100,7 +99,6 @@ def claim_ids() -> tuple:
     --------
     The ids of every registered claim, in lecture order:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> cp.claim_ids()[:3]
     ('first-order/feedforward', 'first-order/p/closed-loop', 'first-order/p/ultimate-bound')
@@ -287,7 +285,6 @@ def find_claims(ids=()) -> list:
     --------
     Claims by id or by the prefix they share:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [c.id for c in cp.find_claims(["first-order/p"])]
     ['first-order/p/closed-loop', 'first-order/p/ultimate-bound', 'first-order/p/constant-disturbance']
@@ -302,7 +299,6 @@ def all_claims() -> list:
     --------
     Every claim, built:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claims = cp.all_claims()
     >>> claims[0].id

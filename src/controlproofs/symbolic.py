@@ -29,7 +29,6 @@ class Symbolic(enum.Enum):
     --------
     The outcomes of a symbolic check:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [s.value for s in cp.Symbolic]
     ['proved', 'refuted', 'unproved']
@@ -47,7 +46,6 @@ class Comparison(enum.Enum):
     --------
     How a quantity's derived form is compared with what is claimed or answered:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [c.name for c in cp.Comparison]
     ['EXPRESSION', 'POLYNOMIAL', 'MULTISET', 'CONDITION', 'PROPORTIONAL', 'SERIES']

@@ -7,13 +7,15 @@ from __future__ import annotations
 import argparse
 
 
-def commands() -> dict:
-    """``{name: subparser}`` of ``controlproofs``."""
+def _subcommands() -> argparse._SubParsersAction:
     from controlproofs.cli import _parser
 
-    parser = _parser()
-    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
-    return dict(sub.choices)
+    return next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+
+
+def commands() -> dict:
+    """``{name: subparser}`` of ``controlproofs``."""
+    return dict(_subcommands().choices)
 
 
 def _help(action: argparse.Action) -> str:
@@ -44,12 +46,13 @@ def _directive():
 def _render(directive, nodes) -> list:
     """The nodes of one command's page: what it does, its usage, and every option."""
     name = directive.arguments[0]
-    found = commands()
+    sub = _subcommands()
+    found = dict(sub.choices)
     if name not in found:
         raise directive.error(f"controlproofs has no command {name!r} (it has {', '.join(found)})")
     parser = found[name]
     out = []
-    about = parser.description or next((a.help for a in _choices_actions() if a.dest == name), "")
+    about = parser.description or next((a.help for a in sub._choices_actions if a.dest == name), "")
     if about:
         out.append(nodes.paragraph(text=about))
     usage = parser.format_usage().replace("usage: ", "").strip()
@@ -67,13 +70,6 @@ def _render(directive, nodes) -> list:
         table += item
     out.append(table)
     return out
-
-
-def _choices_actions():
-    from controlproofs.cli import _parser
-
-    sub = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
-    return sub._choices_actions
 
 
 def setup(app):

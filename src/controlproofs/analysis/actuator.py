@@ -52,7 +52,6 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     --------
     A saturated high-gain law slides where its limit beats the disturbance:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("actuator/saturation")
     >>> claim.quantity("slide_condition").derived
@@ -67,9 +66,9 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     if not (up == -U and down == U):
         raise DerivationError(f"sat(-sigma/tau) does not tend to -U sign(sigma): {up}, {down}")
     limit_law = -U * sp.sign(sigma)
-    sigma_name = "sigma"  # the sliding variable, by its name in the prose
     steps = [Step(f"As {maths(tau)} falls to $0$, $-sigma/{tau}$ tends to $-oo$ where $sigma > 0$ (to $oo$ where "
-                  f"$sigma < 0$), and the saturation is continuous and monotone, so the law tends to", sp.Eq(sp.Symbol("u"), limit_law))]
+                  "$sigma < 0$), and the saturation is continuous and monotone, so the law tends to",
+                  sp.Eq(sp.Symbol("u"), limit_law))]
     rates = [sp.diff(sigma, x) for x in plant.states]
     sigma_dot = sp.expand(sum(r * f for r, f in zip(rates, plant.rhs)))
     a = sigma_dot.subs({plant.input: 0, plant.disturbance: 0})
@@ -77,13 +76,13 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     c = sp.diff(sigma_dot, plant.disturbance)
     a_, b_, c_ = (fresh_symbol(n, taken) for n in "abc")
     u, d = plant.input, plant.disturbance
-    steps.append(Step(f"Along the plant ${sigma_name}' = {a_} + {b_} {u} + {c_} {d}$ with", sp.Tuple(
+    steps.append(Step(f"Along the plant $sigma' = {a_} + {b_} {u} + {c_} {d}$ with", sp.Tuple(
         sp.Eq(a_, a), sp.Eq(b_, b), sp.Eq(c_, c))))
     if not b.is_positive:
         raise DerivationError(f"{b_} = {b} is not positive")
     condition = sp.StrictGreaterThan(U, sp.expand((sp.Abs(a) + sp.Abs(c) * D) / b))
-    steps.append(Step(f"With ${u} = -{U} sign({sigma_name})$, ${sigma_name} {sigma_name}' = |{sigma_name}| ({a_} sign({sigma_name}) "
-                      f"- {b_} {U} + {c_} {d} sign({sigma_name})) < 0$ for every $|{d}| <= {D}$ exactly when", condition))
+    steps.append(Step(f"With ${u} = -{U} sign(sigma)$, $sigma sigma' = |sigma| ({a_} sign(sigma) "
+                      f"- {b_} {U} + {c_} {d} sign(sigma)) < 0$ for every $|{d}| <= {D}$ exactly when", condition))
     (on_surface,) = sp.solve(sp.Eq(sigma, 0), velocity)
     r = fresh_symbol("r", taken, positive=True)
     rhs = sp.simplify(condition.rhs.subs(velocity, on_surface).subs(sp.Abs(position), r).subs(position, r))
@@ -92,8 +91,8 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
     (bound,) = sp.solve(sp.Eq(rhs, U), r)
     region = sp.factor(bound)
     steps.append(Step(f"which holds for $|{position}|$ below", sp.Eq(sp.Symbol("region"), region)))
-    steps.append(Step(f"The same condition keeps the layer $|{sigma_name}| <= {U} {tau}$ invariant at a finite {maths(tau)}: "
-                      f"there the law is the linear $-{sigma_name}/{tau}$, and at $|{sigma_name}| = {U} {tau}$ it is the "
+    steps.append(Step(f"The same condition keeps the layer $|sigma| <= {U} {tau}$ invariant at a finite {maths(tau)}: "
+                      f"there the law is the linear $-sigma/{tau}$, and at $|sigma| = {U} {tau}$ it is the "
                       "saturated one."))
     return Result({"limit_law": limit_law, "slide_condition": condition, "region": region}, tuple(steps))
 

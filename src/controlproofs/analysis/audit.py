@@ -28,7 +28,6 @@ class AuditEntry:
     --------
     The lecture's reading of the PD bound, against the exact one:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> entry = cp.get_claim("first-order/pd/ultimate-bound").audit[0]
     >>> entry.reading

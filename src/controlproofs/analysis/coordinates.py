@@ -103,7 +103,6 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
     --------
     PD on the double integrator decouples in the coordinates of its eigenvectors:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/pd/decoupling")
     >>> claim.quantity("xi1").derived

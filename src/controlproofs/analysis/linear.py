@@ -189,7 +189,6 @@ def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
     --------
     The rows of the Routh array of ``s^3 + 2 s^2 + 3 s + 1``:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> cp.routh_array(cp.s**3 + 2 * cp.s**2 + 3 * cp.s + 1)
     [[1, 3], [2, 1], [5/2, 0], [1, 0]]

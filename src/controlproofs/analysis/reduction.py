@@ -103,7 +103,6 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
     --------
     High gain on the first-order plant: at ``tau = 0`` the state is algebraic:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/high-gain/order-reduction")
     >>> claim.quantity("v_reduced").derived
@@ -149,7 +148,7 @@ def reduce_singular_perturbation(loop: ClosedLoop, epsilon: sp.Symbol) -> Result
         g_rate = sp.expand(epsilon * sum(sp.diff(g, x) * f for x, f in zip(loop.states, loop.rhs)))
         (fast_of_g,) = sp.solve(sp.Eq(g, G), fast[0])
         layer = sp.factor(sp.limit(sp.expand(g_rate.subs(fast[0], fast_of_g)), epsilon, 0))
-        steps.append(Step(f"In the fast time ${'t'}/{epsilon}$, the manifold variable {maths(sp.Eq(G, g, evaluate=False))} obeys, at "
+        steps.append(Step(f"In the fast time $t/{epsilon}$, the manifold variable {maths(sp.Eq(G, g, evaluate=False))} obeys, at "
                           f"${epsilon} = 0$ (the boundary layer):", sp.Eq(sp.Symbol(f"{G}_dot_fast"), layer)))
         decay = -sp.diff(layer, G)
         if decay.is_positive and not sp.expand(layer + decay * G).has(G):
@@ -245,7 +244,6 @@ def derive_error_order(slow_eigenvalue: sp.Expr, reduced_solution: sp.Expr, epsi
     --------
     High gain: the order in ``tau`` of the error of the reduced solution:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("high-gain/tikhonov")
     >>> claim.quantity("error_order").derived

@@ -33,7 +33,6 @@ def derive_sliding_set(loop: ClosedLoop, sigma: sp.Expr, unknown: sp.Symbol) -> 
     --------
     Super-twisting: on ``sigma = 0`` the integral state cancels the disturbance:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/super-twisting")
     >>> claim.quantity("phi_inf").derived
@@ -131,7 +130,6 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
     --------
     Sliding mode with a finite gain ``K = D + eta``: the reaching time and the control bound:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("sliding-mode/finite-gain")
     >>> claim.quantity("reach_time_bound").derived

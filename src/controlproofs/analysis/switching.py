@@ -60,7 +60,6 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
     --------
     Twisting: each half turn shrinks the crossing of the ``x2`` axis by ``q``:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/twisting/zero-crossings")
     >>> claim.quantity("q").derived
@@ -155,7 +154,6 @@ def derive_convergence_time(half_turn: Result, v0: sp.Symbol, region: sp.Basic =
     --------
     Twisting: the half turns' times summed to the time to reach the origin:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/twisting/finite-time")
     >>> claim.quantity("T").derived

@@ -40,7 +40,6 @@ class Numeric(enum.Enum):
     --------
     The outcomes of a numeric check:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [n.value for n in cp.Numeric]
     ['passed', 'failed', 'skipped']
@@ -58,7 +57,6 @@ class Grade(enum.Enum):
     --------
     The three verdicts on an answer:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [g.value for g in cp.Grade]
     ['right', 'wrong', 'unproved']
@@ -94,7 +92,6 @@ class AnswerVerdict:
     --------
     An answer judged against a claim's quantity:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/p/constant-disturbance")
     >>> verdict = cp.check_answer(claim, "v_inf", "d/(2*k_p)")

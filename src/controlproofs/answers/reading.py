@@ -16,7 +16,6 @@ class Kind(enum.Enum):
     --------
     What a quantity's value is:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> [k.name for k in cp.Kind]
     ['SCALAR', 'LIST', 'CONDITION']

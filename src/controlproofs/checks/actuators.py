@@ -33,7 +33,6 @@ class ReachTime(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("sliding-mode/finite-gain")
     >>> q = claim.quantity("reach_time_bound")
@@ -80,7 +79,6 @@ class ControlBound(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("sliding-mode/finite-gain")
     >>> q = claim.quantity("u_bound")
@@ -129,7 +127,6 @@ class EquivalentControl(NumericCheck):
     the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("sliding-mode/equivalent-control")
     >>> q = claim.quantity("u_eq")
@@ -268,7 +265,6 @@ class DelayStability(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("actuator/delay")
     >>> q = claim.quantity("gain_limit")

@@ -100,7 +100,6 @@ class EigenvalueSeries(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("high-gain/eigenvalues")
     >>> q = claim.quantity("slow")
@@ -202,7 +201,6 @@ class TikhonovSlope(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("high-gain/tikhonov")
     >>> q = claim.quantity("error_order")
@@ -246,7 +244,6 @@ class InitialControl(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("high-gain/control-peak")
     >>> q = claim.quantity("u_0")

@@ -50,7 +50,6 @@ class RateAlongFlow(NumericCheck):
     point of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/position-only/polar")
     >>> q = claim.quantity("r_dot")
@@ -102,7 +101,6 @@ class Conserved(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/relay")
     >>> q = claim.quantity("energy")
@@ -147,7 +145,6 @@ class Period(NumericCheck):
     point of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/position-only/polar")
     >>> q = claim.quantity("period")
@@ -198,7 +195,6 @@ class ModalCoordinate(NumericCheck):
     the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/pd/decoupling")
     >>> q = claim.quantity("xi1")
@@ -254,7 +250,6 @@ class DifferentiatedNoise(NumericCheck):
     point of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/differentiator-noise")
     >>> q = claim.quantity("gain")
@@ -326,7 +321,6 @@ class SecondOrderParameter(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/pd/eigenvalues")
     >>> q = claim.quantity("omega_n")

@@ -28,7 +28,6 @@ class MatchesTrajectory(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/feedforward")
     >>> q = claim.quantity("v_dot")
@@ -71,7 +70,6 @@ class FinalValue(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/p/constant-disturbance")
     >>> q = claim.quantity("v_inf")
@@ -120,7 +118,6 @@ class SteadyAmplitude(NumericCheck):
     the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/pi/time-varying")
     >>> q = claim.quantity("amplitude")
@@ -164,7 +161,6 @@ class UltimateBound(NumericCheck):
     admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/p/ultimate-bound")
     >>> q = claim.quantity("bound")
@@ -214,7 +210,6 @@ class LyapunovRadius(NumericCheck):
     point of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/p/ultimate-bound")
     >>> q = claim.quantity("lyapunov_bound")
@@ -259,7 +254,6 @@ class DecayRate(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/pd/ultimate-bound")
     >>> q = claim.quantity("decay_rate")
@@ -339,7 +333,6 @@ class CharacteristicPolynomial(NumericCheck):
     the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/pi/eigenvalues")
     >>> q = claim.quantity("char_poly")
@@ -428,7 +421,6 @@ class Peak(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/high-gain/control-peak")
     >>> q = claim.quantity("u_peak")

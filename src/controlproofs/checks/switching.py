@@ -42,7 +42,6 @@ class CrossingRatio(NumericCheck):
     point of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/twisting/zero-crossings")
     >>> q = claim.quantity("q")
@@ -98,7 +97,6 @@ class ConvergenceTime(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/twisting/finite-time")
     >>> q = claim.quantity("T")
@@ -221,7 +219,6 @@ class SlidingLimit(NumericCheck):
     of the admissible region, the derived form passes and a false one fails.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/super-twisting")
     >>> q = claim.quantity("phi_inf")
@@ -289,7 +286,6 @@ class SufficientCondition(NumericCheck):
     simulated trajectory under the adversarial disturbance converges.
 
     >>> import numpy as np
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("double-integrator/super-twisting")
     >>> q = claim.quantity("condition")

@@ -372,7 +372,6 @@ def simulate_unsolved(loop: ClosedLoop, params: Mapping[str, float], x0=None, di
     --------
     A loop whose law uses a rate (an algebraic loop), integrated as an implicit system:
 
-    >>> import sympy as sp
     >>> import controlproofs as cp
     >>> claim = cp.get_claim("first-order/pd/closed-loop")
     >>> traj = cp.simulate_unsolved(claim.loop, {"k_p": 1.0, "k_d": 1.0}, {"v": 1.0}, t_end=1.0)
