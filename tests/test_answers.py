@@ -90,9 +90,10 @@ def test_text_as_students_type_it(typed, read):
 
 def test_an_answer_shows_how_it_was_read(capsys):
     code, out, _ = run(capsys, "check", "first-order/pi/eigenvalues", "--answer", "hurwitz=k_p > 0, k_i > 0", "--jobs", "1")
-    assert code == 0 and "answer hurwitz = (k_i > 0) & (k_p > 0): RIGHT" in out
+    # what was typed is echoed, and how it was read beside it
+    assert code == 0 and "answer hurwitz = k_p > 0, k_i > 0 (read as (k_i > 0) & (k_p > 0)): RIGHT" in out
     code, out, _ = run(capsys, "check", "actuator/delay", "--answer", "gain_limit=\u03c0/(2\u00b7h)", "--jobs", "1")
-    assert code == 0 and "answer gain_limit = pi/(2*h): RIGHT" in out
+    assert code == 0 and "answer gain_limit = \u03c0/(2\u00b7h) (read as pi/(2*h)): RIGHT" in out
 
 
 def test_every_judge_takes_equations_and_booleans(tmp_path, capsys):

@@ -22,7 +22,7 @@ from .analysis.conditions import positives_of
 from .analysis.linear import s as laplace_s
 from .analysis.reduction import initial_value
 from .analysis.result import Result
-from .answers.judge import (AnswerVerdict, Grade, Numeric, NumericVerdict, check_answer, judge_answer, judge_candidate,  # noqa: F401
+from .answers.judge import (AnswerVerdict, Grade, Numeric, NumericVerdict, check_answer, judge_answer, judge_candidate, typed_text,  # noqa: F401
                             parse_answer, prepare, validate_answers)
 from .answers.reading import Kind, kind_of
 from .checks import NumericCheck
@@ -183,7 +183,8 @@ class Claim:
         """
         return symbol_table(self.id, self.loop, [q.derived for q in self.quantities], self.parameters)
 
-    def parse(self, text: str, what: str, kind: "Kind | None" = None, decimals: dict | None = None) -> sp.Basic:
+    def parse(self, text: str, what: str, kind: "Kind | None" = None, decimals: dict | None = None,
+              readings: list | None = None) -> sp.Basic:
         """Parse ``text`` with the claim's symbols and definitions (``K`` stands for ``D + eta``);
         with ``decimals``, a decimal written in it is kept as a symbol of its own (see
         :func:`~controlproofs.expressions.parse_expression`).
@@ -195,7 +196,7 @@ class Claim:
         """
         names = dict(self.symbols)
         names.update(dict(self.definitions))
-        expr = parse_expression(text, names, what, decimals)
+        expr = parse_expression(text, names, what, decimals, readings)
         if kind is not None and kind_of(expr) is not kind:
             raise ExpressionError(f"{what}: expected {kind.value}, not {kind_of(expr).value}")
         if kind is Kind.SCALAR and expr.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
@@ -339,7 +340,8 @@ class Verdict:
             return NumericVerdict(Numeric.SKIPPED, draws=self.draws, seed=self.seed)
         worst = max(ran, key=lambda n: (n.status is Numeric.FAILED, _ratio(n)))
         status = Numeric.FAILED if any(n.status is Numeric.FAILED for n in ran) else Numeric.PASSED
-        return NumericVerdict(status, worst.max_error, worst.tolerance, self.draws, self.seed, worst.detail, worst.worst)
+        return NumericVerdict(status, worst.max_error, worst.tolerance, self.draws, self.seed, worst.detail, worst.worst,
+                              worst.summary)
 
     @property
     def passed(self) -> bool:
@@ -394,10 +396,14 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
     if not isinstance(claim, Claim):
         raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
     setup = prepare(claim, seed, draws, fixed)
-    parsed = [parse_answer(setup, name, text) for name, text in (answers or {}).items()]
+    parsed = []
+    for name, text in (answers or {}).items():
+        readings = []
+        parsed.append((*parse_answer(setup, name, text, readings), typed_text(name, text), tuple(readings)))
     results = []
     for q in claim.quantities:
         judged = judge_candidate(setup, q, q.claimed)
         results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
-    verdicts = tuple(judge_answer(setup, q, expr, decimals, exact, rtol) for q, expr, decimals in parsed)
+    verdicts = tuple(judge_answer(setup, q, expr, decimals, exact, rtol, typed, readings)
+                     for q, expr, decimals, typed, readings in parsed)
     return Verdict(claim, tuple(results), verdicts, setup.seed, setup.count, tuple(sorted(setup.fixed.items())))

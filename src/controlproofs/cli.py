@@ -24,7 +24,7 @@ from .errors import DerivationError, ExpressionError, InputError, SimulationErro
 #: Exit statuses beyond 0 (all good), 1 (a claim failed, an answer is not right) and 2 (bad input).
 EXIT_BUG, EXIT_INTERRUPTED, EXIT_PIPE = 3, 130, 141
 
-_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u2028\u2029\u202a-\u202e\u2066-\u2069]")
 
 
 def safe(text: str) -> str:
@@ -154,6 +154,15 @@ def _parser() -> argparse.ArgumentParser:
                     help="the results' format (default: by the extension of --out; gradescope writes Gradescope's "
                     "autograder results.json, one file per student into a folder when there are several)")
     gr.add_argument("--figures", metavar="DIR", help="draw each wrong answer's counterexample into DIR (SVG)")
+    gr.add_argument("--feedback", metavar="LEVEL", default=None,
+                    help="what a student is shown: verdict, diagnosis, counterexample or answer, each with what the "
+                    "one before it shows (default counterexample: never the derived answer); a rubric's feedback "
+                    "column sets it per quantity")
+    gr.add_argument("--visibility", default=None, metavar="WHEN",
+                    help="when Gradescope shows the tests: visible (default), hidden, after_due_date, after_published")
+    gr.add_argument("--answer-visibility", default=None, metavar="WHEN",
+                    help="when Gradescope shows the derived answer, a test of its own: hidden (default), visible, "
+                    "after_due_date, after_published")
     _executor_options(gr)
 
     no = sub.add_parser("notes", parents=[common],
@@ -203,34 +212,69 @@ def _check_executor(args) -> None:
         raise InputError("--scheduler is for --executor dask")
 
 
+def _same_file(a, b) -> bool:
+    """Whether two paths name one file or folder (through links, or as the same path)."""
+    from pathlib import Path
+
+    a, b = Path(a), Path(b)
+    try:
+        if a.exists() and b.exists() and os.path.samefile(a, b):
+            return True
+    except OSError:
+        pass
+    return a.resolve() == b.resolve()
+
+
+def _distinct_files(named: dict) -> None:
+    """No output is an input or another output: each pair of ``{option: path}`` named apart."""
+    items = [(k, v) for k, v in named.items() if v is not None]
+    for i, (what, path) in enumerate(items):
+        for other, path2 in items[i + 1:]:
+            if _same_file(path, path2):
+                a, b = (other, what) if other != "ANSWERS" and what == "ANSWERS" or other == "--out" else (what, other)
+                if b == "ANSWERS":
+                    raise InputError(f"{a} {str(named[a])!r}: is the answers file itself; give another file for the "
+                                     "results")
+                raise InputError(f"{a} {str(named[a])!r}: is also {b}; an output is never an input or another output: "
+                                 "give another name")
+
+
 def _cmd_grade(args) -> int:
     from pathlib import Path
 
     from .executor import connect_executor, default_jobs
+    from .feedback import Policy
     from .files import output_file, output_folder
-    from .grading import (format_of, grade, gradescope, read_answers, read_rubric, render_summary, results_text, summary,
-                          write_results)
+    from .grading import (format_of, grade, plan_gradescope, read_answers, read_rubric, render_summary, results_text,
+                          summary, write_gradescope, write_results)
 
     _check_executor(args)
     tolerance = _tolerance(args)
+    policy = Policy.read(args.feedback, args.visibility, args.answer_visibility, "--feedback")
     fmt = args.format
+    folder_out = False
+    _distinct_files({"ANSWERS": args.answers, "--weights": args.weights, "--out": args.out, "--figures": args.figures})
     if args.out is not None:  # every output error before any work
         if fmt == "gradescope" and (Path(args.out).is_dir() or not str(args.out).endswith(".json")):
             out = output_folder(args.out, "--out")
+            folder_out = True
         else:
             out = output_file(args.out, "--out")
             if fmt is None:
                 fmt = format_of(out, "--out")
-        answers = Path(args.answers)
-        same = out.resolve() == answers.resolve() or (out.exists() and answers.exists() and os.path.samefile(out, answers))
-        if same:
-            raise InputError(f"--out {args.out!r}: is the answers file itself; give another file for the results")
     elif fmt == "gradescope":
         raise InputError("--format gradescope writes results.json: give --out results.json (or a folder)")
     figures = output_folder(args.figures, "--figures") if args.figures is not None else None
-    rubric = read_rubric(args.weights, **tolerance) if args.weights else None
+    rubric = read_rubric(args.weights, policy=policy, **tolerance) if args.weights else None
     connect_executor(args.executor, args.scheduler)
     rows = read_answers(args.answers)
+    files = None
+    if fmt == "gradescope":
+        students = list(dict.fromkeys(r.get("student") for r in rows if r.get("student")))
+        if not folder_out and len(students) > 1:
+            raise InputError(f"--out {args.out!r}: the answers hold {len(students)} students; Gradescope's results "
+                             "are one student's: give a folder for one file each")
+        files = plan_gradescope(rows, Path(args.out)) if folder_out else None
     progress = _Progress(0, True)
 
     def step(name, total):
@@ -238,7 +282,7 @@ def _cmd_grade(args) -> int:
         progress.step(name)
 
     results = grade(rows, args.seed, args.draws, args.jobs or default_jobs(), args.executor, args.scheduler, step,
-                    rubric=rubric or _rubric(tolerance), figures=figures is not None)
+                    rubric=rubric or _rubric(tolerance, policy), figures=figures is not None)
     progress.clear()
     if figures is not None:
         _write_figures(results, figures)
@@ -248,7 +292,7 @@ def _cmd_grade(args) -> int:
         _err(text.rstrip())
         return 0
     if fmt == "gradescope":
-        _write_gradescope(results, Path(args.out), gradescope)
+        write_gradescope(results, Path(args.out), files)
     else:
         write_results(results, args.out) if fmt == format_of(Path(args.out), "--out") else \
             write_results_as(results, args.out, fmt)
@@ -257,10 +301,10 @@ def _cmd_grade(args) -> int:
     return 0
 
 
-def _rubric(tolerance: dict):
+def _rubric(tolerance: dict, policy=None):
     from .grading import Rubric
 
-    return Rubric(exact=tolerance["exact"], rtol=tolerance["rtol"])
+    return Rubric(exact=tolerance["exact"], rtol=tolerance["rtol"], policy=policy)
 
 
 def write_results_as(results, path, fmt) -> None:
@@ -268,23 +312,6 @@ def write_results_as(results, path, fmt) -> None:
     from .grading import results_text
 
     write_atomic(path, results_text(results, fmt))
-
-
-def _write_gradescope(results, out, gradescope) -> None:
-    """One results.json (one student) or one file per student in a folder."""
-    from .files import write_atomic
-
-    students = list(dict.fromkeys(r["student"] for r in results))
-    if out.suffix == ".json" and not out.is_dir():
-        if len(students) > 1:
-            raise InputError(f"--out {str(out)!r}: the answers hold {len(students)} students; Gradescope's results "
-                             "are one student's: give a folder for one file each")
-        write_atomic(out, json.dumps(gradescope(results), indent=1) + "\n")
-        return
-    for student in students:
-        name = re.sub(r"[^A-Za-z0-9._-]+", "_", student) or "student"
-        write_atomic(out / f"{name}.json", json.dumps(gradescope([r for r in results if r["student"] == student]),
-                                                      indent=1) + "\n")
 
 
 def _write_figures(results, folder) -> None:
@@ -475,16 +502,20 @@ def _plot_counterexample(entries, answers, args) -> None:
     from .files import write_atomic
     from .registry import get_claim
 
+    from .expressions import parse_expression
+
     for entry in entries:
         for name, answer in entry["answers"].items():
             claim = get_claim(entry["id"])
-            point = answer.get("counterexample") or next(
+            exact = (answer.get("counterexample_detail") or {}).get("exact") or {}
+            # the checked counterexample, its values exact (numbers read by the safe reader); else
+            # the worst draw, drawn as what it is: a point where the answer agrees
+            point = {k: parse_expression(v, {}, "counterexample") for k, v in exact.items()} or next(
                 (q["worst_parameters"] for q in entry["details"] if q["name"] == name and q["worst_parameters"]), {})
             svg = counterexample_svg(claim, name, answers[name], point)
             write_atomic(args.plot, svg)
-            _err(f"controlproofs: drew {entry['id']} {name} at "
-                 f"{', '.join(f'{k}={v:.4g}' for k, v in sorted(point.items())) or 'the middle of its ranges'} "
-                 f"into {args.plot}")
+            shown = ", ".join(f"{k}={v}" if not isinstance(v, float) else f"{k}={v:.4g}" for k, v in sorted(point.items()))
+            _err(f"controlproofs: drew {entry['id']} {name} at {shown or 'the middle of its ranges'} into {args.plot}")
             return
 
 

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import ast
 import io
+import itertools
 import math
 import operator
 import re
@@ -78,6 +79,7 @@ def read_typed(text: str) -> str:
     for typed, meant in _TYPOGRAPHY.items():
         out = out.replace(typed, meant)
     out = out.replace("&&", "&").replace("||", "|")
+    out = _absolute_bars(out)
     out = "".join(_SUBSCRIPT.get(ch, ch) for ch in out)
     # superscripts: a run of them is one exponent, k²³ is k**(23), x⁻¹ is x**(-1)
     pieces, run = [], ""
@@ -112,6 +114,29 @@ def read_typed(text: str) -> str:
         result.append(out[i])
         i += 1
     return "".join(result)
+
+def _absolute_bars(text: str) -> str:
+    """``|x|`` as ``Abs(x)``: a bar where an operand is due opens an absolute value, and a bar after
+    an operand closes the one open; any other bar is "or" (``x = y | x = -y``)."""
+    if "|" not in text:
+        return text
+    out, open_bars = [], 0
+    for ch in text:
+        if ch != "|":
+            out.append(ch)
+            continue
+        before = "".join(out).rstrip()
+        after_operand = bool(before) and (before[-1].isalnum() or before[-1] in "_)].")
+        if not after_operand:
+            out.append("Abs(")
+            open_bars += 1
+        elif open_bars:
+            out.append(")")
+            open_bars -= 1
+        else:
+            out.append("|")
+    return "".join(out)
+
 
 MAX_LENGTH = 1000
 #: Nesting depth; a flat chain ``a + b + c + ...`` counts as one level.
@@ -163,7 +188,7 @@ def _figures(text: str) -> int:
 
 
 def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "expression",
-                     decimals: dict | None = None) -> sp.Basic:
+                     decimals: dict | None = None, readings: list | None = None) -> sp.Basic:
     """Parse ``text`` into a SymPy object using only ``symbols``, numbers and :data:`FUNCTIONS`.
 
     Parameters
@@ -180,6 +205,14 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
         its own, and this dict maps that symbol to its :class:`Decimal` (the figures it was
         written with), so that an answer can be judged at the precision it was written with.
         Without it, a decimal is the exact rational it spells (``0.5`` is ``1/2``).
+    readings : list, optional
+        When given, each place where the text was read in another notation than the symbols'
+        (``k_1`` for ``k1``, ``x_{1,0}`` for ``x1_0``) is appended to it as ``"k_1 as k1"``.
+
+    The notation of the notes is read where it is unambiguous: a subscripted name that matches one
+    symbol (``k_1``, ``x_{1,0}``), a product written as a juxtaposition of numbers, names and
+    brackets (``2h``, ``2 k_p``, ``k_p v``, ``k_p(1 + k_d)`` when ``k_p`` is a symbol), and a
+    leading ``=`` (``=D/k_p``).
 
     Raises
     ------
@@ -206,29 +239,146 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
         raise ExpressionError(f"{what}: empty expression")
     if len(text) > MAX_LENGTH:
         raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
-    source = _rewrite_operators(read_typed(text), what)
+    text = re.sub(r"^\s*=(?!=)", "", text, count=1)  # "=D/k_p", as a spreadsheet's user types it
+    if not text.strip():
+        raise ExpressionError(f"{what}: empty expression")
+    readings = readings if readings is not None else []
+    typed = _subscripted_names(read_typed(text), symbols, readings)
+    _check_brackets(typed, what)
+    source = _rewrite_operators(typed, what, symbols, readings)
     try:
         tree = ast.parse(source, mode="eval")
     except SyntaxError as err:
-        raise ExpressionError(f"{what}: not a valid expression ({err.msg})") from None
+        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: {_syntax_words(err, source)}") from None
     except (ValueError, MemoryError, RecursionError):
-        raise ExpressionError(f"{what}: not a valid expression") from None
+        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: it is nested too deeply") from None
+    readings[:] = list(dict.fromkeys(readings))
     result = _Builder(symbols, what, decimals, source).build(tree.body, 0)
     if isinstance(result, sp.Tuple) and result and all(is_condition(e) for e in result):
         result = sp.And(*result)  # a comma between comparisons means "and"
     return result
 
 
-def _rewrite_operators(text: str, what: str) -> str:
+def _clip(text: str, size: int = 60) -> str:
+    text = " ".join(text.split())
+    return text if len(text) <= size else text[:size - 3] + "..."
+
+
+_OPENING, _CLOSING = "([{", ")]}"
+
+
+def _check_brackets(text: str, what: str) -> None:
+    """Brackets that do not pair, named with their place in the text as typed."""
+    stack = []
+    for i, ch in enumerate(text):
+        if ch in _OPENING:
+            stack.append((ch, i))
+        elif ch in _CLOSING:
+            if not stack:
+                raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: the {ch!r} at character {i + 1} closes no "
+                                      "bracket")
+            opening, where = stack.pop()
+            if _OPENING.index(opening) != _CLOSING.index(ch):
+                raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: the {ch!r} at character {i + 1} does not "
+                                      f"match the {opening!r} at character {where + 1}")
+    if stack:
+        opening, where = stack[-1]
+        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: unclosed bracket: the {opening!r} at character "
+                              f"{where + 1} is never closed")
+
+
+def _syntax_words(err: SyntaxError, source: str) -> str:
+    """Python's syntax error in the project's words, with the place it names."""
+    offset = max((err.offset or 1) - 1, 0)
+    end = source.rstrip()
+    if offset >= len(end) or end[-1:] in "+-*/^=<>,&|(" or end.endswith((" and", " or", " not")):
+        return f"it ends with {end.split()[-1]!r}, where more is needed" if end else "it is empty"
+    near = source[offset:offset + 12].strip() or source[max(offset - 12, 0):].strip()
+    return f"something is missing or extra near {near!r} (an operator between two terms?)"
+
+
+_KEYWORDS = {"and", "or", "not", "in", "is", "if", "else", "for", "lambda", "None", "True", "False"}
+
+
+def _spellings(name: str) -> list:
+    """A name's other spellings with and without underscores between its parts (``k_1``: ``k1``)."""
+    parts = name.split("_")
+    if len(parts) > 5 or len(parts) < 2 or not all(parts):
+        return []
+    out = []
+    for joins in itertools.product(("", "_"), repeat=len(parts) - 1):
+        spelled = parts[0] + "".join(j + p for j, p in zip(joins, parts[1:]))
+        if spelled != name:
+            out.append(spelled)
+    return out
+
+
+def _alias(name: str, symbols: Mapping, readings: list) -> str:
+    """``name`` as a known symbol's name where it is one spelled otherwise, unambiguously."""
+    if name in symbols or name in CONSTANTS or name in FUNCTIONS or name in _KEYWORDS:
+        return name
+    found = [c for c in _spellings(name) if c in symbols]
+    if len(found) == 1:
+        readings.append(f"{name} as {found[0]}")
+        return found[0]
+    return name
+
+
+def _subscripted_names(text: str, symbols: Mapping, readings: list) -> str:
+    """``x_{1,0}`` and ``k_{p}`` as the symbols they typeset (``x1_0``, ``k_p``), where one matches."""
+    def replace(match):
+        letters, inside = match.group(1), [p for p in re.split(r"[,\s]+", match.group(2)) if p]
+        spelled = letters + "_" + "_".join(inside)
+        found = list(dict.fromkeys(c for c in [spelled] + _spellings(spelled) if c in symbols))
+        if len(found) == 1:
+            readings.append(f"{match.group(0)} as {found[0]}")
+            return found[0]
+        return match.group(0)
+
+    return re.sub(r"\b([A-Za-z]+)_\{([A-Za-z0-9,\s]+)\}", replace, text)
+
+
+def _operand_end(tok) -> bool:
+    """Whether a token ends an operand (a number, a name of a value, a closing bracket)."""
+    if tok is None:
+        return False
+    if tok.type == tokenize.NUMBER:
+        return True
+    if tok.type == tokenize.NAME:
+        return tok.string not in _KEYWORDS and tok.string not in FUNCTIONS
+    return tok.type == tokenize.OP and tok.string in ")]"
+
+
+def _operand_start(tok, previous, symbols) -> bool:
+    """Whether a token after an operand starts another that multiplies it (``2h``, ``2 k_p``,
+    ``k_p v``, ``2(1 + k)``, ``k_p(1 + k_d)`` for a symbol ``k_p``, ``2 sqrt(k)``)."""
+    if tok.type == tokenize.NAME:  # an unknown name is then named as such
+        return tok.string not in _KEYWORDS
+    if tok.type == tokenize.OP and tok.string == "(":
+        return previous.type != tokenize.NAME or previous.string in symbols or previous.string in CONSTANTS
+    return False
+
+
+def _rewrite_operators(text: str, what: str, symbols: Mapping | None = None, readings: list | None = None) -> str:
     """``^`` as ``**``, ``&``/``|``/``~`` as ``and``/``or``/``not``, ``=`` as ``==`` (an answer
-    assigns nothing: ``2*x = 4`` is an equation); comments and line breaks dropped."""
+    assigns nothing: ``2*x = 4`` is an equation), a product written by juxtaposition with its
+    ``*``, names spelled otherwise as the symbols they are; comments and line breaks dropped."""
+    symbols = symbols if symbols is not None else {}
+    readings = readings if readings is not None else []
     out = []
     try:
         brackets, previous = [], None
         for tok in tokenize.generate_tokens(io.StringIO(text.strip()).readline):
+            if tok.type == tokenize.NAME:
+                name = _alias(tok.string, symbols, readings)
+                if name != tok.string:
+                    tok = tok._replace(string=name)
+            if _operand_end(previous) and _operand_start(tok, previous, symbols) and \
+                    not (previous.type == tokenize.NUMBER and tok.type == tokenize.NUMBER):
+                out.append("*")
             if tok.type == tokenize.OP and tok.string in "([{":
-                called = tok.string == "(" and previous is not None and (previous.type == tokenize.NAME or
-                                                                         previous.string in ")]")
+                called = tok.string == "(" and previous is not None and previous.type == tokenize.NAME and \
+                    previous.string not in symbols and previous.string not in CONSTANTS
                 brackets.append("call" if called else tok.string)
             elif tok.type == tokenize.OP and tok.string in ")]}" and brackets:
                 brackets.pop()
@@ -295,6 +445,10 @@ class _Builder:
             self.fail(f"unknown name {node.id!r} (known symbols: {known})")
         if isinstance(node, ast.UnaryOp):
             operand = self.build(node.operand, depth + 1)
+            if isinstance(node.op, (ast.USub, ast.UAdd)) and _not_scalar(operand):
+                sign = "-" if isinstance(node.op, ast.USub) else "+"
+                self.fail(f"a sign {sign!r} takes an expression, not {'a list' if isinstance(operand, sp.Tuple) else 'a condition'}"
+                          + (" (negate a condition with ~ or not)" if is_condition(operand) else ""))
             if isinstance(node.op, ast.USub):
                 return self._checked(-operand)
             if isinstance(node.op, ast.UAdd):

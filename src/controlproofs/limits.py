@@ -35,8 +35,15 @@ from .errors import InputError
 DECISION_SECONDS = 8.0
 #: Seconds one ``simulate`` command may take.
 SIMULATION_SECONDS = 20.0
-#: Seconds judging one answer may take, its symbolic decision and its simulations together.
-ANSWER_SECONDS = 60.0
+#: Seconds the verdict on one answer may take: its symbolic decision (decimals read at their
+#: figures take two) and the reading of the answer around it. The verdict comes first.
+VERDICT_SECONDS = 2 * DECISION_SECONDS + 4.0
+#: Seconds the numeric half of judging one answer may take (its simulations).
+NUMERIC_SECONDS = 20.0
+#: Seconds the diagnosis of a wrong answer may take; past them the verdict stands without one.
+DIAGNOSIS_SECONDS = 8.0
+#: Seconds judging one answer may take in all: its verdict, its simulations and its diagnosis.
+ANSWER_SECONDS = VERDICT_SECONDS + NUMERIC_SECONDS + DIAGNOSIS_SECONDS
 #: Seconds a bounded piece of work gets past its limit to answer the alarm before it is killed.
 GRACE_SECONDS = 2.0
 #: Seconds of the grace given to a child to write its stack before it is killed.

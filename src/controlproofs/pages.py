@@ -66,8 +66,8 @@ def verdict_word(c: dict) -> str:
 def quantity_check(q: dict) -> str:
     """How one quantity was checked: ``proved; simulated within 1e-06``."""
     symbolic = {"proved": "proved", "refuted": "refuted", "unproved": "not proved"}.get(q["symbolic"], q["symbolic"])
-    numeric = {"passed": f"simulated within {q['tolerance']:g}", "failed": "the simulation disagrees",
-               "skipped": "not simulated"}.get(q["numeric"], q["numeric"])
+    numeric = {"passed": q.get("summary") or f"simulated within {q['tolerance']:g}",
+               "failed": "the simulation disagrees", "skipped": "not simulated"}.get(q["numeric"], q["numeric"])
     return f"{symbolic}; {numeric}"
 
 

@@ -439,7 +439,8 @@ def steady_amplitude(loop: ClosedLoop, params: Mapping[str, float], state: str, 
     return float(np.max(np.abs(np.asarray(traj[state])[tail])))
 
 
-def counterexample(claim, quantity, answer: sp.Basic, point: Mapping[str, float], t_end: float | None = None) -> LinePlot:
+def counterexample(claim, quantity, answer: sp.Basic, point: Mapping[str, float], t_end: float | None = None,
+                   truths: tuple | None = None) -> LinePlot:
     """The claim's loop simulated at ``point`` against what ``answer`` predicts there: a rate
     (``v_dot``) as the trajectory of the loop it would make, a function of ``t`` as its curve, a
     constant (a bound, a final value) as a level beside the derived one, a condition as what it
@@ -464,10 +465,12 @@ def counterexample(claim, quantity, answer: sp.Basic, point: Mapping[str, float]
     title = f"{claim.id}: {quantity.name} at {where}"
     answer, derived = sp.sympify(answer), sp.sympify(quantity.derived)
     if is_condition(answer) or isinstance(answer, sp.Tuple):
-        values = {s: params[s.name] for s in answer.free_symbols if s.name in params}
-        said = answer.xreplace(values)
-        truth = derived.xreplace({s: params[s.name] for s in derived.free_symbols if s.name in params})
-        title += f": your answer says {said}, the derived one {truth}"
+        # the truths come checked, exactly, from the counterexample (in floats a boundary point
+        # falls on either side); a point where the two agree claims no difference
+        if truths is not None and is_condition(answer):
+            title += f": your answer says {truths[0]}, the derived one {truths[1]}"
+        elif truths is None:
+            title += ": here your answer and the derived one agree"
     elif quantity.name.endswith("_dot"):
         rated = next((x for x in loop.states if f"{x.name}_dot" == quantity.name), loop.states[0])
         try:

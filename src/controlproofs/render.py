@@ -46,13 +46,17 @@ def render_check_entry(c: dict) -> str:
     status = "passed" if c["passed"] else "FAILED"
     numeric = n["status"]
     if n["status"] != "skipped":
-        numeric += f" (max error {_err(n['max_error'])}, tolerance {_err(n['tolerance'])}, {n['draws']} draws, seed {n['seed']})"
+        said = n.get("summary") or f"max error {_err(n['max_error'])}, tolerance {_err(n['tolerance'])}"
+        numeric += f" ({said}, {n['draws']} draws, seed {n['seed']})"
     lines = [f"{status:6}  {c['id']}: symbolic {c['symbolic']}, numeric {numeric}"]
     for q in c["details"]:
         if q["symbolic"] != "proved" or q["numeric"] == "failed":
-            lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: {q['evidence']}")
+            lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: "
+                         f"{q.get('summary') or q['evidence']}")
     for name, a in c["answers"].items():
-        lines.append(f"        answer {name} = {a['given']}: {a['verdict'].upper()}")
+        typed = a.get("typed") or a["given"]
+        read = "" if typed.replace(" ", "") == a["given"].replace(" ", "") else f" (read as {a['given']})"
+        lines.append(f"        answer {name} = {typed}{read}: {a['verdict'].upper()}")
         lines += ["          " + line for line in textwrap.wrap(a["reason"], 96)]
         if a.get("diagnosis"):
             lines += ["          " + line for line in textwrap.wrap("diagnosis: " + a["diagnosis"], 96)]

@@ -85,19 +85,43 @@ def verdict_dict(verdict: Verdict) -> dict:
         "quantities": {q.name: str(q.derived) for q in verdict.quantities},
         "symbolic": verdict.symbolic.value,
         "numeric": {"status": n.status.value, "max_error": _number(n.max_error), "tolerance": n.tolerance,
-                    "draws": n.draws, "seed": n.seed},
-        "answers": {a.name: {"given": a.given, "verdict": a.grade.value, "reason": a.reason, "diagnosis": a.diagnosis,
-                             "counterexample": dict(a.numeric.worst or {}) if a.numeric is not None and
-                             a.numeric.status.value == "failed" else {}}
-                    for a in verdict.answers},
+                    "draws": n.draws, "seed": n.seed, "summary": n.summary},
+        "answers": {a.name: answer_dict(a) for a in verdict.answers},
         "passed": verdict.passed,
         "details": [{"name": q.name, "claimed": str(q.claimed), "symbolic": q.symbolic.status.value,
                      "symbolic_reason": q.symbolic.reason, "numeric": q.numeric.status.value,
                      "max_error": _number(q.numeric.max_error), "tolerance": q.numeric.tolerance,
-                     "samples": q.numeric.draws, "evidence": q.numeric.detail,
+                     "samples": q.numeric.draws, "evidence": q.numeric.detail, "summary": q.numeric.summary,
                      "worst_parameters": dict(q.numeric.worst or {})} for q in verdict.quantities],
         "parameters": dict(verdict.parameters),
     }
+
+
+def counterexample_dict(c) -> dict:
+    """A checked counterexample as JSON: the point (floats), its exact values, the answer's and the
+    derived value there, and what found it."""
+    if c is None:
+        return {}
+    return {"parameters": c.floats(), "exact": {k: str(v) for k, v in c.point}, "answer": _shown_value(c.answer),
+            "derived": _shown_value(c.derived), "source": c.source, "evidence": c.evidence}
+
+
+def _shown_value(value):
+    if isinstance(value, bool):
+        return value
+    if isinstance(value, tuple):
+        return [_shown_value(v) for v in value]
+    return value.real if abs(value.imag) <= 1e-14 * (1 + abs(value)) else str(value)
+
+
+def answer_dict(a) -> dict:
+    """One answer of ``check --json``: what was typed and read, the verdict, the reason, the
+    diagnosis, and the counterexample (a point where the answer and the derived value differ,
+    ``{}`` when none was found)."""
+    c = counterexample_dict(a.counterexample)
+    return {"given": a.given, "typed": a.typed, "verdict": a.grade.value, "reason": a.reason,
+            "diagnosis": a.diagnosis, "counterexample": c.get("parameters", {}), "counterexample_detail": c,
+            "readings": list(a.readings)}
 
 
 def _check_one(job) -> dict:
@@ -278,7 +302,7 @@ def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
     if verdict is not None:
         details = {q["name"]: q for q in verdict["details"]}
         for q in out["quantities"]:
-            q.update({k: details[q["name"]][k] for k in ("symbolic", "numeric", "tolerance", "samples")})
+            q.update({k: details[q["name"]].get(k, "") for k in ("symbolic", "numeric", "tolerance", "samples", "summary")})
         out.update(symbolic=verdict["symbolic"], numeric={k: verdict["numeric"][k] for k in
                                                           ("status", "tolerance", "draws", "seed")},
                    passed=verdict["passed"])

@@ -63,9 +63,13 @@ class Comparison(enum.Enum):
 
 @dataclass(frozen=True)
 class Decision:
+    """A symbolic decision: its status, the reason in words and, when refuted, the point that
+    refutes it (``counterexample`` as text pairs, ``point`` with the exact values)."""
+
     status: Symbolic
     reason: str = ""
     counterexample: tuple = ()
+    point: tuple = ()
 
 
 def _fmt_point(point) -> str:
@@ -78,8 +82,13 @@ def _at(point) -> str:
 
 
 def _value(expr, point):
+    from .magnitude import evaluable
+
     try:
-        value = complex(sp.N(sp.sympify(expr).subs(point), 30))
+        at = sp.sympify(expr).subs(point)
+        if not evaluable(at):
+            return None
+        value = complex(sp.N(at, 30))
     except (TypeError, ValueError, ZeroDivisionError, AttributeError):
         return None
     return value if value == value and abs(value) != float("inf") else None
@@ -151,7 +160,8 @@ def _show(z: complex) -> str:
 
 
 def _refuted(text: str, point) -> Decision:
-    return Decision(Symbolic.REFUTED, text, tuple((str(k), str(v)) for k, v in point.items()))
+    return Decision(Symbolic.REFUTED, text, tuple((str(k), str(v)) for k, v in point.items()),
+                    tuple((str(k), v) for k, v in point.items()))
 
 
 def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, points: Sequence[dict],
@@ -209,7 +219,27 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {seconds:g} s")
 
 
+#: Characters of an expression a reason shows; a longer one is shown by its start and its size.
+SHOWN = 200
+
+
+def brief(expr) -> str:
+    """An expression for a message: whole when short, else its start and its size (every message
+    stays short, whatever the answer).
+
+    >>> brief(sp.Symbol("x") + 1)
+    'x + 1'
+    """
+    text = str(expr)
+    if len(text) <= SHOWN:
+        return text
+    terms = len(sp.Add.make_args(expr)) if isinstance(expr, sp.Basic) else 0
+    return f"{text[:SHOWN - 60]}... ({len(text):,} characters{f', {terms:,} terms' if terms > 1 else ''})"
+
+
 def _decide_now(candidate, derived, comparison, points, positive, var, variables, admissible, small, order) -> Decision:
+    if candidate == derived:  # the same object (oo and oo, True and True): nothing to show
+        return Decision(Symbolic.PROVED, f"is the derived {brief(derived)} itself")
     if comparison is Comparison.PROPORTIONAL:
         return _decide_proportional(candidate, derived, points, variables, positive, admissible)
     if comparison is Comparison.POLYNOMIAL:
@@ -223,16 +253,67 @@ def _decide_now(candidate, derived, comparison, points, positive, var, variables
     return _decide_expression(candidate, derived, points, positive)
 
 
+def _polynomial_identity(a, b):
+    """True or False when ``a`` and ``b`` are rational functions with exact coefficients (their
+    difference's numerator expanded as a polynomial decides at once), None otherwise."""
+    free = sorted(sp.sympify(a).free_symbols | sp.sympify(b).free_symbols, key=str)
+    if not free or a.has(sp.Float) or b.has(sp.Float):
+        return None
+    try:
+        if not (a.is_rational_function(*free) and b.is_rational_function(*free)):
+            return None
+        numer, _ = sp.fraction(sp.together(a - b))
+        return sp.Poly(numer, *free).is_zero
+    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError):
+        return None
+
+
 def _decide_expression(a, b, points, positive):
     if isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         return Decision(Symbolic.REFUTED, f"expected {'a list' if isinstance(b, sp.Tuple) else 'one expression'}")
-    if _is_zero(a - b, positive):
-        return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {b}")
+    identity = _polynomial_identity(a, b)
+    if identity is True:
+        return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)} (as polynomials)")
+    if identity is None and (_is_zero(a - b, positive) or _equal_constants(a, b)):
+        return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)}")
     found = _differ_at(a, b, points)
     if found:
         point, va, vb = found
-        return _refuted(f"differs from {b}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
-    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {b}, and no sample point tells them apart")
+        return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
+    if identity is False:  # a non-zero rational function: a point of small integers shows it
+        free = sorted(a.free_symbols | b.free_symbols, key=str)
+        for k in range(1, 40):
+            point = {x: sp.Integer((k * (i + 3)) % 17 - 8) for i, x in enumerate(free)}
+            point = {x: (abs(v) + 1 if x.is_positive else v) for x, v in point.items()}
+            found = _differ_at(a, b, [point])
+            if found:
+                point, va, vb = found
+                return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
+    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {brief(b)}, and no sample point tells them "
+                    "apart")
+
+
+_INVERSE = (sp.atan, sp.acot, sp.asin, sp.acos, sp.asinh, sp.acosh, sp.atanh, sp.acoth)
+
+
+def _equal_constants(a, b) -> bool:
+    """Two constants shown equal: by their logarithmic forms, or (for angles) by equal tangents
+    while they differ by less than pi, which the tangent's period leaves only equal."""
+    a, b = sp.sympify(a), sp.sympify(b)
+    if not (a.has(*_INVERSE) or b.has(*_INVERSE)):
+        return False
+    try:
+        if sp.simplify((a - b).rewrite(sp.log)) == 0:
+            return True
+        if a.free_symbols or b.free_symbols:
+            return False
+        gap = abs(complex(sp.N(a - b, 50)))
+        if gap > 1e-30:
+            return False
+        tangents = sp.simplify(sp.expand_trig(sp.tan(a)) - sp.expand_trig(sp.tan(b)))
+        return tangents == 0
+    except (TypeError, ValueError, NotImplementedError, AttributeError, ZeroDivisionError):
+        return False
 
 
 def _zeros(expr, bases, admissible):
@@ -263,14 +344,14 @@ def _nonzero_factor(ratio, derived, points, positive, admissible, free_of) -> De
         return Decision(Symbolic.REFUTED, "is identically zero")
     if ratio.is_number or is_positive_given(ratio, positive) or is_positive_given(-ratio, positive) \
             or ratio.is_nonzero:
-        return Decision(Symbolic.PROVED, f"equals the derived {derived} times the factor {ratio}, non-zero in "
+        return Decision(Symbolic.PROVED, f"equals the derived {derived} times the factor {brief(ratio)}, non-zero in "
                         "the admissible region")
     zero = _zero_of(ratio, points, admissible)
     if zero is not None:
         zero = {k: v for k, v in zero.items() if k in ratio.free_symbols}
-        return _refuted(f"equals the derived {derived} times {ratio}, which vanishes {_at(zero)}(the candidate is "
+        return _refuted(f"equals the derived {derived} times {brief(ratio)}, which vanishes {_at(zero)}(the candidate is "
                         f"then 0{free_of})", zero)
-    return Decision(Symbolic.UNPROVED, f"equals the derived {derived} times {ratio}, which SymPy could not show "
+    return Decision(Symbolic.UNPROVED, f"equals the derived {derived} times {brief(ratio)}, which SymPy could not show "
                     "non-zero in the admissible region")
 
 
@@ -279,7 +360,7 @@ def _decide_polynomial(a, b, points, positive, var, admissible):
         return Decision(Symbolic.REFUTED, "expected one polynomial, not a list")
     ratio = sp.cancel(sp.together(a / b))
     if var is not None and ratio.has(var):
-        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} depends on {var}")
+        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {brief(b)}: the ratio {brief(ratio)} depends on {var}")
     if var is not None:
         return _nonzero_factor(ratio, b, points, positive, admissible, "")
     return _decide_expression(a, b, points, positive)
@@ -293,15 +374,15 @@ def _decide_proportional(a, b, points, variables, positive, admissible):
     values = [_value(ratio, p) for p in _restrict(points, ratio)]
     values = [v for v in values if v is not None]
     if len({round(v.real, 9) for v in values}) > 1 or any(abs(v) < 1e-12 for v in values):
-        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {b}: the ratio {ratio} varies with the state")
-    return Decision(Symbolic.UNPROVED, f"SymPy could not show {a} proportional to {b}")
+        return Decision(Symbolic.REFUTED, f"is not a constant multiple of {brief(b)}: the ratio {brief(ratio)} varies with the state")
+    return Decision(Symbolic.UNPROVED, f"SymPy could not show {brief(a)} proportional to {brief(b)}")
 
 
 def _decide_multiset(a, b, points, positive):
     a_items = list(a) if isinstance(a, sp.Tuple) else [a]
     b_items = list(b) if isinstance(b, sp.Tuple) else [b]
     if len(a_items) != len(b_items):
-        return Decision(Symbolic.REFUTED, f"has {len(a_items)} element(s), the derived {b} has {len(b_items)}")
+        return Decision(Symbolic.REFUTED, f"has {len(a_items)} element(s), the derived {brief(b)} has {len(b_items)}")
     rest = list(b_items)
     for x in a_items:
         match = next((y for y in rest if _is_zero(x - y, positive)), None)
@@ -309,7 +390,7 @@ def _decide_multiset(a, b, points, positive):
             break
         rest.remove(match)
     else:
-        return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {b} as a multiset")
+        return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)} as a multiset")
     for point in _restrict(points, a, b):
         va = [_value(x, point) for x in a_items]
         vb = [_value(y, point) for y in b_items]
@@ -318,9 +399,9 @@ def _decide_multiset(a, b, points, positive):
         va.sort(key=lambda z: (round(z.real, 9), z.imag))
         vb.sort(key=lambda z: (round(z.real, 9), z.imag))
         if max(abs(p - q) for p, q in zip(va, vb)) > 1e-12 * (1 + max(abs(q) for q in vb)):
-            return _refuted(f"differs from {b}: {_at(point)}the values are [{', '.join(map(_show, va))}], not "
+            return _refuted(f"differs from {brief(b)}: {_at(point)}the values are [{', '.join(map(_show, va))}], not "
                             f"[{', '.join(map(_show, vb))}]", point)
-    return Decision(Symbolic.UNPROVED, f"SymPy could not match it with {b}, and no sample point tells them apart")
+    return Decision(Symbolic.UNPROVED, f"SymPy could not match it with {brief(b)}, and no sample point tells them apart")
 
 
 def _decide_series(a, b, points, positive, small, order):
@@ -334,7 +415,7 @@ def _decide_series(a, b, points, positive, small, order):
             continue
         wrong.append((power, coeff))
     if not wrong:
-        return Decision(Symbolic.PROVED, f"agrees with the derived {b} to O({small}**{order})")
+        return Decision(Symbolic.PROVED, f"agrees with the derived {brief(b)} to O({small}**{order})")
     def exponent(power):
         base, e = power.as_base_exp()
         return e if base == small else 0
@@ -344,9 +425,9 @@ def _decide_series(a, b, points, positive, small, order):
     for point in _restrict(points, coeff):
         value = _value(coeff, point)
         if value is not None and abs(value) > 1e-12:
-            return _refuted(f"differs from {b} below O({small}**{order}): by {term}, which {_at(point)}is "
+            return _refuted(f"differs from {brief(b)} below O({small}**{order}): by {brief(term)}, which {_at(point)}is "
                             f"{_show(value)} times {power}", point)
-    return Decision(Symbolic.UNPROVED, f"differs from {b} by {term} below O({small}**{order}), which SymPy could "
+    return Decision(Symbolic.UNPROVED, f"differs from {brief(b)} by {brief(term)} below O({small}**{order}), which SymPy could "
                     "not show to be zero or not")
 
 
@@ -360,12 +441,12 @@ def _univariate(a, b, positive) -> Decision | None:
     region = sp.And(*(p > 0 for p in positive if p.free_symbols <= {x}))
     same = same_set(a, b, x, region)
     if same is True:
-        return Decision(Symbolic.PROVED, f"holds for the same {x} as the derived {b} (SymPy solves both)")
+        return Decision(Symbolic.PROVED, f"holds for the same {x} as the derived {brief(b)} (SymPy solves both)")
     if same is False:
         point = _point_between(a, b, x, region)
         if point is not None:
             ta = _truth(a, {x: point})
-            return _refuted(f"differs from {b}: at {x}={point} it is {ta}, the derived condition is {not ta}",
+            return _refuted(f"differs from {brief(b)}: at {x}={point} it is {ta}, the derived condition is {not ta}",
                             {x: point})
     return None
 
@@ -393,9 +474,13 @@ def _point_between(a, b, x, region):
 
 def _truth(cond, point):
     """The truth of ``cond`` at an exact point, or None when it cannot be decided."""
+    from .magnitude import evaluable
+
     value = cond.subs(point)
     if value in (sp.true, sp.false):
         return bool(value)
+    if not evaluable(value):
+        return None
     try:
         decided = {}
         for rel in relational_atoms(value):
@@ -423,20 +508,61 @@ def boundary_points(conditions, points, admissible, limit: int = 24) -> list:
     return out
 
 
+def _equation_polynomial(c):
+    """``p`` with ``c`` the equation ``p = 0``: an equation (``|A| = |B|`` of real ``A``, ``B`` as
+    ``A² = B²``), or a union of equations as their product; None for anything else."""
+    if isinstance(c, sp.Eq):
+        lhs, rhs = c.lhs, c.rhs
+        if isinstance(lhs, sp.Abs) and isinstance(rhs, sp.Abs) and lhs.args[0].is_real and rhs.args[0].is_real:
+            return lhs.args[0] ** 2 - rhs.args[0] ** 2
+        if c.has(sp.Abs):
+            return None
+        return lhs - rhs
+    if isinstance(c, sp.Or):
+        parts = [_equation_polynomial(x) for x in c.args]
+        return None if any(p is None for p in parts) else sp.Mul(*parts)
+    return None
+
+
+def _same_zero_set(a, b) -> bool:
+    """Two equations that hold at the same points: the square-free parts of their polynomials
+    differ by a non-zero constant factor (complex coefficients included)."""
+    p, q = _equation_polynomial(a), _equation_polynomial(b)
+    if p is None or q is None:
+        return False
+    free = sorted(p.free_symbols | q.free_symbols, key=str)
+    if not free:
+        return False
+    try:
+        (pn, pd), (qn, qd) = sp.fraction(sp.together(p)), sp.fraction(sp.together(q))
+        if pd.free_symbols or qd.free_symbols or not (pn.is_polynomial(*free) and qn.is_polynomial(*free)):
+            return False
+        P, Q = sp.Poly(sp.expand(pn), *free, extension=True), sp.Poly(sp.expand(qn), *free, extension=True)
+        if P.is_zero or Q.is_zero:
+            return False
+        ratio = sp.cancel(P.sqf_part().as_expr() / Q.sqf_part().as_expr())
+        return bool(ratio.is_number and ratio != 0)
+    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError, sp.polys.polyerrors.PolificationFailed):
+        return False
+
+
 def _decide_condition(a, b, points, positive, admissible):
+    if _same_zero_set(a, b):
+        return Decision(Symbolic.PROVED, f"holds at the same points as the derived {brief(b)} (the same equation, "
+                        "up to a non-zero factor)")
     if isinstance(a, sp.logic.boolalg.BooleanAtom) and isinstance(b, sp.logic.boolalg.BooleanAtom):
         return Decision(Symbolic.PROVED if a == b else Symbolic.REFUTED,
-                        f"{'is' if a == b else 'is not'} the derived {b}")
+                        f"{'is' if a == b else 'is not'} the derived {brief(b)}")
     try:
         ca, cb = condition_clauses(a, positive), condition_clauses(b, positive)
         if ca == cb:
-            return Decision(Symbolic.PROVED, f"has the same normal form as the derived {b}")
+            return Decision(Symbolic.PROVED, f"has the same normal form as the derived {brief(b)}")
         if clauses_imply(ca, cb) and clauses_imply(cb, ca):
-            return Decision(Symbolic.PROVED, f"implies the derived {b} and is implied by it (SymPy)")
+            return Decision(Symbolic.PROVED, f"implies the derived {brief(b)} and is implied by it (SymPy)")
     except (ValueError, TypeError, AttributeError, NotImplementedError, sp.PolynomialError):
         pass
     if equivalent_by_cases(a, b, positive):
-        return Decision(Symbolic.PROVED, f"is the derived {b}, case by case on the signs of its factors (SymPy)")
+        return Decision(Symbolic.PROVED, f"is the derived {brief(b)}, case by case on the signs of its factors (SymPy)")
     single = _univariate(a, b, positive)
     if single is not None:
         return single
@@ -445,6 +571,6 @@ def _decide_condition(a, b, points, positive, admissible):
     for point in _restrict(candidates, a, b):
         ta, tb = _truth(a_, point), _truth(b_, point)
         if ta is not None and tb is not None and ta != tb:
-            return _refuted(f"differs from {b}: {_at(point)}it is {ta}, the derived condition is {tb}", point)
-    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equivalent to {b}, and no point tried (boundaries "
+            return _refuted(f"differs from {brief(b)}: {_at(point)}it is {ta}, the derived condition is {tb}", point)
+    return Decision(Symbolic.UNPROVED, f"SymPy could not show it equivalent to {brief(b)}, and no point tried (boundaries "
                     "included) tells them apart")

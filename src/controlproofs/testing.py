@@ -9,6 +9,13 @@ disturbance, the time and the size of the violation. What SymPy can neither prov
 fails with a message of its own (``unproved``), unless the test allows it with
 ``allow_unproved=True``.
 
+Where teaching tests run on students' code, a failure message is what a student reads: the
+assertions about answers (:func:`assert_answer`, :func:`assert_equivalent`) follow a feedback
+:class:`~controlproofs.feedback.Level`, set per call (``feedback="answer"``), for a run by the
+pytest option ``--claims-feedback`` or the environment variable ``CONTROLPROOFS_FEEDBACK``, and
+``counterexample`` by default: the verdict, what is wrong and a point that shows it, never the
+expected value. ``feedback="answer"`` adds the expected value and the evidence of both checks.
+
 >>> from controlproofs.testing import assert_answer
 >>> assert_answer("first-order/p/ultimate-bound", "bound", "D/k_p", draws=2).grade.value
 'right'
@@ -32,6 +39,21 @@ __all__ = ["ClaimFailure", "assert_answer", "assert_bound", "assert_claim", "ass
 
 class ClaimFailure(AssertionError):
     """A teaching assertion that does not hold; the message is the explanation."""
+
+
+#: The run's feedback level when a call names none (the pytest option ``--claims-feedback`` sets it).
+FEEDBACK = [None]
+
+
+def feedback_level(feedback=None):
+    """The :class:`~controlproofs.feedback.Level` of a call: its own, else the run's (the pytest
+    option, then ``CONTROLPROOFS_FEEDBACK``), else ``counterexample``."""
+    import os
+
+    from .feedback import Level, read_level
+
+    chosen = feedback if feedback is not None else FEEDBACK[0] or os.environ.get("CONTROLPROOFS_FEEDBACK")
+    return Level.COUNTEREXAMPLE if chosen in (None, "") else read_level(chosen, "feedback")
 
 
 def _fail(lines: Sequence[str]) -> None:
@@ -102,38 +124,54 @@ def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
 
 
 def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, allow_unproved: bool = False,
-                  exact: bool = False, rtol: float | None = None, **fixed):
+                  exact: bool = False, rtol: float | None = None, feedback=None, **fixed):
     """``expr`` (text or a SymPy expression) is right for ``quantity`` of claim ``cid``: proved
     equal to the derived result on the admissible region and confirmed by simulation. Returns
-    the :class:`~controlproofs.claims.AnswerVerdict`."""
+    the :class:`~controlproofs.claims.AnswerVerdict`. A failure says what ``feedback`` (a
+    :class:`~controlproofs.feedback.Level`, see :func:`feedback_level`) lets a student see."""
     __tracebackhide__ = True
     from .answers import Grade, check_answer
+    from .feedback import Level, Policy, feedback_lines
 
     claim = _claim(cid)
     _text(quantity, "quantity")
     if not isinstance(expr, (str, sp.Basic, int, float)) or isinstance(expr, bool):
         raise TypeError(f"expr: text or a SymPy expression, not {type(expr).__name__} {expr!r:.60}")
+    level = feedback_level(feedback)
     answer = check_answer(claim, quantity, expr if isinstance(expr, str) else str(expr), seed, draws,
                           _numbers(fixed, "fixed parameters"), exact=exact, rtol=rtol)
     if answer.grade is Grade.RIGHT or (answer.grade is Grade.UNPROVED and allow_unproved):
         return answer
     q = claim.quantity(quantity)
-    lines = [f"{claim.id}: the answer {quantity} = {answer.given} is {answer.grade.value.upper()}",
-             f"  expected (derived): {quantity} = {q.derived}",
-             f"  given:              {quantity} = {answer.given}"]
-    if answer.grade is Grade.UNPROVED:
-        lines.append("  SymPy could neither prove nor refute it (pass allow_unproved=True to accept that)")
+    head = f"{claim.id}: the answer {quantity} = {answer.typed} is {answer.grade.value.upper()}"
+    hint = ["  SymPy could neither prove nor refute it (pass allow_unproved=True to accept that)"] \
+        if answer.grade is Grade.UNPROVED else []
+    if level < Level.ANSWER:  # what a student may read: never the derived value
+        _fail([head] + hint + ["  " + line for line in feedback_lines(answer, Policy(level), echo=False)])
+    lines = [head, f"  expected (derived): {quantity} = {q.derived}",
+             f"  given:              {quantity} = {answer.typed}"]
+    lines += hint
     if answer.symbolic is not None:
         lines.append(f"  symbolic: {answer.symbolic.status.value}: {answer.symbolic.reason}")
     if answer.diagnosis:
         lines.append(f"  diagnosis: {answer.diagnosis}")
     n = answer.numeric
     if n is not None:
-        lines.append(f"  numeric: {n.status.value}: {n.detail}")
-        if n.status.value == "failed" and n.worst:
-            where = ", ".join(f"{k}={v:.6g}" for k, v in n.worst.items())
-            lines.append(f"  counterexample: at {where}: error {n.max_error:.3g} against tolerance {n.tolerance:g}")
+        lines.append(f"  numeric: {n.status.value}: {n.summary or n.detail}")
+    c = answer.counterexample
+    if c is not None:
+        shown = ", ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in c.point)
+        lines.append(f"  counterexample: at {shown}: the answer {_said(c.answer)}, the derived value {_said(c.derived)}"
+                     + (f" ({c.evidence})" if c.evidence else ""))
     _fail(lines)
+
+
+def _said(value) -> str:
+    if isinstance(value, bool):
+        return "holds" if value else "does not hold"
+    if isinstance(value, tuple):
+        return "is [" + ", ".join(f"{v.real:.6g}" if abs(v.imag) < 1e-14 else f"{v:.6g}" for v in value) + "]"
+    return f"is {value.real:.6g}" if abs(value.imag) <= 1e-14 * (1 + abs(value)) else f"is {value:.6g}"
 
 
 # --- expressions and conditions --------------------------------------------------------------------

@@ -107,3 +107,69 @@ def judge_precision(decimals: dict, values: dict, rtol: float | None = None) -> 
     else:
         head = "the form is right but a decimal is not"
     return Precision(right, f"{head}: {'; '.join(notes)}", values)
+
+
+def _endpoints(found) -> list:
+    """The finite boundary values of a set of the real line (interval ends, isolated points)."""
+    pieces = found.args if isinstance(found, sp.Union) else (found,)
+    out = []
+    for piece in pieces:
+        if isinstance(piece, sp.Interval):
+            out += [e for e in (piece.start, piece.end) if e.is_finite]
+        elif isinstance(piece, sp.FiniteSet):
+            out += [e for e in piece.args if e.is_real]
+    return out
+
+
+def condition_values(expr: sp.Basic, derived: sp.Basic, decimals: dict, region: sp.Basic = sp.true) -> dict | None:
+    """For a condition in one symbol written with decimals (``0 < K < 11.1399``): the exact boundary
+    of the derived condition each decimal stands for (the nearest one, an algebraic number such
+    as a ``CRootOf`` where it has no radicals), or None when the condition has more symbols or
+    SymPy cannot solve the derived one."""
+    from ..analysis.cases import solution_set
+
+    free = (sp.sympify(expr).free_symbols | sp.sympify(derived).free_symbols) - set(decimals)
+    if len(free) != 1:
+        return None
+    (x,) = free
+    found = solution_set(derived, x, region)
+    if found is None:
+        return None
+    ends = _endpoints(found)
+    if not ends:
+        return None
+    values = {}
+    for mark, written in decimals.items():
+        values[mark] = min(ends, key=lambda e: abs(sp.N(e - written.value, 30)))
+    return values
+
+
+def list_values(expr: sp.Tuple, derived: sp.Tuple, decimals: dict, points) -> dict | None:
+    """For a list (of roots) written with decimals: the exact values its decimals stand for, each
+    element matched with the derived element nearest it, or None when the form of an element is
+    not that of any derived one."""
+    if not isinstance(expr, sp.Tuple) or not isinstance(derived, sp.Tuple) or len(expr) != len(derived):
+        return None
+    point = points[0] if points else {}
+    rest = list(derived)
+    values = {}
+
+    def value(e):
+        try:
+            return complex(sp.N(sp.sympify(e).xreplace({**point, **{m: d.value for m, d in decimals.items()}}), 30))
+        except (TypeError, ValueError):
+            return None
+
+    for element in expr:
+        mine = {m: d for m, d in decimals.items() if element.has(m)}
+        v = value(element)
+        if v is None:
+            return None
+        match = min(rest, key=lambda r: abs((value(r) or complex("inf")) - v))
+        rest.remove(match)
+        if mine:
+            solved = solve_decimals(element, match, mine, points)
+            if solved is None:
+                return None
+            values.update(solved)
+    return values

@@ -14,7 +14,7 @@ from __future__ import annotations
 import enum
 import re
 import zlib
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Mapping
 
 import numpy as np
@@ -28,8 +28,9 @@ from ..sampling import _condition, _exact_point_ok, _Setup, validate_fixed
 from ..symbolic import Decision, Symbolic, decide
 from ..symbolic import decide as symbolic_decide
 from ..errors import InputError
-from .decimals import exact_form, judge_precision, solve_decimals
-from .diagnosis import diagnose
+from .decimals import condition_values, exact_form, judge_precision, list_values, solve_decimals
+from .counterexample import Counterexample, first_separating
+from .diagnosis import Diagnosis, diagnosis_of
 from .reading import Kind
 
 
@@ -42,12 +43,14 @@ class Numeric(enum.Enum):
 
     >>> import controlproofs as cp
     >>> [n.value for n in cp.Numeric]
-    ['passed', 'failed', 'skipped']
+    ['passed', 'failed', 'skipped', 'unfinished']
     """
 
     PASSED = "passed"
     FAILED = "failed"
     SKIPPED = "skipped"
+    #: The simulation did not finish within its own time (the symbolic verdict stands).
+    UNFINISHED = "unfinished"
 
 
 class Grade(enum.Enum):
@@ -69,6 +72,11 @@ class Grade(enum.Enum):
 
 @dataclass(frozen=True)
 class NumericVerdict:
+    """The numeric half of a verdict: the status, the worst error against the tolerance, the
+    worst point (where the check disagreed most) and its evidence; ``summary`` says in words
+    what a yes-or-no check found ("agrees with the eigenvalues at 200 of 200 draws"), and
+    ``failures`` holds each point where the check failed, worst first, with its evidence."""
+
     status: Numeric
     max_error: float | None = None
     tolerance: float | None = None
@@ -76,6 +84,8 @@ class NumericVerdict:
     seed: int | None = None
     detail: str = ""
     worst: Mapping | None = None
+    summary: str = ""
+    failures: tuple = ()
 
 
 @dataclass(frozen=True)
@@ -110,6 +120,17 @@ class AnswerVerdict:
     symbolic: Decision | None = None
     numeric: NumericVerdict | None = None
     diagnosis: str = ""
+    #: What the user typed (``name =`` and surrounding space taken off), as feedback echoes it.
+    typed: str = ""
+    #: The point where the answer and the derived value differ (checked), for a wrong answer.
+    counterexample: Counterexample | None = None
+    #: The diagnosis for a student: it names the mistake and never the derived value.
+    hint: Diagnosis | None = None
+    #: The answer as judged and the derived value (SymPy), for what feedback shows of them.
+    answer: sp.Basic | None = None
+    derived: sp.Basic | None = None
+    #: How the text was read where it used another notation (``k_1`` read as ``k1``).
+    readings: tuple = ()
 
     @property
     def right(self) -> bool:
@@ -126,11 +147,17 @@ def _run_numeric(setup: _Setup, q, candidate) -> NumericVerdict:
     samples = list(draws) + extra
     rngs = [np.random.default_rng([seed, zlib.crc32(claim.id.encode()), i]) for i in range(len(samples))]
     measurements: list[Measurement] = q.check.run(claim.loop, candidate, samples, rngs)
-    j = int(np.argmax([m.error for m in measurements]))
-    worst = measurements[j]
+
+    def point(j: int) -> dict:  # where a measurement was taken: its own point (a boundary), or its draw
+        return dict(measurements[j].params) if measurements[j].params else dict(samples[min(j, len(samples) - 1)])
+
+    order = sorted(range(len(measurements)), key=lambda j: -measurements[j].error)
+    worst = measurements[order[0]]
     status = Numeric.PASSED if all(m.error <= q.check.tolerance for m in measurements) else Numeric.FAILED
-    return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail,
-                          samples[min(j, len(samples) - 1)])
+    failures = tuple((point(j), measurements[j].detail) for j in order[:8]
+                     if measurements[j].error > q.check.tolerance)
+    return NumericVerdict(status, worst.error, q.check.tolerance, len(samples), seed, worst.detail, point(order[0]),
+                          q.check.describe(measurements), failures)
 
 
 def _decide(setup: _Setup, q, expr) -> Decision:
@@ -179,43 +206,77 @@ def _complex_at(setup: _Setup, q, expr) -> Decision | None:
             shown = f"{value.imag:.6g}*I" if abs(value.real) < 1e-12 * abs(value) else f"{value.real:.6g} {value.imag:+.6g}*I"
             return Decision(Symbolic.REFUTED, f"{expr} is complex{' at ' + where if where else ''} (it is "
                             f"{shown}), and {q.name} is real there ({derived.real:.6g})",
-                            tuple((str(k), str(v)) for k, v in used.items()))
+                            tuple((str(k), str(v)) for k, v in used.items()), tuple((str(k), v) for k, v in used.items()))
     return None
 
 
-def judge_candidate(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
-                    rtol: float | None = None) -> AnswerVerdict:
-    """The verdict on ``expr`` (a statement or an answer) for the quantity ``q``.
-
-    ``decimals`` maps the symbols that stand for the decimals written in the answer to their
-    :class:`~controlproofs.expressions.Decimal`: an answer whose form is right is then right to
-    the figures given (or within ``rtol``, relative), unless ``exact`` asks for an exact answer.
-    A wrong answer carries its diagnosis.
-    """
-    decimals = dict(decimals or {})
+def _decision(setup: _Setup, q, expr, decimals: Mapping, exact: bool, rtol) -> tuple:
+    """``(decision, candidate)``: the symbolic half, and the exact form the simulation checks."""
     as_written = exact_form(expr, decimals)
     decision = _complex_at(setup, q, as_written) or _decide(setup, q, as_written)
     candidate = as_written
     if decimals and decision.status is not Symbolic.PROVED:
         decision, candidate = _judge_decimals(setup, q, expr, decimals, decision, exact, rtol)
-    numeric = _run_numeric(setup, q, candidate)
+    return decision, candidate
+
+
+def _grade(decision: Decision, numeric: NumericVerdict) -> Grade:
     if decision.status is Symbolic.REFUTED or numeric.status is Numeric.FAILED:
-        grade = Grade.WRONG
-    elif decision.status is Symbolic.PROVED:
-        grade = Grade.RIGHT
-    else:
-        grade = Grade.UNPROVED
+        return Grade.WRONG
+    if decision.status is Symbolic.PROVED and numeric.status in (Numeric.PASSED, Numeric.SKIPPED):
+        return Grade.RIGHT
+    return Grade.UNPROVED
+
+
+def _reasons(decision: Decision, numeric: NumericVerdict, grade: Grade) -> str:
     reasons = [f"symbolically {decision.status.value}: {decision.reason}"]
-    if grade is Grade.UNPROVED:
+    if grade is Grade.UNPROVED and decision.status is not Symbolic.PROVED:
         reasons[0] += (" (consistent with simulation, not proved)" if numeric.status is Numeric.PASSED
                        else " (not proved, and not checked by simulation)")
-    if numeric.status is not Numeric.SKIPPED:
+    if numeric.status is Numeric.UNFINISHED:
+        reasons.append(f"numerically unfinished ({numeric.detail})")
+    elif numeric.status is not Numeric.SKIPPED:
         where = ", ".join(f"{k}={v:.4g}" for k, v in (numeric.worst or {}).items())
-        reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; "
-                       f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:.3g})")
-    diagnosis = _diagnosis(setup, q, expr, decimals, decision) if grade is Grade.WRONG else ""
+        said = numeric.summary or f"error {numeric.max_error:.3g}, tolerance {numeric.tolerance:.3g}"
+        reasons.append(f"numerically {numeric.status.value} (worst at {where}: {numeric.detail}; {said})"
+                       if numeric.status is Numeric.FAILED else f"numerically {numeric.status.value} ({said})")
+    return "; ".join(reasons)
+
+
+def _counterexample(setup: _Setup, q, candidate, decision: Decision, numeric: NumericVerdict):
+    """The first point that separates the answer from the derived value: the exact point that
+    refuted it, then the points where the simulation disagreed (see :mod:`.counterexample`)."""
+    candidates = [(dict(decision.point), "symbolic", "")] if decision.point else []
+    candidates += [(point, "numeric", detail) for point, detail in numeric.failures]
+    return first_separating(candidate, q.derived, candidates)
+
+
+def judge_candidate(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
+                    rtol: float | None = None, typed: str = "") -> AnswerVerdict:
+    """The verdict on ``expr`` (a statement or an answer) for the quantity ``q``, in this process.
+
+    ``decimals`` maps the symbols that stand for the decimals written in the answer to their
+    :class:`~controlproofs.expressions.Decimal`: an answer whose form is right is then right to
+    the figures given (or within ``rtol``, relative), unless ``exact`` asks for an exact answer.
+    A wrong answer carries its diagnosis and its counterexample (a point that separates it from
+    the derived value, or none).
+    """
+    decimals = dict(decimals or {})
+    decision, candidate = _decision(setup, q, expr, decimals, exact, rtol)
+    numeric = _run_numeric(setup, q, candidate)
+    return _verdict(setup, q, expr, decimals, decision, candidate, numeric, typed,
+                    lambda: _diagnosis(setup, q, expr, decimals, decision))
+
+
+def _verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, diagnose_it) -> AnswerVerdict:
+    grade = _grade(decision, numeric)
+    diagnosis = diagnose_it() if grade is Grade.WRONG else None
+    counterexample = _counterexample(setup, q, candidate, decision, numeric) if grade is Grade.WRONG else None
     given = _as_written(expr, decimals)
-    return AnswerVerdict(q.name, given, grade, "; ".join(reasons), decision, numeric, diagnosis)
+    text = diagnosis.text if isinstance(diagnosis, Diagnosis) else (diagnosis or "")
+    return AnswerVerdict(q.name, given, grade, _reasons(decision, numeric, grade), decision, numeric, text,
+                         typed or given, counterexample, diagnosis if isinstance(diagnosis, Diagnosis) else None,
+                         candidate, q.derived)
 
 
 def _as_written(expr, decimals: Mapping) -> str:
@@ -228,7 +289,12 @@ def _judge_decimals(setup: _Setup, q, expr, decimals: dict, decision: Decision, 
     written: right to its figures when its form is right and each decimal rounds to the exact
     value it stands for (the candidate simulated is then that exact form)."""
     points = setup.sample(q.given).points
-    values = solve_decimals(expr, q.derived, decimals, points) if q.kind is Kind.SCALAR else None
+    if q.kind is Kind.SCALAR:
+        values = solve_decimals(expr, q.derived, decimals, points)
+    elif q.kind is Kind.CONDITION:  # decimals in a condition or a list of roots: read at their figures too
+        values = condition_values(expr, q.derived, decimals, _condition(setup.claim, q.given))
+    else:
+        values = list_values(expr, q.derived, decimals, points)
     if values is None:
         return decision, exact_form(expr, decimals)
     form = sp.sympify(expr).xreplace(values)
@@ -238,22 +304,26 @@ def _judge_decimals(setup: _Setup, q, expr, decimals: dict, decision: Decision, 
     shown = form if sp.count_ops(form) < 40 else q.derived
     if exact:
         return Decision(Symbolic.REFUTED, f"an exact answer is asked for, and {_as_written(expr, decimals)} is not "
-                        f"exact (it stands for {shown})", decision.counterexample), exact_form(expr, decimals)
+                        f"exact (it stands for {shown})", decision.counterexample, decision.point), exact_form(expr, decimals)
     precision = judge_precision(decimals, values, rtol)
     if precision.right:
         return Decision(Symbolic.PROVED, f"{precision.reason} (its form is {shown}, as SymPy shows)"), form
-    return Decision(Symbolic.REFUTED, f"{precision.reason}; its form {shown} is right", decision.counterexample), \
+    return Decision(Symbolic.REFUTED, f"{precision.reason}; its form {shown} is right", decision.counterexample,
+                    decision.point), \
         exact_form(expr, decimals)
 
 
-def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) -> str:
+def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) -> Diagnosis | None:
     """What is wrong with a wrong answer (see :mod:`.diagnosis`), at the claim's exact points. An
     answer whose form is right and a decimal wrong says so; otherwise its decimals are read at
     the figures written."""
     from ..sampling import _condition
 
     if decimals and "its form" in decision.reason and "is right" in decision.reason:
-        return "the right form, with a decimal wrong: " + decision.reason.split(": ", 1)[1].split("; its form")[0]
+        wrong = decision.reason.split("; its form")[0]
+        figure = re.search(r"wrong in the \w+ figure", wrong)
+        return Diagnosis("decimal", "the right form, with a decimal wrong: " + wrong.split(": ", 1)[-1],
+                         ("the right form, with a decimal " + (figure.group(0) if figure else "wrong"),))
     written = sp.sympify(expr).xreplace({m: sp.Float(d.value, d.figures + 1) for m, d in decimals.items()})
     sample = setup.sample(q.given)
     points = list(sample.points)
@@ -272,9 +342,9 @@ def _diagnosis(setup: _Setup, q, expr, decimals: Mapping, decision: Decision) ->
         points += boundary_points([written, q.derived], points,
                                   lambda point: _exact_point_ok(setup.claim, point, q.given))
     try:
-        return diagnose(written, q.derived, positives_of(_condition(setup.claim, q.given)), points)
+        return diagnosis_of(written, q.derived, positives_of(_condition(setup.claim, q.given)), points)
     except Exception:  # noqa: BLE001 - a diagnosis that cannot be made is simply not given
-        return ""
+        return None
 
 
 def _answer_text(name, given) -> None:
@@ -292,16 +362,37 @@ def prepare(claim, seed, draws, fixed) -> _Setup:
     return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
 
 
-def parse_answer(setup: _Setup, name: str, given: str) -> tuple:
-    """``(q, expr, decimals)``: the quantity, the answer as read and its decimals (scalar
-    answers keep them as symbols, see :mod:`.decimals`). ``name = value`` is read as ``value``."""
+def parse_answer(setup: _Setup, name: str, given: str, readings: list | None = None) -> tuple:
+    """``(q, expr, decimals)``: the quantity, the answer as read and its decimals (kept as symbols,
+    see :mod:`.decimals`). ``name = value`` is read as ``value``; where the text used the notes'
+    notation (``k_1`` for ``k1``), ``readings`` (when given) says how it was read."""
     claim = setup.claim
     _answer_text(name, given)
     q = claim.quantity(name)
-    text = re.sub(rf"^\s*{re.escape(name)}\s*=(?!=)", "", given, count=1)  # "bound = D/k_p" names its quantity
-    decimals = {} if q.kind is Kind.SCALAR else None
-    expr = claim.parse(text, f"answer {name}", q.kind, decimals)
-    return q, expr, decimals or {}
+    text = _without_name(name, given)  # "bound = D/k_p" names its quantity
+    decimals = {}
+    expr = claim.parse(text, f"answer {name}", q.kind, decimals, readings)
+    return q, expr, decimals
+
+
+def _without_name(name: str, given: str) -> str:
+    return re.sub(rf"^\s*{re.escape(name)}\s*=(?!=)", "", given, count=1)
+
+
+def typed_text(name: str, given: str) -> str:
+    """What a user typed for ``name``, as feedback echoes it: ``name =``, a comment, invisible and
+    control characters and extra space taken off, and at most 200 characters.
+
+    >>> typed_text("bound", " bound =  D/(k_p*(1 + k_d)) # mine")
+    'D/(k_p*(1 + k_d))'
+    """
+    import unicodedata
+
+    text = _without_name(name, given).split("#", 1)[0]
+    text = "".join(ch for ch in text if unicodedata.category(ch) not in ("Cc", "Cf", "Co", "Cn", "Zl", "Zp")
+                   or ch in "\t\n")
+    text = " ".join(text.split())
+    return text if len(text) <= 200 else text[:197] + "..."
 
 
 def validate_answers(claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -337,8 +428,9 @@ def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: 
     """
     setup = prepare(claim, seed, draws, fixed)
     _check_tolerance(exact, rtol)
-    q, expr, decimals = parse_answer(setup, name, given)
-    return judge_answer(setup, q, expr, decimals, exact, rtol)
+    readings = []
+    q, expr, decimals = parse_answer(setup, name, given, readings)
+    return judge_answer(setup, q, expr, decimals, exact, rtol, typed_text(name, given), tuple(readings))
 
 
 def _check_tolerance(exact, rtol) -> None:
@@ -349,16 +441,50 @@ def _check_tolerance(exact, rtol) -> None:
 
 
 def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
-                 rtol: float | None = None) -> AnswerVerdict:
-    """A user's answer judged in a bounded child: :data:`~controlproofs.limits.ANSWER_SECONDS`
-    for its decision and simulations together, and a memory limit.
-
-    Raises
-    ------
-    LimitError
-        When judging ran past them (the answer asked for too much).
+                 rtol: float | None = None, typed: str = "", readings: tuple = ()) -> AnswerVerdict:
+    """A user's answer judged in bounded children, one stage at a time, each with its own budget:
+    the verdict's symbolic half (:data:`~controlproofs.limits.VERDICT_SECONDS`), the simulations
+    (:data:`~controlproofs.limits.NUMERIC_SECONDS`) and, for a wrong answer, the diagnosis
+    (:data:`~controlproofs.limits.DIAGNOSIS_SECONDS`), each under a memory limit. A stage that
+    runs out of time says so and leaves what came before it: a symbolic decision that ran out is
+    ``unproved``, simulations that ran out leave the symbolic verdict (a proof unchecked by
+    simulation is ``unproved``), a diagnosis that ran out is not given.
     """
-    from ..limits import ANSWER_SECONDS, run_bounded
+    from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
-    return run_bounded(judge_candidate, setup, q, expr, decimals, exact, rtol, seconds=ANSWER_SECONDS,
-                       what=f"judging the answer {q.name} = {expr}")
+    decimals = dict(decimals or {})
+    what = f"judging the answer {q.name} = {_short(expr)}"
+    try:
+        decision, candidate = run_bounded(_decision, setup, q, expr, decimals, exact, rtol, seconds=VERDICT_SECONDS,
+                                          what=what)
+    except LimitError:
+        decision = Decision(Symbolic.UNPROVED, f"SymPy could not decide within {VERDICT_SECONDS:g} s")
+        candidate = exact_form(expr, decimals)
+    try:
+        numeric = run_bounded(_run_numeric, setup, q, candidate, seconds=NUMERIC_SECONDS, what=f"simulating {what}")
+    except LimitError:
+        numeric = NumericVerdict(Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
+                                 detail=f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
+
+    def diagnosed():
+        try:
+            return run_bounded(_diagnosis, setup, q, expr, decimals, decision, seconds=DIAGNOSIS_SECONDS,
+                               what=f"diagnosing {what}")
+        except LimitError:
+            return None
+
+    return replace(_verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, diagnosed),
+                   readings=tuple(readings))
+
+
+#: Characters of an expression that a message shows (the rest is summarised).
+SHOWN = 200
+
+
+def _short(expr) -> str:
+    """An expression for a message: whole when short, else its start and its size."""
+    text = str(expr)
+    if len(text) <= SHOWN:
+        return text
+    terms = len(sp.Add.make_args(expr)) if isinstance(expr, sp.Basic) else 0
+    return f"{text[:SHOWN - 40]}... ({len(text):,} characters{f', {terms:,} terms' if terms > 1 else ''})"

@@ -212,6 +212,7 @@ class LayerInvariance(NumericCheck):
     D: sp.Symbol
     tau: sp.Symbol
     tolerance: float = 0.0
+    witness = "the simulation on the surface"
 
     def measure(self, loop, candidate, params, rng):
         p = dict(params, **{self.tau.name: 1e-3})
@@ -281,6 +282,7 @@ class DelayStability(NumericCheck):
     h: sp.Symbol
     factors: tuple = (0.95, 1.05)
     tolerance: float = 0.0
+    witness = "the simulated response"
 
     def measure(self, loop, candidate, params, rng):
         limit = candidate_value(candidate, params).real

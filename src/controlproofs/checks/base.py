@@ -80,6 +80,20 @@ class NumericCheck:
     def measure(self, loop, candidate, params, rng) -> Measurement:  # pragma: no cover - abstract
         raise NotImplementedError
 
+    #: What a yes-or-no check (tolerance 0: each draw agrees or not) compares the candidate with.
+    witness = "the simulation"
+
+    def describe(self, measurements) -> str:
+        """The evidence of ``measurements`` in words: for a yes-or-no check, at how many draws the
+        candidate and :attr:`witness` agree; '' when the error and the tolerance say it."""
+        if self.tolerance:
+            return ""
+        counted = [m for m in measurements if not m.skipped]
+        bad = sum(m.error > self.tolerance for m in counted)
+        if bad:
+            return f"disagrees with {self.witness} at {bad} of {len(counted)} draws"
+        return f"agrees with {self.witness} at {len(counted)} of {len(counted)} draws"
+
 
 def slowest_rate(loop, params) -> float:
     """The smallest non-zero ``|Re(eigenvalue)|`` of the numeric Jacobian (at least 1e-3)."""
@@ -121,7 +135,12 @@ def candidate_value(expr, params) -> complex:
     ModelError
         When the candidate has no finite value there (an unknown symbol, a pole).
     """
+    from ..magnitude import evaluable
+
     expr = sp.sympify(expr)
+    at = expr.xreplace({s: sp.Float(params[s.name]) for s in expr.free_symbols if s.name in params})
+    if not at.free_symbols and not evaluable(at):
+        raise ModelError(f"{expr} has no value that can be computed at this draw (it is too large, or not finite)")
     fast = _fast_value(expr, tuple(sorted(s.name for s in expr.free_symbols)), params)
     if fast is not None:
         return fast

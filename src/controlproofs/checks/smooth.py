@@ -406,9 +406,16 @@ class StabilityCondition(NumericCheck):
             top = float(np.max(eig.real))
             stable = top < -self.MARGINAL * (1 + float(np.max(np.abs(eig))))
             if holds != stable:
+                # the point where they disagree is the one reported (a boundary point, not the draw)
                 where = "" if point is params else " on its boundary"
-                return Measurement(1.0, f"condition {holds}{where}, max Re(eig) {top:.6g}")
+                return Measurement(1.0, f"condition {holds}{where}, max Re(eig) {top:.6g}", tuple(point.items()))
         return Measurement(0.0, f"condition {holds}, max Re(eig) {top:.6g} (and on the condition's boundaries)")
+
+    witness = "the eigenvalues"
+
+    def describe(self, measurements) -> str:
+        text = super().describe(measurements)
+        return text + ", and on the boundaries" if text.startswith("agrees") else text
 
 
 @dataclass(frozen=True)

@@ -166,6 +166,7 @@ class ConvergenceCondition(NumericCheck):
     disturbances: tuple = ()
     draw_factor: int = 4
     tolerance: float = 0.0
+    witness = "the simulated convergence"
 
     def _converges(self, loop, params, d) -> bool:
         x0 = {self.position.name: 0.0, self.velocity.name: 1.0}
@@ -302,6 +303,7 @@ class SufficientCondition(NumericCheck):
     h: float = 1e-3
     t_end: float = 8.0
     tolerance: float = 0.0
+    witness = "the simulated sliding"
     MAX_CHUNKS = 16
 
     def measure(self, loop, candidate, params, rng):
