@@ -104,3 +104,26 @@ WRONG = [
     (BW, "zeta", "√(T_a/τ)/2"), (BW, "zeta", "sqrt(tau/T_a)"), (BW, "char_poly", "T_a·τ·s² + s + τ"), (NOISE, "gain", "ω²"),
     (NOISE, "u_noise", "a·ω"), (NOISE, "u_noise_total", "a·(k1 + k2·ω)"), (HGP, "u_peak", "Abs(v_0)/tau**2"),
 ]
+
+# --- what a student is shown: conditions refuted on a boundary, the notes' notation, reciprocals and powers
+# Each is (claim, quantity, answer, verdict, the diagnosis's kind or None). A wrong one must carry a
+# counterexample that separates it from the derived value, and its diagnosis must be of that kind.
+SEEN = [
+    # conditions whose counterexample is on a boundary (>= where > is meant)
+    (PI, "hurwitz", "k_p >= 0 and k_i >= 0", "wrong", "necessary"), (PI, "hurwitz", "k_p > 0 and k_i >= 0", "wrong", "necessary"),
+    (PID, "hurwitz", "k_p >= 0, k_i > 0", "wrong", "necessary"), (DI, "hurwitz", "k1 >= 0 & k2 >= 0", "wrong", "necessary"),
+    (ACT, "hurwitz", "k_d >= T_a*k_p", "wrong", "necessary"), (TWR, "condition", "(k1 - k2 >= D) & (k2 > D)", "wrong", None),
+    (DI, "hurwitz", "k1 > 0 & k2 > 1", "wrong", "sufficient"),
+    # the notes' notation, read as they print it
+    (TW, "q", "sqrt(k_1 - k_2)/sqrt(k_1 + k_2)", "right", None), (DEL, "gain_limit", "π/(2h)", "right", None),
+    (P, "bound", "=D/k_p", "right", None), (HG, "bound", "τ D", "right", None), (DI, "char_poly", "s^2 + k_2 s + k_1", "right", None),
+    (VEL, "x1_inf", "x_{1,0} + x_{2,0}/k", "right", None), (DIC, "x1_inf", "d/k_1", "right", None),
+    (PDC, "v_dot", "(d - k_p v)/(1 + k_d)", "right", None), (PIT, "amplitude", "D ω/√((k_i − ω²)² + k_p² ω²)", "right", None),
+    (DI, "omega_n", "√k_1", "right", None), (HGP, "u_peak", "|v_0|/τ", "right", None),
+    # reciprocals and powers
+    (TW, "q", "sqrt(k1 + k2)/sqrt(k1 - k2)", "wrong", "reciprocal"), (P, "bound", "k_p/D", "wrong", "reciprocal"),
+    (DI, "zeta", "2*sqrt(k1)/k2", "wrong", "reciprocal"), (DEL, "gain_limit", "1.5708/h**2", "wrong", "power"),
+    (DEL, "gain_limit", "pi/(2*h**2)", "wrong", "power"), (P, "bound", "D/k_p**2", "wrong", "power"),
+    (HG, "bound", "tau**2*D", "wrong", "power"), (DI, "omega_n", "k1", "wrong", "power"),
+    (PC, "v_inf", "d*k_p", "wrong", "power"), (DEL, "gain_limit", "2*h/pi", "wrong", "reciprocal"),
+]

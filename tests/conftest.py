@@ -11,3 +11,14 @@ def close_figures():
     """Close every figure a test made (figures are passed explicitly, never through pyplot state)."""
     yield
     plt.close("all")
+
+
+@pytest.fixture(autouse=True)
+def instructor_feedback(monkeypatch):
+    """The library's own tests read failure messages as an instructor does (``feedback="answer"``:
+    the expected value and both checks' evidence); what a student sees by default is tested with
+    the level named, and with this run-wide setting taken away."""
+    from controlproofs import testing
+
+    monkeypatch.setattr(testing, "FEEDBACK", ["answer"])
+    monkeypatch.delenv("CONTROLPROOFS_FEEDBACK", raising=False)

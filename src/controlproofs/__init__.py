@@ -51,6 +51,7 @@ _EXPORTS = {
     ".answers": ("AnswerVerdict", "Grade", "Kind", "Numeric", "check_answer",),
     ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),
     ".expressions": ("parse_expression",),
+    ".policy": ("Level", "Policy", "feedback_text",),
     ".model": ("Law", "Step", "delayed", "rate", "t",),
     ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",

@@ -243,7 +243,7 @@ def _cmd_grade(args) -> int:
     from pathlib import Path
 
     from .executor import connect_executor, default_jobs
-    from .feedback import Policy
+    from .policy import Policy
     from .files import output_file, output_folder
     from .grading import (format_of, grade, plan_gradescope, read_answers, read_rubric, render_summary, results_text,
                           summary, write_gradescope, write_results)

@@ -79,7 +79,6 @@ def read_typed(text: str) -> str:
     for typed, meant in _TYPOGRAPHY.items():
         out = out.replace(typed, meant)
     out = out.replace("&&", "&").replace("||", "|")
-    out = _absolute_bars(out)
     out = "".join(_SUBSCRIPT.get(ch, ch) for ch in out)
     # superscripts: a run of them is one exponent, k²³ is k**(23), x⁻¹ is x**(-1)
     pieces, run = [], ""
@@ -126,9 +125,9 @@ def _absolute_bars(text: str) -> str:
             out.append(ch)
             continue
         before = "".join(out).rstrip()
-        after_operand = bool(before) and (before[-1].isalnum() or before[-1] in "_)].")
+        after_operand = bool(before) and (before[-1].isalnum() or before[-1] in "_)].'")
         if not after_operand:
-            out.append("Abs(")
+            out.append(" Abs(")
             open_bars += 1
         elif open_bars:
             out.append(")")
@@ -243,7 +242,7 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     if not text.strip():
         raise ExpressionError(f"{what}: empty expression")
     readings = readings if readings is not None else []
-    typed = _subscripted_names(read_typed(text), symbols, readings)
+    typed = _subscripted_names(_absolute_bars(read_typed(text)), symbols, readings)
     _check_brackets(typed, what)
     source = _rewrite_operators(typed, what, symbols, readings)
     try:

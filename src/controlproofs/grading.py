@@ -220,7 +220,7 @@ def _judge(job) -> dict:
     from .answers import check_answer
     from .registry import get_claim
 
-    from .feedback import answer_text, feedback_text
+    from .policy import answer_text, feedback_text
     from .report import counterexample_dict
 
     cid, quantity, text, seed, draws, exact, rtol, figure, policy = job
@@ -320,7 +320,7 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
 def _echo(result: dict) -> None:
     """A row's feedback opens with its own answer as typed (identical answers are judged once)."""
     from .answers.judge import typed_text
-    from .feedback import echo_line, joined
+    from .policy import echo_line, joined
 
     name = result.get("quantity") or "answer"
     typed = typed_text(name, result.get("answer") or "")
@@ -338,7 +338,7 @@ class Rubric:
     student gets, with the run's defaults for the rest."""
 
     def __init__(self, rows: dict | None = None, exact: bool = False, rtol: float | None = None, policy=None):
-        from .feedback import Policy
+        from .policy import Policy
 
         self.rows, self.exact, self.rtol = dict(rows or {}), exact, rtol
         self.default_policy = policy or Policy()
@@ -439,7 +439,7 @@ def _known_quantities() -> dict:
 
 def read_rubric(path, exact: bool = False, rtol: float | None = None, policy=None) -> Rubric:
     """A rubric file (CSV or JSON Lines) of ``claim, quantity, weight`` and, optionally, ``exact``
-    (true/false), ``rtol``, ``feedback`` (a :class:`~controlproofs.feedback.Level`),
+    (true/false), ``rtol``, ``feedback`` (a :class:`~controlproofs.policy.Level`),
     ``visibility`` and ``answer_visibility`` (Gradescope's) per row. Each claim and quantity must
     exist, each pair be named once, and each value be valid.
 
@@ -450,7 +450,7 @@ def read_rubric(path, exact: bool = False, rtol: float | None = None, policy=Non
     """
     import difflib
 
-    from .feedback import read_level, Policy
+    from .policy import read_level, Policy
 
     path = Path(path)
     fmt = format_of(path, "--weights")
@@ -566,7 +566,7 @@ def write_results(results: list, path) -> None:
 def gradescope(results: list) -> dict:
     """Gradescope's autograder results (``results.json``) of one student's rows: a test per row
     (``name``, ``score``, ``max_score``, and as ``output`` what the row's feedback
-    :class:`~controlproofs.feedback.Policy` lets the student see, in HTML with its
+    :class:`~controlproofs.policy.Policy` lets the student see, in HTML with its
     ``visibility``), a test of its own per row with the derived answer (no points, with the
     policy's ``answer_visibility``), and the total ``score``."""
     tests = []

@@ -28,6 +28,9 @@ def pytest_addoption(parser):
                     help="also load the derivation files of DIR (repeatable; with --claims)")
     group.addoption("--claims-seed", type=int, default=0, help="seed of the claims' parameter draws (default 0)")
     group.addoption("--claims-draws", type=int, default=5, help="parameter draws per claim (default 5)")
+    group.addoption("--claims-feedback", default=None, metavar="LEVEL",
+                    help="what the teaching assertions' failure messages show of a wrong answer: verdict, diagnosis, "
+                    "counterexample (default: never the expected value) or answer")
 
 
 def pytest_configure(config):
@@ -40,6 +43,15 @@ def pytest_configure(config):
                      "--claims-draws")
     except InputError as err:
         raise pytest.UsageError(str(err)) from None
+    level = config.getoption("claims_feedback")
+    if level is not None:
+        from .policy import read_level
+        from .testing import FEEDBACK
+
+        try:
+            FEEDBACK[0] = read_level(level, "--claims-feedback").name.lower()
+        except InputError as err:
+            raise pytest.UsageError(str(err)) from None
     folders = config.getoption("claims_dir") or ()
     if not folders:
         return

@@ -253,42 +253,89 @@ def _decide_now(candidate, derived, comparison, points, positive, var, variables
     return _decide_expression(candidate, derived, points, positive)
 
 
-def _polynomial_identity(a, b):
-    """True or False when ``a`` and ``b`` are rational functions with exact coefficients (their
-    difference's numerator expanded as a polynomial decides at once), None otherwise."""
+def _polynomial_identity(a, b, points=()):
+    """``(True, None)`` or ``(False, point)`` when ``a`` and ``b`` are rational functions with exact
+    coefficients (their difference's numerator, expanded as a polynomial, decides at once; the
+    point, of small integers, is where it is exactly non-zero), None otherwise."""
     free = sorted(sp.sympify(a).free_symbols | sp.sympify(b).free_symbols, key=str)
     if not free or a.has(sp.Float) or b.has(sp.Float):
         return None
     try:
-        if not (a.is_rational_function(*free) and b.is_rational_function(*free)):
-            return None
-        numer, _ = sp.fraction(sp.together(a - b))
-        return sp.Poly(numer, *free).is_zero
-    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError):
+        polys = _as_poly(a, free), _as_poly(b, free)
+        if None not in polys:  # polynomials, built in the polynomial ring (a power is a power there)
+            poly, bottom = polys[0] - polys[1], sp.Poly(1, *free)
+        else:
+            if not (a.is_rational_function(*free) and b.is_rational_function(*free)):
+                return None
+            numer, denom = sp.fraction(sp.together(a - b))
+            poly, bottom = sp.Poly(numer, *free), sp.Poly(denom, *free)
+        if poly.is_zero:
+            return True, None
+        for point in points:  # the region's own points first, evaluated exactly in the ring
+            if all(x in point for x in free):
+                values = [sp.Rational(point[x]) if not isinstance(point[x], sp.Basic) else point[x] for x in free]
+                if poly.eval(values) != 0 and bottom.eval(values) != 0:
+                    return False, {x: point[x] for x in free}
+        if points:
+            return False, None
+        for k in range(1, 60):
+            point = {x: sp.Integer((k * (i + 3)) % 17 - 8) for i, x in enumerate(free)}
+            point = {x: (abs(v) + 1 if x.is_positive or x.is_nonnegative else v) for x, v in point.items()}
+            values = [point[x] for x in free]
+            if poly.eval(values) != 0 and bottom.eval(values) != 0:
+                return False, point
+        return False, None
+    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError, ZeroDivisionError):
         return None
+
+
+def _as_poly(expr, gens, depth: int = 0):
+    """``expr`` as a :class:`~sympy.Poly` in ``gens`` with rational (or Gaussian) coefficients,
+    built node by node in the ring, or None when it is not a polynomial."""
+    if depth > 60:
+        return None
+    if not any(isinstance(p.base, sp.Add) for p in expr.atoms(sp.Pow)):  # read at once by the constructor
+        if not expr.is_polynomial(*gens):
+            return None
+        poly = sp.Poly(expr, *gens)
+        exact = poly.domain.is_ZZ or poly.domain.is_QQ or poly.domain.is_GaussianRing or poly.domain.is_GaussianField
+        return poly if exact else None
+    if expr.is_Number or expr is sp.I:
+        return sp.Poly(expr, *gens, domain="QQ_I" if expr.has(sp.I) else "QQ")
+    if isinstance(expr, sp.Symbol):
+        return sp.Poly(expr, *gens, domain="QQ") if expr in gens else None
+    if isinstance(expr, (sp.Add, sp.Mul)):
+        parts = [_as_poly(x, gens, depth + 1) for x in expr.args]
+        if None in parts:
+            return None
+        out = parts[0]
+        for p in parts[1:]:
+            out = out + p if isinstance(expr, sp.Add) else out * p
+        return out
+    if isinstance(expr, sp.Pow) and expr.exp.is_Integer and expr.exp >= 0:
+        base = _as_poly(expr.base, gens, depth + 1)
+        return None if base is None else base ** int(expr.exp)
+    return None
 
 
 def _decide_expression(a, b, points, positive):
     if isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         return Decision(Symbolic.REFUTED, f"expected {'a list' if isinstance(b, sp.Tuple) else 'one expression'}")
-    identity = _polynomial_identity(a, b)
-    if identity is True:
+    identity = _polynomial_identity(a, b, points)
+    if identity is not None and identity[0]:
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)} (as polynomials)")
+    if identity is not None and identity[1] is not None:
+        point = identity[1]
+        va, vb = sp.sympify(a).xreplace(point), sp.sympify(b).xreplace(point)
+        return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(complex(sp.N(va, 30)))}, not "
+                        f"{_show(complex(sp.N(vb, 30)))} (exactly, they differ by {brief(sp.nsimplify(va - vb))})",
+                        point)
     if identity is None and (_is_zero(a - b, positive) or _equal_constants(a, b)):
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)}")
     found = _differ_at(a, b, points)
     if found:
         point, va, vb = found
         return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
-    if identity is False:  # a non-zero rational function: a point of small integers shows it
-        free = sorted(a.free_symbols | b.free_symbols, key=str)
-        for k in range(1, 40):
-            point = {x: sp.Integer((k * (i + 3)) % 17 - 8) for i, x in enumerate(free)}
-            point = {x: (abs(v) + 1 if x.is_positive else v) for x, v in point.items()}
-            found = _differ_at(a, b, [point])
-            if found:
-                point, va, vb = found
-                return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
     return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {brief(b)}, and no sample point tells them "
                     "apart")
 

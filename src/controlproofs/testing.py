@@ -11,7 +11,7 @@ fails with a message of its own (``unproved``), unless the test allows it with
 
 Where teaching tests run on students' code, a failure message is what a student reads: the
 assertions about answers (:func:`assert_answer`, :func:`assert_equivalent`) follow a feedback
-:class:`~controlproofs.feedback.Level`, set per call (``feedback="answer"``), for a run by the
+:class:`~controlproofs.policy.Level`, set per call (``feedback="answer"``), for a run by the
 pytest option ``--claims-feedback`` or the environment variable ``CONTROLPROOFS_FEEDBACK``, and
 ``counterexample`` by default: the verdict, what is wrong and a point that shows it, never the
 expected value. ``feedback="answer"`` adds the expected value and the evidence of both checks.
@@ -46,11 +46,11 @@ FEEDBACK = [None]
 
 
 def feedback_level(feedback=None):
-    """The :class:`~controlproofs.feedback.Level` of a call: its own, else the run's (the pytest
+    """The :class:`~controlproofs.policy.Level` of a call: its own, else the run's (the pytest
     option, then ``CONTROLPROOFS_FEEDBACK``), else ``counterexample``."""
     import os
 
-    from .feedback import Level, read_level
+    from .policy import Level, read_level
 
     chosen = feedback if feedback is not None else FEEDBACK[0] or os.environ.get("CONTROLPROOFS_FEEDBACK")
     return Level.COUNTEREXAMPLE if chosen in (None, "") else read_level(chosen, "feedback")
@@ -128,10 +128,10 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
     """``expr`` (text or a SymPy expression) is right for ``quantity`` of claim ``cid``: proved
     equal to the derived result on the admissible region and confirmed by simulation. Returns
     the :class:`~controlproofs.claims.AnswerVerdict`. A failure says what ``feedback`` (a
-    :class:`~controlproofs.feedback.Level`, see :func:`feedback_level`) lets a student see."""
+    :class:`~controlproofs.policy.Level`, see :func:`feedback_level`) lets a student see."""
     __tracebackhide__ = True
     from .answers import Grade, check_answer
-    from .feedback import Level, Policy, feedback_lines
+    from .policy import Level, Policy, feedback_lines
 
     claim = _claim(cid)
     _text(quantity, "quantity")
@@ -202,6 +202,10 @@ def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = 
         return sp.nsimplify(value)
     if not isinstance(value, str):
         raise TypeError(f"{what}: a SymPy expression or text, not {type(value).__name__}")
+    from .expressions import MAX_LENGTH, ExpressionError
+
+    if len(value) > MAX_LENGTH:  # before anything reads it (a 10,000-term sum nests too deeply for ast)
+        raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
     table = dict(symbols or {})
     for name in _names(read_typed(value)) - set(table) - set(FUNCTIONS) - set(CONSTANTS):
         table[name] = sp.Symbol(name, real=True)
@@ -257,26 +261,29 @@ def _show(point: Mapping) -> str:
 
 
 def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None, allow_unproved: bool = False,
-                      exact: bool = False, rtol: float | None = None):
+                      exact: bool = False, rtol: float | None = None, feedback=None):
     """``a`` and ``b`` are the same wherever ``assumptions`` hold (a condition such as
     ``"k_p > 0"``, or a list of them): expressions as expressions, equations and inequalities and
     their ``&``/``|``/``~`` combinations as conditions (the same set of points: ``2*x = 4`` is
     ``x = 2``, ``x**2 > 4`` is ``(x > 2) | (x < -2)``), ``True``/``False`` as conditions that
     always or never hold, lists as multisets. Text is read as students type it (``k_p > 0,
     k_i > 0``, ``√``, ``π``); its decimals are judged at the figures written, unless ``exact`` or
-    ``rtol`` say otherwise. A difference is shown at an exact point, with what is wrong.
-    Returns True when proved (None when unproved and allowed)."""
+    ``rtol`` say otherwise. A difference is shown at an exact point, with what is wrong, as far
+    as ``feedback`` allows (see :func:`feedback_level`: ``b`` is the expected value, shown only at
+    ``"answer"``). Returns True when proved (None when unproved and allowed)."""
     __tracebackhide__ = True
     from .analysis.conditions import positives_of
-    from .answers.decimals import exact_form, judge_precision, solve_decimals
-    from .answers.diagnosis import diagnose
+    from .answers.counterexample import first_separating
+    from .answers.decimals import condition_values, exact_form, judge_precision, list_values, solve_decimals
     from .expressions import is_condition
-    from .symbolic import Comparison, Symbolic, decide
+    from .policy import Level, counterexample_line
+    from .symbolic import Comparison, Symbolic, brief, decide
+
+    level = feedback_level(feedback)
 
     region = _region_of(assumptions)
     decimals_a, decimals_b = {}, {}
     a, b = _as_expr(a, symbols, "a", decimals_a), _as_expr(b, symbols, "b", decimals_b)
-    a = exact_form(a, {m: d for m, d in decimals_a.items()}) if is_condition(a) else a
     b = exact_form(b, decimals_b)
     if is_condition(a) != is_condition(b) or isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         kinds = lambda e: "a condition" if is_condition(e) else "a list" if isinstance(e, sp.Tuple) else "an expression"  # noqa: E731
@@ -290,28 +297,60 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
     admissible = (lambda point: region.xreplace(point) is sp.true) if region is not sp.true else None
     written = exact_form(a, decimals_a)
     decision = decide(written, b, comparison, points, positive, admissible=admissible)
-    where = f" where {region}" if region is not sp.true else ""
-    if decision.status is not Symbolic.PROVED and decimals_a and comparison is Comparison.EXPRESSION:
-        values = solve_decimals(a, b, decimals_a, points)
+    where = f" where {brief(region)}" if region is not sp.true else ""
+    shown_a = brief(_written(a, decimals_a))
+    expected = brief(b) if level >= Level.ANSWER else "the expected value"
+    if decision.status is not Symbolic.PROVED and decimals_a:
+        values = (solve_decimals(a, b, decimals_a, points) if comparison is Comparison.EXPRESSION else
+                  condition_values(a, b, decimals_a, region) if comparison is Comparison.CONDITION else
+                  list_values(a, b, decimals_a, points))
         if values is not None and decide(a.xreplace(values), b, comparison, points, positive).status is Symbolic.PROVED:
             if exact:
-                _fail([f"not exact: {_written(a, decimals_a)} is {b}{where} only to the figures given, and an exact "
+                _fail([f"not exact: {shown_a} is {expected}{where} only to the figures given, and an exact "
                        "answer is asked for"])
             precision = judge_precision(decimals_a, values, rtol)
             if precision.right:
                 return True
-            _fail([f"not equivalent{where}: {precision.reason}", f"  {_written(a, decimals_a)} has the form of {b}"])
+            _fail([f"not equivalent{where}: " + (precision.reason if level >= Level.ANSWER else
+                                                  "the form is right but a decimal is not"),
+                   f"  {shown_a} has the form of {expected}"])
     if decision.status is Symbolic.PROVED:
         return True
     if decision.status is Symbolic.REFUTED:
-        lines = [f"not equivalent: {_written(a, decimals_a)} and {b} differ{where}", f"  {decision.reason}"]
-        diagnosis = diagnose(written, b, positive, points)
-        if diagnosis:
-            lines.append(f"  diagnosis: {diagnosis}")
+        lines = [f"not equivalent: {shown_a} and {expected} differ{where}"]
+        if level >= Level.ANSWER:
+            lines.append(f"  {decision.reason}")
+        found = _bounded_diagnosis(written, b, positive, points) if level >= Level.DIAGNOSIS else None
+        if found is not None:
+            lines.append(f"  diagnosis: {found.text}" if level >= Level.ANSWER else
+                         "  what is wrong: " + "".join(str(p) if isinstance(p, str) else _plain_part(p)
+                                                      for p in found.hint))
+        c = first_separating(written, b, [(dict(decision.point), "symbolic", "")]) if decision.point else None
+        if c is not None and Level.COUNTEREXAMPLE <= level < Level.ANSWER:
+            lines.append("  " + counterexample_line(c, ""))
         _fail(lines)
     if allow_unproved:
         return None
-    _fail([f"unproved: SymPy could not show {_written(a, decimals_a)} = {b}{where}", f"  {decision.reason}"])
+    _fail([f"unproved: SymPy could not show {shown_a} = {expected}{where}"] +
+          ([f"  {decision.reason}"] if level >= Level.ANSWER else []))
+
+
+def _plain_part(part) -> str:
+    from . import mathtext
+
+    return mathtext.point(part) if isinstance(part, dict) else mathtext.text(part)
+
+
+def _bounded_diagnosis(answer, derived, positive, points):
+    """The diagnosis of a wrong answer, within its own time (None when it runs out)."""
+    from .answers.diagnosis import diagnosis_of
+    from .limits import DIAGNOSIS_SECONDS, LimitError, run_bounded
+
+    try:
+        return run_bounded(diagnosis_of, answer, derived, positive, points, seconds=DIAGNOSIS_SECONDS,
+                           what="the diagnosis")
+    except LimitError:
+        return None
 
 
 def _written(expr, decimals: Mapping) -> str:
