@@ -253,10 +253,12 @@ def test_gradescope_results_with_weights(tmp_path, capsys):
     rubric.write_text(json.dumps({"claim": "first-order/p/ultimate-bound", "quantity": "bound", "weight": 3}) + "\n")
     code, _, _ = run(capsys, "grade", str(rows), "--format", "gradescope", "--out", str(tmp_path / "graded"),
                      "--weights", str(rubric))
-    ann = json.loads((tmp_path / "graded" / "ann.json").read_text())
-    assert code == 0 and ann["score"] == 3 and [t["max_score"] for t in ann["tests"]] == [3, 1]
-    assert ann["tests"][1]["score"] == 0 and "WRONG" in ann["tests"][1]["output"]
-    assert json.loads((tmp_path / "graded" / "bob.json").read_text())["score"] == 0
+    files = {s: f for f, s in json.loads((tmp_path / "graded" / "students.json").read_text())["files"].items()}
+    ann = json.loads((tmp_path / "graded" / files["ann"]).read_text())
+    graded = [t for t in ann["tests"] if t["max_score"]]  # each row's derived answer is a test of no points
+    assert code == 0 and ann["score"] == 3 and [t["max_score"] for t in graded] == [3, 1]
+    assert graded[1]["score"] == 0 and "Wrong." in graded[1]["output"]
+    assert json.loads((tmp_path / "graded" / files["bob"]).read_text())["score"] == 0
     code, _, err = run(capsys, "grade", str(rows), "--format", "gradescope", "--out", str(tmp_path / "one.json"))
     assert code == 2 and "one student's" in err
     code, _, err = run(capsys, "grade", str(rows), "--weights", str(tmp_path / "missing.csv"))

@@ -48,7 +48,7 @@ def test_check_json_schema(capsys):
     assert code == 0 and report["summary"] == {"passed": 3, "failed": 0, "answers": {"right": 0, "wrong": 0, "unproved": 0}}
     claim = report["claims"][0]
     assert set(claim) >= {"id", "statement", "quantities", "symbolic", "numeric", "answers", "passed"}
-    assert set(claim["numeric"]) == {"status", "max_error", "tolerance", "draws", "seed"}
+    assert set(claim["numeric"]) == {"status", "max_error", "tolerance", "draws", "seed", "summary"}
     assert claim["numeric"]["seed"] == 3 and claim["numeric"]["draws"] == 2
     assert claim["symbolic"] == "proved" and claim["numeric"]["status"] == "passed"
 
@@ -129,7 +129,7 @@ BAD = [
     (["check", "first-order/pd/closed-loop", "--param", "k_d=-1"], "needs k_d != -1"),
     (["check", "first-order/pd/ultimate-bound", "--param", "k_d=-1"], "needs k_d > -1"),
     (["check", "first-order/pd/ultimate-bound", "--param", "k_d=-3"], "needs k_d > -1"),
-    (["check", "first-order/p/ultimate-bound", "--answer", "bound=D/("], "not a valid expression"),
+    (["check", "first-order/p/ultimate-bound", "--answer", "bound=D/("], "unclosed bracket"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=__import__('os')"], "not an allowed function"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=D.real"], "Attribute is not allowed"),
     (["check", "first-order/p/ultimate-bound", "--answer", "bound=D/K"], "unknown name 'K'"),

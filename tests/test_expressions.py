@@ -37,7 +37,7 @@ def test_conditions():
     ("eval('1')", "'eval' is not an allowed function"),
     ("sqrt(x=1)", "keyword"),
     ("K/k_p", "unknown name 'K'"),
-    ("D/(", "not a valid expression"),
+    ("D/(", "unclosed bracket: the .(. at character 3 is never closed"),
     ("", "empty"),
     ("D" + "+D" * 600, "longer than"),
     ("[x for x in (1,)]", "ListComp"),

@@ -204,7 +204,8 @@ def test_names_in_the_summary_lose_invisible_characters(tmp_path, capsys):
     path = tmp_path / "a.jsonl"
     path.write_text(jsonl({**GOOD, "student": "ev\u202eil\u200b\u2066x\x1b[2J"}))
     code, out, err = run(capsys, "grade", str(path), "--out", str(tmp_path / "r.jsonl"))
-    assert code == 0 and "evilx" in out
+    # shown with each invisible character made visible, so that ids that differ by one are told apart
+    assert code == 0 and "ev\\u202eil\\u200b\\u2066x\\x1b[2J" in out
     assert not any(ch in out + err for ch in "\u202e\u200b\u2066\x1b")
 
 

@@ -26,13 +26,14 @@ def test_the_sample_course_passes_for_true_statements(name):
 
 
 EXPECT = {
-    "wrong_bound": [r"is WRONG", r"expected \(derived\): bound = D/k_p", r"counterexample: at k_p=[\d.]+, k_d=",
+    "wrong_bound": [r"is WRONG", r"expected \(derived\): bound = D/k_p", r"counterexample: at D=[\d/]+, k_d=[-\d/]+, k_p=[\d/]+: the answer is [\d.]+, the derived value is",
                     r"under constant d = D, at t = [\d.]+"],
     "wrong_bound_along_trajectories": [r"is violated", r"at parameters k_p=2, D=0.5", r"under d = D \(= 0.5\)",
                                        r"at t = [\d.]+, above the bound by 0.125"],
     "wrong_eigenvalue": [r"is WRONG", r"expected \(derived\): eigenvalues = ", r"symbolic: refuted",
                          r"counterexample: at k1="],
-    "wrong_condition": [r"is WRONG", r"symbolic: refuted: .*k_p=0", r"counterexample: at k_p="],
+    "wrong_condition": [r"is WRONG", r"symbolic: refuted: .*k_p=0",
+                        r"counterexample: at k_i=[\d/]+, k_p=0: the answer holds, the derived value does not hold"],
     "wrong_hurwitz": [r"is not \(a > 0\) & \(b > 0\) & \(c > 0\)", r"the condition says stable, but the roots are"],
     "wrong_trajectory": [r"is not the solution", r"at t = [\d.]+ the simulation gives [\d.]+, the formula [\d.]+"],
 }

@@ -242,7 +242,9 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     if not text.strip():
         raise ExpressionError(f"{what}: empty expression")
     readings = readings if readings is not None else []
-    typed = _subscripted_names(_absolute_bars(read_typed(text)), symbols, readings)
+    typed = _subscripted_names(_absolute_bars(read_typed(text.split("#", 1)[0])), symbols, readings)
+    if not typed.strip():
+        raise ExpressionError(f"{what}: empty expression")
     _check_brackets(typed, what)
     source = _rewrite_operators(typed, what, symbols, readings)
     try:

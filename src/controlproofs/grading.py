@@ -537,7 +537,7 @@ def results_text(results: list, fmt: str) -> str:
 
 
 def shown_name(name: str) -> str:
-    """A student's name as a terminal shows it: control, format (bidirectional, zero-width) and
+    r"""A student's name as a terminal shows it: control, format (bidirectional, zero-width) and
     other invisible characters written as visible escapes, so that two ids that differ only by
     them are shown apart.
 

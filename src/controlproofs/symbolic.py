@@ -327,9 +327,9 @@ def _decide_expression(a, b, points, positive):
     if identity is not None and identity[1] is not None:
         point = identity[1]
         va, vb = sp.sympify(a).xreplace(point), sp.sympify(b).xreplace(point)
-        return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(complex(sp.N(va, 30)))}, not "
-                        f"{_show(complex(sp.N(vb, 30)))} (exactly, they differ by {brief(sp.nsimplify(va - vb))})",
-                        point)
+        shown_a, shown_b = _show(complex(sp.N(va, 30))), _show(complex(sp.N(vb, 30)))
+        exactly = f" (exactly, they differ by {brief(va - vb)})" if shown_a == shown_b else ""
+        return _refuted(f"differs from {brief(b)}: {_at(point)}it is {shown_a}, not {shown_b}{exactly}", point)
     if identity is None and (_is_zero(a - b, positive) or _equal_constants(a, b)):
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)}")
     found = _differ_at(a, b, points)
