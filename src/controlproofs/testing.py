@@ -186,7 +186,8 @@ def _names(text: str) -> set:
         tree = ast.parse(source, mode="eval")
     except SyntaxError:
         return set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
-    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name)}
+    called = {id(node.func) for node in ast.walk(tree) if isinstance(node, ast.Call)}
+    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name) and id(node) not in called}
 
 
 def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = None):
