@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from controlproofs import cli, grading
+from controlproofs import classfile, cli, grading
 from controlproofs.errors import InputError
 
 GOOD = {"student": "ann", "claim": "first-order/p/ultimate-bound", "quantity": "bound", "answer": "D/k_p"}
@@ -73,7 +73,7 @@ def test_a_folder_named_like_a_file_is_refused(tmp_path):
 
 
 def test_a_file_past_the_cap_is_refused_without_reading_it_all(tmp_path, monkeypatch):
-    monkeypatch.setattr(grading, "MAX_BYTES", 1000)
+    monkeypatch.setattr(classfile, "MAX_BYTES", 1000)
     big = tmp_path / "big.jsonl"
     big.write_text(jsonl(*[GOOD] * 100))
     with pytest.raises(InputError, match="more than 1000 bytes"):
@@ -156,7 +156,7 @@ def test_json_lines_split_at_newline_alone(tmp_path):
     ('"just text"', "not a JSON object"),
 ])
 def test_one_bad_json_line_costs_only_its_row(tmp_path, line, message, monkeypatch):
-    monkeypatch.setattr(grading, "MAX_LINE", 150_000 if "nested" in message else grading.MAX_LINE)
+    monkeypatch.setattr(classfile, "MAX_LINE", 150_000 if "nested" in message else classfile.MAX_LINE)
     path = tmp_path / "a.jsonl"
     path.write_text(jsonl(GOOD, line, {**GOOD, "student": "bob"}))
     rows = grading.read_answers(path)

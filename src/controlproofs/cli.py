@@ -245,8 +245,10 @@ def _cmd_grade(args) -> int:
     from .executor import connect_executor, default_jobs
     from .policy import Policy
     from .files import output_file, output_folder
-    from .grading import (format_of, grade, plan_gradescope, read_answers, read_rubric, render_summary, results_text,
-                          summary, write_gradescope, write_results)
+    from .classfile import format_of, read_answers
+    from .gradescope import plan_gradescope, write_gradescope
+    from .grading import grade, render_summary, results_text, summary, write_results
+    from .rubric import read_rubric
 
     _check_executor(args)
     tolerance = _tolerance(args)
@@ -302,7 +304,7 @@ def _cmd_grade(args) -> int:
 
 
 def _rubric(tolerance: dict, policy=None):
-    from .grading import Rubric
+    from .rubric import Rubric
 
     return Rubric(exact=tolerance["exact"], rtol=tolerance["rtol"], policy=policy)
 

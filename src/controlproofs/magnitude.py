@@ -25,9 +25,12 @@ _UNARY = {sp.exp: cmath.exp, sp.log: cmath.log, sp.sin: cmath.sin, sp.cos: cmath
 _PERIODIC = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc)
 
 
-def _value(node: sp.Basic, depth: int = 0) -> complex | None:
+def _value(node: sp.Basic, depth: int = 0, values=None) -> complex | None:
     if depth > 200:
         return None
+    if isinstance(node, sp.Symbol) and values is not None and node.name in values:
+        value = complex(values[node.name])
+        return value if abs(value) <= LARGEST else None
     if node.is_Number or node in (sp.pi, sp.E, sp.I):
         try:
             value = complex(node)
@@ -36,7 +39,7 @@ def _value(node: sp.Basic, depth: int = 0) -> complex | None:
         return value if abs(value) <= LARGEST else None
     if isinstance(node, (sp.logic.boolalg.BooleanAtom, sp.Symbol)):
         return 0j
-    args = [_value(a, depth + 1) for a in node.args]
+    args = [_value(a, depth + 1, values) for a in node.args]
     if any(a is None for a in args):
         return None
     try:
@@ -62,9 +65,11 @@ def _value(node: sp.Basic, depth: int = 0) -> complex | None:
     return value
 
 
-def evaluable(expr) -> bool:
+def evaluable(expr, values=None) -> bool:
     """Whether ``expr`` (with numbers for its symbols, or relationals of such) can be evaluated
-    to high precision: every value on the way is finite and moderate.
+    to high precision: every value on the way is finite and moderate. ``values`` gives numbers
+    for symbols by name, without putting them into the expression (SymPy evaluates a function of a
+    float as it builds it, which is the very work to avoid).
 
     >>> evaluable(sp.sin(sp.exp(sp.exp(60))))
     False
@@ -76,7 +81,7 @@ def evaluable(expr) -> bool:
     except (sp.SympifyError, TypeError):
         return False
     if isinstance(expr, sp.core.relational.Relational):
-        return evaluable(expr.lhs) and evaluable(expr.rhs)
+        return evaluable(expr.lhs, values) and evaluable(expr.rhs, values)
     if isinstance(expr, (sp.Tuple, sp.logic.boolalg.BooleanFunction)):
-        return all(evaluable(a) for a in expr.args)
-    return _value(expr) is not None
+        return all(evaluable(a, values) for a in expr.args)
+    return _value(expr, 0, values) is not None

@@ -162,7 +162,7 @@ def feedback_lines(verdict, policy: Policy | None = None, fmt: str = "text", ech
     if grade == "wrong" and policy.level >= Level.COUNTEREXAMPLE and verdict.counterexample is not None:
         lines.append(counterexample_line(verdict.counterexample, "", fmt))
     if policy.level >= Level.ANSWER and verdict.derived is not None:
-        lines.append(f"The derived answer: {_maths(sp.Symbol(name), fmt)} = {_maths(verdict.derived, fmt)}.")
+        lines.append(answer_text(name, verdict.derived, fmt))
     return lines
 
 
@@ -190,4 +190,4 @@ def feedback_text(verdict, policy: Policy | None = None, fmt: str = "text", echo
 
 def answer_text(name: str, derived, fmt: str = "text") -> str:
     """The derived answer as a line of its own (Gradescope's answer test)."""
-    return f"The derived answer: {_maths(sp.Symbol(name), fmt)} = {_maths(derived, fmt)}."
+    return f"The derived answer: {_typed(name, fmt)} = {_maths(derived, fmt)}."

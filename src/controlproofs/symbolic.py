@@ -19,6 +19,7 @@ import sympy as sp
 from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
                                   region_substitution, relational_atoms, simplify_given)
 from .analysis.cases import equivalent_by_cases, same_set
+from .identities import brief, equal_constants, polynomial_identity, same_zero_set
 from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
 
@@ -219,24 +220,6 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {seconds:g} s")
 
 
-#: Characters of an expression a reason shows; a longer one is shown by its start and its size.
-SHOWN = 200
-
-
-def brief(expr) -> str:
-    """An expression for a message: whole when short, else its start and its size (every message
-    stays short, whatever the answer).
-
-    >>> brief(sp.Symbol("x") + 1)
-    'x + 1'
-    """
-    text = str(expr)
-    if len(text) <= SHOWN:
-        return text
-    terms = len(sp.Add.make_args(expr)) if isinstance(expr, sp.Basic) else 0
-    return f"{text[:SHOWN - 60]}... ({len(text):,} characters{f', {terms:,} terms' if terms > 1 else ''})"
-
-
 def _decide_now(candidate, derived, comparison, points, positive, var, variables, admissible, small, order) -> Decision:
     if candidate == derived:  # the same object (oo and oo, True and True): nothing to show
         return Decision(Symbolic.PROVED, f"is the derived {brief(derived)} itself")
@@ -253,75 +236,10 @@ def _decide_now(candidate, derived, comparison, points, positive, var, variables
     return _decide_expression(candidate, derived, points, positive)
 
 
-def _polynomial_identity(a, b, points=()):
-    """``(True, None)`` or ``(False, point)`` when ``a`` and ``b`` are rational functions with exact
-    coefficients (their difference's numerator, expanded as a polynomial, decides at once; the
-    point, of small integers, is where it is exactly non-zero), None otherwise."""
-    free = sorted(sp.sympify(a).free_symbols | sp.sympify(b).free_symbols, key=str)
-    if not free or a.has(sp.Float) or b.has(sp.Float):
-        return None
-    try:
-        polys = _as_poly(a, free), _as_poly(b, free)
-        if None not in polys:  # polynomials, built in the polynomial ring (a power is a power there)
-            poly, bottom = polys[0] - polys[1], sp.Poly(1, *free)
-        else:
-            if not (a.is_rational_function(*free) and b.is_rational_function(*free)):
-                return None
-            numer, denom = sp.fraction(sp.together(a - b))
-            poly, bottom = sp.Poly(numer, *free), sp.Poly(denom, *free)
-        if poly.is_zero:
-            return True, None
-        for point in points:  # the region's own points first, evaluated exactly in the ring
-            if all(x in point for x in free):
-                values = [sp.Rational(point[x]) if not isinstance(point[x], sp.Basic) else point[x] for x in free]
-                if poly.eval(values) != 0 and bottom.eval(values) != 0:
-                    return False, {x: point[x] for x in free}
-        if points:
-            return False, None
-        for k in range(1, 60):
-            point = {x: sp.Integer((k * (i + 3)) % 17 - 8) for i, x in enumerate(free)}
-            point = {x: (abs(v) + 1 if x.is_positive or x.is_nonnegative else v) for x, v in point.items()}
-            values = [point[x] for x in free]
-            if poly.eval(values) != 0 and bottom.eval(values) != 0:
-                return False, point
-        return False, None
-    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError, ZeroDivisionError):
-        return None
-
-
-def _as_poly(expr, gens, depth: int = 0):
-    """``expr`` as a :class:`~sympy.Poly` in ``gens`` with rational (or Gaussian) coefficients,
-    built node by node in the ring, or None when it is not a polynomial."""
-    if depth > 60:
-        return None
-    if not any(isinstance(p.base, sp.Add) for p in expr.atoms(sp.Pow)):  # read at once by the constructor
-        if not expr.is_polynomial(*gens):
-            return None
-        poly = sp.Poly(expr, *gens)
-        exact = poly.domain.is_ZZ or poly.domain.is_QQ or poly.domain.is_GaussianRing or poly.domain.is_GaussianField
-        return poly if exact else None
-    if expr.is_Number or expr is sp.I:
-        return sp.Poly(expr, *gens, domain="QQ_I" if expr.has(sp.I) else "QQ")
-    if isinstance(expr, sp.Symbol):
-        return sp.Poly(expr, *gens, domain="QQ") if expr in gens else None
-    if isinstance(expr, (sp.Add, sp.Mul)):
-        parts = [_as_poly(x, gens, depth + 1) for x in expr.args]
-        if None in parts:
-            return None
-        out = parts[0]
-        for p in parts[1:]:
-            out = out + p if isinstance(expr, sp.Add) else out * p
-        return out
-    if isinstance(expr, sp.Pow) and expr.exp.is_Integer and expr.exp >= 0:
-        base = _as_poly(expr.base, gens, depth + 1)
-        return None if base is None else base ** int(expr.exp)
-    return None
-
-
 def _decide_expression(a, b, points, positive):
     if isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         return Decision(Symbolic.REFUTED, f"expected {'a list' if isinstance(b, sp.Tuple) else 'one expression'}")
-    identity = _polynomial_identity(a, b, points)
+    identity = polynomial_identity(a, b, points)
     if identity is not None and identity[0]:
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)} (as polynomials)")
     if identity is not None and identity[1] is not None:
@@ -330,7 +248,7 @@ def _decide_expression(a, b, points, positive):
         shown_a, shown_b = _show(complex(sp.N(va, 30))), _show(complex(sp.N(vb, 30)))
         exactly = f" (exactly, they differ by {brief(va - vb)})" if shown_a == shown_b else ""
         return _refuted(f"differs from {brief(b)}: {_at(point)}it is {shown_a}, not {shown_b}{exactly}", point)
-    if identity is None and (_is_zero(a - b, positive) or _equal_constants(a, b)):
+    if identity is None and (_is_zero(a - b, positive) or equal_constants(a, b)):
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)}")
     found = _differ_at(a, b, points)
     if found:
@@ -338,29 +256,6 @@ def _decide_expression(a, b, points, positive):
         return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
     return Decision(Symbolic.UNPROVED, f"SymPy could not show it equals {brief(b)}, and no sample point tells them "
                     "apart")
-
-
-_INVERSE = (sp.atan, sp.acot, sp.asin, sp.acos, sp.asinh, sp.acosh, sp.atanh, sp.acoth)
-
-
-def _equal_constants(a, b) -> bool:
-    """Two constants shown equal: by their logarithmic forms, or (for angles) by equal tangents
-    while they differ by less than pi, which the tangent's period leaves only equal."""
-    a, b = sp.sympify(a), sp.sympify(b)
-    if not (a.has(*_INVERSE) or b.has(*_INVERSE)):
-        return False
-    try:
-        if sp.simplify((a - b).rewrite(sp.log)) == 0:
-            return True
-        if a.free_symbols or b.free_symbols:
-            return False
-        gap = abs(complex(sp.N(a - b, 50)))
-        if gap > 1e-30:
-            return False
-        tangents = sp.simplify(sp.expand_trig(sp.tan(a)) - sp.expand_trig(sp.tan(b)))
-        return tangents == 0
-    except (TypeError, ValueError, NotImplementedError, AttributeError, ZeroDivisionError):
-        return False
 
 
 def _zeros(expr, bases, admissible):
@@ -555,46 +450,8 @@ def boundary_points(conditions, points, admissible, limit: int = 24) -> list:
     return out
 
 
-def _equation_polynomial(c):
-    """``p`` with ``c`` the equation ``p = 0``: an equation (``|A| = |B|`` of real ``A``, ``B`` as
-    ``A² = B²``), or a union of equations as their product; None for anything else."""
-    if isinstance(c, sp.Eq):
-        lhs, rhs = c.lhs, c.rhs
-        if isinstance(lhs, sp.Abs) and isinstance(rhs, sp.Abs) and lhs.args[0].is_real and rhs.args[0].is_real:
-            return lhs.args[0] ** 2 - rhs.args[0] ** 2
-        if c.has(sp.Abs):
-            return None
-        return lhs - rhs
-    if isinstance(c, sp.Or):
-        parts = [_equation_polynomial(x) for x in c.args]
-        return None if any(p is None for p in parts) else sp.Mul(*parts)
-    return None
-
-
-def _same_zero_set(a, b) -> bool:
-    """Two equations that hold at the same points: the square-free parts of their polynomials
-    differ by a non-zero constant factor (complex coefficients included)."""
-    p, q = _equation_polynomial(a), _equation_polynomial(b)
-    if p is None or q is None:
-        return False
-    free = sorted(p.free_symbols | q.free_symbols, key=str)
-    if not free:
-        return False
-    try:
-        (pn, pd), (qn, qd) = sp.fraction(sp.together(p)), sp.fraction(sp.together(q))
-        if pd.free_symbols or qd.free_symbols or not (pn.is_polynomial(*free) and qn.is_polynomial(*free)):
-            return False
-        P, Q = sp.Poly(sp.expand(pn), *free, extension=True), sp.Poly(sp.expand(qn), *free, extension=True)
-        if P.is_zero or Q.is_zero:
-            return False
-        ratio = sp.cancel(P.sqf_part().as_expr() / Q.sqf_part().as_expr())
-        return bool(ratio.is_number and ratio != 0)
-    except (sp.PolynomialError, ValueError, TypeError, NotImplementedError, sp.polys.polyerrors.PolificationFailed):
-        return False
-
-
 def _decide_condition(a, b, points, positive, admissible):
-    if _same_zero_set(a, b):
+    if same_zero_set(a, b):
         return Decision(Symbolic.PROVED, f"holds at the same points as the derived {brief(b)} (the same equation, "
                         "up to a non-zero factor)")
     if isinstance(a, sp.logic.boolalg.BooleanAtom) and isinstance(b, sp.logic.boolalg.BooleanAtom):

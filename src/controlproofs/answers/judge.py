@@ -194,8 +194,12 @@ def _complex_at(setup: _Setup, q, expr) -> Decision | None:
     refuted there (the point is the counterexample); None when no point shows it."""
     if q.kind is not Kind.SCALAR:
         return None
+    from ..magnitude import evaluable
+
     for point in setup.sample(q.given).points[:6]:
         try:
+            if not (evaluable(q.derived.subs(point)) and evaluable(expr.subs(point))):
+                continue
             derived = complex(sp.N(q.derived.subs(point)))
             value = complex(sp.N(expr.subs(point)))
         except (TypeError, ValueError, ZeroDivisionError, AttributeError):

@@ -138,8 +138,7 @@ def candidate_value(expr, params) -> complex:
     from ..magnitude import evaluable
 
     expr = sp.sympify(expr)
-    at = expr.xreplace({s: sp.Float(params[s.name]) for s in expr.free_symbols if s.name in params})
-    if not at.free_symbols and not evaluable(at):
+    if all(s.name in params for s in expr.free_symbols) and not evaluable(expr, params):
         raise ModelError(f"{expr} has no value that can be computed at this draw (it is too large, or not finite)")
     fast = _fast_value(expr, tuple(sorted(s.name for s in expr.free_symbols)), params)
     if fast is not None:
