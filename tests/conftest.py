@@ -22,3 +22,14 @@ def instructor_feedback(monkeypatch):
 
     monkeypatch.setattr(testing, "FEEDBACK", ["answer"])
     monkeypatch.delenv("CONTROLPROOFS_FEEDBACK", raising=False)
+
+
+@pytest.fixture
+def no_work(monkeypatch):
+    """grade refuses its input or output before judging anything: judging fails the test."""
+    from controlproofs import grading
+
+    def boom(*args, **kwargs):
+        raise AssertionError("grade judged answers before refusing its input or output")
+
+    monkeypatch.setattr(grading, "grade", boom)

@@ -38,14 +38,6 @@ def write_csv(path, header, *rows):
     return path
 
 
-@pytest.fixture
-def no_work(monkeypatch):
-    def boom(*args, **kwargs):
-        raise AssertionError("grade judged answers before refusing its input or output")
-
-    monkeypatch.setattr(grading, "grade", boom)
-
-
 # --- only regular files, read with a cap --------------------------------------------------------------
 
 

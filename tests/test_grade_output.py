@@ -27,14 +27,6 @@ def answers(tmp_path, students, answer="D/k_p", name="class.jsonl"):
     return path
 
 
-@pytest.fixture
-def no_work(monkeypatch):
-    def boom(*args, **kwargs):
-        raise AssertionError("grade judged answers before refusing its input or output")
-
-    monkeypatch.setattr(grading, "grade", boom)
-
-
 # --- every student a file of their own ---------------------------------------------------------------
 
 

@@ -102,25 +102,36 @@ def _row(number: int, fields: dict) -> dict:
     return {"row": number, **{c: fields[c].strip() for c in COLUMNS}}
 
 
+def csv_header(reader, where: str, required: tuple, allowed: tuple | None = None) -> list:
+    """The header of a CSV file, each column named once, the ``required`` ones present and (when
+    ``allowed`` is given) no other; else an error naming ``where``."""
+    try:
+        header = next(reader, None)
+    except csv.Error as err:
+        raise InputError(f"{where}: the header is not valid CSV ({err})") from None
+    columns = ", ".join(allowed or required)
+    if not header:
+        raise InputError(f"{where}: empty; the header must name the columns {columns}")
+    header = [h.strip() for h in header]
+    twice = sorted({h for h in header if header.count(h) > 1 and h})
+    if twice:
+        raise InputError(f"{where}: the header names the column {twice[0]!r} twice; each column once")
+    unknown = [h for h in header if allowed is not None and h not in allowed]
+    if unknown:
+        raise InputError(f"{where}: unknown column {unknown[0]!r} (columns: {columns})")
+    missing = [c for c in required if c not in header]
+    if missing:
+        raise InputError(f"{where}: the header lacks {', '.join(missing)} (columns: {columns})")
+    return header
+
+
 def _read_csv(text: str, path: Path) -> list:
     shown = repr(str(path))
     limit = csv.field_size_limit()
     csv.field_size_limit(max(limit, MAX_BYTES))  # a long field costs its row, not the file
     try:
         reader = csv.reader(io.StringIO(text, newline=""), strict=True)
-        try:
-            header = next(reader, None)
-        except csv.Error as err:
-            raise InputError(f"ANSWERS {shown}: the header is not valid CSV ({err})") from None
-        if not header:
-            raise InputError(f"ANSWERS {shown}: empty; the header must name the columns {', '.join(COLUMNS)}")
-        header = [h.strip() for h in header]
-        twice = sorted({h for h in header if header.count(h) > 1 and h})
-        if twice:
-            raise InputError(f"ANSWERS {shown}: the header names the column {twice[0]!r} twice; each column once")
-        missing = [c for c in COLUMNS if c not in header]
-        if missing:
-            raise InputError(f"ANSWERS {shown}: the header lacks {', '.join(missing)} (columns: {', '.join(COLUMNS)})")
+        header = csv_header(reader, f"ANSWERS {shown}", COLUMNS)
         rows, number = [], 0
         while True:
             start = reader.line_num + 1

@@ -10,7 +10,7 @@ import io
 import json
 from pathlib import Path
 
-from .classfile import _Duplicate, _no_duplicates, _read_capped, format_of
+from .classfile import _Duplicate, _no_duplicates, _read_capped, csv_header, format_of
 from .errors import InputError
 
 
@@ -50,20 +50,7 @@ def _rubric_entries(text: str, fmt: str, shown: str) -> list:
     """``(row number, {column: text})`` of a rubric file, every malformed line an error naming it."""
     if fmt == "csv":
         reader = csv.reader(io.StringIO(text, newline=""), strict=True)
-        try:
-            header = [h.strip() for h in next(reader, [])]
-        except csv.Error as err:
-            raise InputError(f"--weights {shown}: the header is not valid CSV ({err})") from None
-        twice = sorted({h for h in header if header.count(h) > 1 and h})
-        if twice:
-            raise InputError(f"--weights {shown}: the header names the column {twice[0]!r} twice; each column once")
-        unknown = [h for h in header if h not in RUBRIC_COLUMNS]
-        if unknown:
-            raise InputError(f"--weights {shown}: unknown column {unknown[0]!r} (columns: {', '.join(RUBRIC_COLUMNS)})")
-        missing = [c for c in ("claim", "quantity") if c not in header]
-        if missing:
-            raise InputError(f"--weights {shown}: the header lacks {', '.join(missing)} (columns: "
-                             f"{', '.join(RUBRIC_COLUMNS)})")
+        header = csv_header(reader, f"--weights {shown}", ("claim", "quantity"), RUBRIC_COLUMNS)
         entries, number = [], 0
         while True:
             line = reader.line_num + 1
