@@ -397,3 +397,8 @@ def test_decimals_in_conditions_and_root_lists_are_read_at_their_figures():
 def test_a_decimal_hurwitz_bound_of_a_claim_is_read_at_its_figures():
     right = answer("actuator/bandwidth-double-integrator", "hurwitz", "k_d > T_a*k_p*1.0")
     assert right.grade is cp.Grade.RIGHT
+
+
+def test_a_list_of_conditions_is_refused_not_a_crash():
+    with pytest.raises(ExpressionError, match="a list of expressions"):
+        assert_equivalent("[1, x > 2]", "[1, 2 < x]")

@@ -210,7 +210,13 @@ def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = 
     table = dict(symbols or {})
     for name in _names(read_typed(value)) - set(table) - set(FUNCTIONS) - set(CONSTANTS):
         table[name] = sp.Symbol(name, real=True)
-    return parse_expression(value, table, what, decimals)
+    parsed = parse_expression(value, table, what, decimals)
+    from .expressions import is_condition
+
+    if isinstance(parsed, sp.Tuple) and any(is_condition(e) or isinstance(e, sp.Tuple) for e in parsed):
+        raise ExpressionError(f"{what}: a list of expressions (eigenvalues, roots) is compared, not a list of "
+                              "conditions or lists")
+    return parsed
 
 
 def _region_of(assumptions) -> sp.Basic:
