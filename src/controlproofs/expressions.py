@@ -85,6 +85,11 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
                      decimals: dict | None = None, readings: list | None = None) -> sp.Basic:
     """Parse ``text`` into a SymPy object using only ``symbols``, numbers and :data:`FUNCTIONS`.
 
+    The notation of the notes is read where it is unambiguous: a subscripted name that matches one
+    symbol (``k_1``, ``x_{1,0}``), a product written by juxtaposition of numbers, names and
+    brackets (``2h``, ``2 k_p``, ``k_p v``, and ``k_p(1 + k_d)`` when ``k_p`` is a symbol), and a
+    leading equals sign, as in ``=D/k_p``.
+
     Parameters
     ----------
     text : str
@@ -102,11 +107,6 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     readings : list, optional
         When given, each place where the text was read in another notation than the symbols'
         (``k_1`` for ``k1``, ``x_{1,0}`` for ``x1_0``) is appended to it as ``"k_1 as k1"``.
-
-    The notation of the notes is read where it is unambiguous: a subscripted name that matches one
-    symbol (``k_1``, ``x_{1,0}``), a product written as a juxtaposition of numbers, names and
-    brackets (``2h``, ``2 k_p``, ``k_p v``, ``k_p(1 + k_d)`` when ``k_p`` is a symbol), and a
-    leading ``=`` (``=D/k_p``).
 
     Raises
     ------
