@@ -137,15 +137,17 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     if not text.strip():
         raise ExpressionError(f"{what}: empty expression")
     readings = readings if readings is not None else []
-    typed = _subscripted_names(_absolute_bars(read_typed(text.split("#", 1)[0])), symbols, readings)
-    if not typed.strip():
+    read = read_typed(text.split("#", 1)[0])
+    if not read.strip():
         raise ExpressionError(f"{what}: empty expression")
+    _check_brackets(read, what)  # brackets as typed, before bars become Abs( ... )
+    typed = _subscripted_names(_absolute_bars(read, what), symbols, readings)
     _check_brackets(typed, what)
     source = _rewrite_operators(typed, what, symbols, readings)
     try:
         tree = ast.parse(source, mode="eval")
     except SyntaxError as err:
-        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: {_syntax_words(err, source)}") from None
+        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: {_syntax_words(err, source, read)}") from None
     except (ValueError, MemoryError, RecursionError):
         raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: it is nested too deeply") from None
     readings[:] = list(dict.fromkeys(readings))

@@ -65,12 +65,35 @@ def polynomial_identity(a, b, points=()):
         return None
 
 
+def _from_terms(expr, gens):
+    """An expanded polynomial with rational coefficients as a :class:`~sympy.Poly`, read from its
+    terms' exponents (far cheaper than the constructor's general reading); None for anything else."""
+    index = {g: i for i, g in enumerate(gens)}
+    terms: dict = {}
+    for monomial, coeff in expr.as_coefficients_dict().items():
+        if not coeff.is_Rational:
+            return None
+        exponents = [0] * len(gens)
+        for base, power in monomial.as_powers_dict().items():
+            if base == 1:
+                continue
+            if base not in index or not (power.is_Integer and power >= 0):
+                return None
+            exponents[index[base]] += int(power)
+        key = tuple(exponents)
+        terms[key] = terms.get(key, 0) + coeff
+    return sp.Poly.from_dict(terms, *gens, domain="QQ")
+
+
 def as_poly(expr, gens, depth: int = 0):
     """``expr`` as a :class:`~sympy.Poly` in ``gens`` with rational (or Gaussian) coefficients,
     built node by node in the ring, or None when it is not a polynomial."""
     if depth > 60:
         return None
-    if not any(isinstance(p.base, sp.Add) for p in expr.atoms(sp.Pow)):  # read at once by the constructor
+    if not any(isinstance(p.base, sp.Add) for p in expr.atoms(sp.Pow)):  # read at once, term by term
+        poly = _from_terms(expr, gens)
+        if poly is not None:
+            return poly
         if not expr.is_polynomial(*gens):
             return None
         poly = sp.Poly(expr, *gens)
@@ -90,8 +113,18 @@ def as_poly(expr, gens, depth: int = 0):
         return out
     if isinstance(expr, sp.Pow) and expr.exp.is_Integer and expr.exp >= 0:
         base = as_poly(expr.base, gens, depth + 1)
-        return None if base is None else base ** int(expr.exp)
+        return None if base is None else _power(base, int(expr.exp))
     return None
+
+
+def _power(base, n: int):
+    """``base**n`` in the sparse ring: a power of a sum of few terms is many times faster there than
+    in the dense representation :class:`~sympy.Poly` keeps."""
+    from sympy.polys.rings import ring
+
+    R = ring([str(g) for g in base.gens], base.domain)[0]
+    power = R.from_dict(dict(base.as_dict())) ** n
+    return sp.Poly.from_dict(dict(power), *base.gens, domain=base.domain)
 
 
 _INVERSE = (sp.atan, sp.acot, sp.asin, sp.acos, sp.asinh, sp.acosh, sp.atanh, sp.acoth)

@@ -99,7 +99,7 @@ def read_typed(text: str) -> str:
         i += 1
     return "".join(result)
 
-def _absolute_bars(text: str) -> str:
+def _absolute_bars(text: str, what: str = "expression") -> str:
     """``|x|`` as ``Abs(x)``: a bar where an operand is due opens an absolute value, and a bar after
     an operand closes the one open; any other bar is "or" (``x = y | x = -y``)."""
     if "|" not in text:
@@ -119,6 +119,8 @@ def _absolute_bars(text: str) -> str:
             open_bars -= 1
         else:
             out.append("|")
+    if open_bars:
+        raise ExpressionError(f"{what}: cannot read {_clip(text)!r}: an absolute value opened with '|' is never closed")
     return "".join(out)
 
 
@@ -154,12 +156,15 @@ def _check_brackets(text: str, what: str) -> None:
                               f"{where + 1} is never closed")
 
 
-def _syntax_words(err: SyntaxError, source: str) -> str:
-    """Python's syntax error in the project's words, with the place it names."""
+def _syntax_words(err: SyntaxError, source: str, typed: str = "") -> str:
+    """Python's syntax error in the project's words, with the place it names (the last character
+    typed, where the text stops short)."""
     offset = max((err.offset or 1) - 1, 0)
     end = source.rstrip()
     if offset >= len(end) or end[-1:] in "+-*/^=<>,&|(" or end.endswith((" and", " or", " not")):
-        return f"it ends with {end.split()[-1]!r}, where more is needed" if end else "it is empty"
+        last = (typed or end).rstrip()
+        shown = last.split()[-1] if last.endswith(("and", "or", "not")) else last[-1:]
+        return f"it ends with {shown!r}, where more is needed" if end else "it is empty"
     near = source[offset:offset + 12].strip() or source[max(offset - 12, 0):].strip()
     return f"something is missing or extra near {near!r} (an operator between two terms?)"
 
