@@ -350,3 +350,38 @@ def _plain_message(err: Exception) -> str:
     if "takes" in text and "argument" in text:
         return "has the wrong number of arguments"
     return text
+
+
+def parse_with_names(text: str, what: str = "expression", symbols: Mapping | None = None,
+                     decimals: dict | None = None) -> sp.Basic:
+    """Parse ``text`` with the safe reader, each name it uses as a value (not a function or a
+    constant) a real symbol unless ``symbols`` binds it: for text given where no claim says which
+    names exist (a gain typed as ``"2*K"``, the testing API's expressions).
+
+    >>> parse_with_names("k_p*(1 + a)")
+    k_p*(a + 1)
+    >>> parse_with_names("__import__('os')")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    controlproofs.errors.ExpressionError: expression: '__import__' is not an allowed function (allowed: sqrt, ...)
+    """
+    if not isinstance(text, str):
+        raise ExpressionError(f"{what}: expected text, not {type(text).__name__}")
+    if len(text) > MAX_LENGTH:  # before anything reads it (a 10,000-term sum nests too deeply for ast)
+        raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
+    table = dict(symbols or {})
+    for name in _value_names(read_typed(text)) - set(table) - set(FUNCTIONS) - set(CONSTANTS):
+        table[name] = sp.Symbol(name, real=True)
+    return parse_expression(text, table, what, decimals)
+
+
+def _value_names(text: str) -> set:
+    """The names a text uses as values (never the name of a call), read from its syntax tree."""
+    source = text.replace("^", "**").replace("&", " and ").replace("|", " or ").replace("~", " not ")
+    source = re.sub(r"(?<![<>=!])=(?!=)", "==", source)
+    try:
+        tree = ast.parse(source, mode="eval")
+    except (SyntaxError, ValueError, RecursionError, MemoryError):
+        return set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
+    called = {id(node.func) for node in ast.walk(tree) if isinstance(node, ast.Call)}
+    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name) and id(node) not in called}

@@ -23,7 +23,6 @@ expected value. ``feedback="answer"`` adds the expected value and the evidence o
 
 from __future__ import annotations
 
-import ast
 import math
 import textwrap
 from typing import Mapping, Sequence
@@ -177,23 +176,10 @@ def _said(value) -> str:
 # --- expressions and conditions --------------------------------------------------------------------
 
 
-def _names(text: str) -> set:
-    import re
-
-    source = text.replace("^", "**").replace("&", " and ").replace("|", " or ").replace("~", " not ")
-    source = re.sub(r"(?<![<>=!])=(?!=)", "==", source)
-    try:
-        tree = ast.parse(source, mode="eval")
-    except SyntaxError:
-        return set(re.findall(r"[A-Za-z_][A-Za-z0-9_]*", text))
-    called = {id(node.func) for node in ast.walk(tree) if isinstance(node, ast.Call)}
-    return {node.id for node in ast.walk(tree) if isinstance(node, ast.Name) and id(node) not in called}
-
-
 def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = None):
     """A SymPy object from ``value``: as it is, or text parsed by the safe parser with ``symbols``
     (by default each name a real symbol; with ``decimals``, decimals kept as written)."""
-    from .expressions import CONSTANTS, FUNCTIONS, parse_expression, read_typed
+    from .expressions import parse_with_names
 
     if isinstance(value, (bool, sp.logic.boolalg.BooleanAtom)):
         return sp.true if value else sp.false
@@ -203,14 +189,8 @@ def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = 
         return sp.nsimplify(value)
     if not isinstance(value, str):
         raise TypeError(f"{what}: a SymPy expression or text, not {type(value).__name__}")
-    from .expressions import MAX_LENGTH, ExpressionError
-
-    if len(value) > MAX_LENGTH:  # before anything reads it (a 10,000-term sum nests too deeply for ast)
-        raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
-    table = dict(symbols or {})
-    for name in _names(read_typed(value)) - set(table) - set(FUNCTIONS) - set(CONSTANTS):
-        table[name] = sp.Symbol(name, real=True)
-    parsed = parse_expression(value, table, what, decimals)
+    parsed = parse_with_names(value, what, symbols, decimals)
+    from .errors import ExpressionError
     from .expressions import is_condition
 
     if isinstance(parsed, sp.Tuple) and any(is_condition(e) or isinstance(e, sp.Tuple) for e in parsed):

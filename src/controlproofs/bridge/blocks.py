@@ -131,6 +131,24 @@ def _error(output, reference) -> tuple:
     return y, r, (y * -1 if r is None else r - y)
 
 
+def _gain(value, what: str) -> sp.Expr:
+    """A gain: a SymPy expression, a number (made exact), or text read by the safe reader (each
+    name in it a real symbol); never text given to ``sympify``, which evaluates Python."""
+    from ..expressions import parse_with_names
+
+    if isinstance(value, str):
+        gain = parse_with_names(value, f"pid: the gain {what}")
+    elif isinstance(value, bool) or not isinstance(value, (int, float, sp.Basic)) and not hasattr(value, "__float__"):
+        raise InputError(f"pid: the gain {what} is a number, a SymPy expression or text, not {type(value).__name__}")
+    elif isinstance(value, sp.Basic):
+        gain = value
+    else:
+        gain = sp.nsimplify(float(value), rational=True) if not isinstance(value, int) else sp.Integer(value)
+    if not isinstance(gain, sp.Expr) or gain.has(sp.nan, sp.oo, -sp.oo, sp.zoo):
+        raise InputError(f"pid: the gain {what} is {gain}, not a finite expression")
+    return gain
+
+
 def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str = "z", filtered: str = "w",
         name: str | None = None) -> Law:
     """The PID law ``u = k_p e + k_i z + D(e)`` with ``e = r - y`` (``-y`` without a reference),
@@ -145,7 +163,7 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
     ((w, N*(-w - y)),)
     """
     y, r, e = _error(output, reference)
-    gains = [sp.sympify(g) for g in (k_p, k_i, k_d)]
+    gains = [_gain(g, name) for g, name in ((k_p, "k_p"), (k_i, "k_i"), (k_d, "k_d"))]
     kp, ki, kd = gains
     control = kp * e
     integrals, steps = [], []
@@ -159,12 +177,12 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
             steps.append(Step(f"The derivative of the error: ${r}' = 0$ for a constant reference, so $e' = -{y}'$."
                               if r is not None else f"The derivative of the error $e = -{y}$ is $-{y}'$."))
         else:
-            N = sp.sympify(N)
+            N = _gain(N, "N")
             control += kd * N * (e - w)
             integrals.append((w, N * (e - w)))
             steps.append(Step(f"The derivative term $k_d s/(1 + s/N)$ filters the error: ${w} = N/(s + N) e$, and the "
                               f"term is $k_d N (e - {w})$, with", sp.Eq(rate(w), N * (e - w))))
-    parameters = tuple(sorted(set().union(*(g.free_symbols for g in gains + [sp.sympify(N or 0)])), key=str))
+    parameters = tuple(sorted(set().union(*(g.free_symbols for g in gains + [_gain(N or 0, "N")])), key=str))
     label = name or ("PID law" + (" with a derivative filter" if N is not None and kd != 0 else ""))
     return Law(sp.expand(control), parameters, tuple(integrals), label, inputs=(r,) if r is not None else (),
                steps=tuple(steps))
