@@ -25,6 +25,7 @@ from ..analysis.linear import s as laplace_s
 from ..checks import Measurement
 from ..draws import DEFAULT_DRAWS, DEFAULT_SEED, validate_run
 from ..sampling import _condition, _exact_point_ok, _Setup, validate_fixed
+from ..identities import brief
 from ..symbolic import Decision, Symbolic, decide
 from ..symbolic import decide as symbolic_decide
 from ..errors import InputError
@@ -457,7 +458,7 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
     decimals = dict(decimals or {})
-    what = f"judging the answer {q.name} = {_short(expr)}"
+    what = f"judging the answer {q.name} = {brief(expr)}"
     try:
         decision, candidate = run_bounded(_decision, setup, q, expr, decimals, exact, rtol, seconds=VERDICT_SECONDS,
                                           what=what)
@@ -479,16 +480,3 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
 
     return replace(_verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, diagnosed),
                    readings=tuple(readings))
-
-
-#: Characters of an expression that a message shows (the rest is summarised).
-SHOWN = 200
-
-
-def _short(expr) -> str:
-    """An expression for a message: whole when short, else its start and its size."""
-    text = str(expr)
-    if len(text) <= SHOWN:
-        return text
-    terms = len(sp.Add.make_args(expr)) if isinstance(expr, sp.Basic) else 0
-    return f"{text[:SHOWN - 40]}... ({len(text):,} characters{f', {terms:,} terms' if terms > 1 else ''})"
