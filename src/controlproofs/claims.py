@@ -11,6 +11,7 @@ claims and verdicts display themselves in Jupyter is :mod:`controlproofs.views`.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -56,6 +57,24 @@ class Parameter:
     symbol: sp.Symbol
     low: float
     high: float
+
+    def __post_init__(self):
+        """A box that contradicts the symbol's assumptions (a positive gain drawn from ``[-2, 4]``)
+        is refused when the claim is made, naming both, rather than failing its checks later."""
+        if not isinstance(self.symbol, sp.Symbol):
+            raise ModelError(f"a parameter is a SymPy symbol, not {type(self.symbol).__name__} {self.symbol!r}")
+        for bound in (self.low, self.high):
+            if isinstance(bound, bool) or not isinstance(bound, numbers.Real) or not math.isfinite(bound):
+                raise ModelError(f"parameter {self.symbol}: its box [{self.low}, {self.high}] needs two finite numbers")
+        if self.low > self.high:
+            raise ModelError(f"parameter {self.symbol}: its box [{self.low:g}, {self.high:g}] is empty (low > high)")
+        x = self.symbol
+        wrong = ("positive" if x.is_positive and self.low < 0 else "nonnegative" if x.is_nonnegative and self.low < 0
+                 else "negative" if x.is_negative and self.high > 0 else "nonpositive" if x.is_nonpositive and
+                 self.high > 0 else None)
+        if wrong:
+            raise ModelError(f"parameter {x}: it is declared {wrong}, and its box [{self.low:g}, {self.high:g}] has "
+                             f"values that are not; draw it from a box of {wrong} values, or declare it real")
 
     @property
     def name(self) -> str:

@@ -337,7 +337,45 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
                        what=f"closing the loop of the {plant.name} under the {law.name}")
 
 
+def _check_names(plant: Plant, law: Law) -> None:
+    """Every name has one use: a reference, a state, a gain or the time named like another signal
+    of the loop would be merged with it by substitution (``reference='d'`` with the disturbance,
+    ``integral='y'`` with the output, a gain ``y``, a parameter ``t``, a plant's parameter ``r`` with
+    a reference ``r``), so each such clash is refused, naming both uses. A parameter the plant
+    and the law share (a feed-forward of the plant's ``b``) is one parameter, used twice."""
+    uses: dict = {}
+
+    def add(symbol, role, shareable=False):
+        name = str(symbol)
+        if name == "t":
+            raise ModelError(f"{role} is named t, which is the time; give it another name")
+        if name in uses:
+            other, other_symbol, other_shareable = uses[name]
+            if shareable and other_shareable and other_symbol == symbol:
+                return
+            raise ModelError(f"the name {name!r} has two uses in the loop of the {plant.name} under the {law.name}: "
+                             f"{other} and {role}; give one of them another name")
+        uses[name] = (role, symbol, shareable)
+
+    for x in plant.states:
+        add(x, f"a state of the {plant.name}")
+    add(plant.input, f"the input of the {plant.name}")
+    add(plant.disturbance, f"the disturbance of the {plant.name}")
+    for y, _ in plant.outputs:
+        if y not in plant.states:
+            add(y, f"an output of the {plant.name}")
+    for p in plant.parameters:
+        add(p, f"a parameter of the {plant.name}", shareable=True)
+    for z, _ in law.integrals:
+        add(z, f"a state of the {law.name}")
+    for r in law.inputs:
+        add(r, f"a reference of the {law.name}")
+    for k in law.parameters:
+        add(k, f"a gain of the {law.name}", shareable=True)
+
+
 def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
+    _check_names(plant, law)
     integral_states = tuple(z for z, _ in law.integrals)
     states = tuple(plant.states) + integral_states
     rates = {rate(x): x for x in states}

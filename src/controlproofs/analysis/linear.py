@@ -44,7 +44,7 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
     k_p + s
     """
     A = linearize(loop)
-    steps = [Step("Linearise at the origin with $d = 0$: the Jacobian is", A)]
+    steps = [Step(f"Linearise at the origin with {maths(sp.Eq(loop.disturbance, 0))}: the Jacobian is", A)]
     what = f"the characteristic polynomial of {loop.name} ({A.rows} states)"
     num, den = bounded(characteristic_polynomial, A, var, what=what)
     poly = sp.collect(num, var)

@@ -228,6 +228,20 @@ def _numeric(M: sp.Matrix, values: dict, what: str):
     return out
 
 
+def control_name(name) -> str | None:
+    """A system's name as python-control accepts it: a user's name (``car from control.tf``) with
+    the characters python-control refuses (``.`` and the like) written as ``_``.
+
+    >>> control_name("car from control.tf")
+    'car from control_tf'
+    """
+    import re
+
+    if name is None:
+        return None
+    return re.sub(r"[^A-Za-z0-9_ ()+,-]", "_", str(name)) or None
+
+
 def to_control(system, params: Mapping[str, float], inputs: Sequence | None = None, outputs: Sequence | None = None):
     """A python-control system of a plant or loop with ``params`` put in: a ``StateSpace`` with
     named channels (see the module) for a linear one, an ``nlsys`` for a nonlinear or switching
@@ -279,7 +293,7 @@ def to_control(system, params: Mapping[str, float], inputs: Sequence | None = No
             return np.asarray(x, dtype=float)
 
         return control.nlsys(update, output, inputs=[system.disturbance.name], outputs=names, states=names,
-                             name=system.name)
+                             name=control_name(system.name))
     numeric = [_numeric(M, values, what) for M, what in ((A, "A"), (B, "B"), (C, "C"), (D, "D"))]
     return control.ss(*numeric, inputs=[str(w) for w in ins], outputs=[str(y) for y in outs], states=names or None,
-                      name=system.name)
+                      name=control_name(system.name))
