@@ -39,6 +39,8 @@ def _value(node: sp.Basic, depth: int = 0, values=None) -> complex | None:
         return value if abs(value) <= LARGEST else None
     if isinstance(node, (sp.logic.boolalg.BooleanAtom, sp.Symbol)):
         return 0j
+    if isinstance(node, sp.CRootOf):  # an isolated root of a polynomial with rational coefficients
+        return complex(node.evalf(17))
     args = [_value(a, depth + 1, values) for a in node.args]
     if any(a is None for a in args):
         return None
@@ -58,7 +60,8 @@ def _value(node: sp.Basic, depth: int = 0, values=None) -> complex | None:
             value = _UNARY[type(node)](args[0])
         else:  # another function of values already known to be moderate: evaluated by SymPy
             value = complex(sp.N(node.func(*[sp.Float(a.real, 17) + sp.I * sp.Float(a.imag, 17) for a in args]), 15))
-    except (OverflowError, ZeroDivisionError, ValueError, TypeError, AttributeError):
+    except (OverflowError, ZeroDivisionError, ValueError, TypeError, AttributeError,
+            sp.polys.polyerrors.BasePolynomialError):
         return None
     if value != value or abs(value) > LARGEST:
         return None

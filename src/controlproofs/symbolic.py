@@ -99,8 +99,11 @@ def _is_zero(expr, positive) -> bool:
     """SymPy shows ``expr == 0``: by ``cancel``, by ``simplify`` inside the admissible region, or by
     ``Expr.equals`` (which ``simplify`` alone does not always settle for nested radicals)."""
     expr = sp.sympify(expr)
-    if sp.cancel(sp.together(expr)) == 0:
-        return True
+    try:
+        if sp.cancel(sp.together(expr)) == 0:
+            return True
+    except sp.polys.polyerrors.BasePolynomialError:  # CRootOf - CRootOf has no generators to cancel over
+        pass
     try:
         if simplify_given(expr, positive) == 0:
             return True
@@ -122,7 +125,7 @@ def _is_zero(expr, positive) -> bool:
                 if sp.simplify(form) == 0:
                     return True
         return bool(inner.equals(0))
-    except (ValueError, TypeError, NotImplementedError, AttributeError, sp.PolynomialError):
+    except (ValueError, TypeError, NotImplementedError, AttributeError, sp.polys.polyerrors.BasePolynomialError):
         return False
 
 

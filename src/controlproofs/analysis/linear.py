@@ -94,8 +94,10 @@ def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     if sum(roots.values()) != sp.degree(char_poly, var):
         raise DerivationError(f"SymPy found only some roots of {char_poly}")
     values = tuple(r for r, m in roots.items() for _ in range(m))
-    steps = (Step("The eigenvalues are the roots of the characteristic polynomial:", sp.Tuple(*values)),)
-    return Result({"eigenvalues": sp.Tuple(*values)}, steps)
+    steps = [Step("The eigenvalues are the roots of the characteristic polynomial:", sp.Tuple(*values))]
+    if any(isinstance(r, sp.CRootOf) for r in values):  # roots without radicals: their values beside them
+        steps.append(Step("They have no radicals; numerically, they are", sp.Tuple(*(sp.N(r, 6) for r in values))))
+    return Result({"eigenvalues": sp.Tuple(*values)}, tuple(steps))
 
 
 #: The small positive symbol that stands in for a zero in the first column (the epsilon method).
@@ -179,7 +181,22 @@ def routh_table(char_poly: sp.Expr, var: sp.Symbol = s) -> tuple:
 
 
 def _roots(char_poly, var) -> dict:
-    return sp.roots(sp.Poly(char_poly, var))
+    """Every root with its multiplicity: by radicals where they exist, else (for a polynomial with
+    rational coefficients) as SymPy's exact ``CRootOf`` of each irreducible factor."""
+    poly = sp.Poly(char_poly, var)
+    found = sp.roots(poly)
+    if sum(found.values()) == poly.degree() or not (poly.domain.is_ZZ or poly.domain.is_QQ):
+        return found
+    out: dict = {}
+    for factor, multiplicity in poly.factor_list()[1]:
+        roots = sp.roots(factor)
+        if sum(roots.values()) != factor.degree():
+            roots = {}
+            for root in factor.all_roots():  # exact, isolated: CRootOf(p, k)
+                roots[root] = roots.get(root, 0) + 1
+        for root, m in roots.items():
+            out[root] = out.get(root, 0) + m * multiplicity
+    return out
 
 
 def routh_array(char_poly: sp.Expr, var: sp.Symbol = s) -> list:
