@@ -402,3 +402,14 @@ def test_a_decimal_hurwitz_bound_of_a_claim_is_read_at_its_figures():
 def test_a_list_of_conditions_is_refused_not_a_crash():
     with pytest.raises(ExpressionError, match="a list of expressions"):
         assert_equivalent("[1, x > 2]", "[1, 2 < x]")
+
+
+def test_the_feedback_api_names_a_wrong_argument(bound_answer):
+    assert feedback.feedback_text(bound_answer, "verdict") == "v_inf = k_p**2*d/k_p: Wrong."
+    assert feedback.feedback_text(bound_answer, feedback.Level.VERDICT) == "v_inf = k_p**2*d/k_p: Wrong."
+    with pytest.raises(TypeError, match="policy: a Policy, a Level or a level's name"):
+        feedback.feedback_text(bound_answer, 3)
+    with pytest.raises(TypeError, match="verdict: an AnswerVerdict"):
+        feedback.feedback_text("v_inf = 1")
+    with pytest.raises(ValueError, match="fmt: 'text' or 'html'"):
+        feedback.feedback_text(bound_answer, fmt="pdf")

@@ -147,11 +147,27 @@ def echo_line(name: str, typed: str, grade: str, fmt: str = "text") -> str:
     return f"{_typed(f'{name} = {typed}', fmt)}: {_VERDICT_WORDS[grade]}"
 
 
+def _policy(policy) -> Policy:
+    """A policy from a :class:`Policy`, a :class:`Level` or a level's name; None is the default."""
+    if policy is None:
+        return Policy()
+    if isinstance(policy, Policy):
+        return policy
+    if isinstance(policy, (Level, str)):
+        return Policy(read_level(policy, "policy"))
+    raise TypeError(f"policy: a Policy, a Level or a level's name such as 'diagnosis', not {type(policy).__name__}")
+
+
 def feedback_lines(verdict, policy: Policy | None = None, fmt: str = "text", echo: bool = True) -> list:
     """The lines a student reads of an answer's verdict (an
-    :class:`~controlproofs.answers.AnswerVerdict`), as the policy allows, in ``fmt`` (``"text"``
-    or ``"html"``); without ``echo``, all but the first (the answer as typed and the verdict)."""
-    policy = policy or Policy()
+    :class:`~controlproofs.answers.AnswerVerdict`), as the policy allows (a :class:`Policy`, a
+    :class:`Level` or its name), in ``fmt`` (``"text"`` or ``"html"``); without ``echo``, all but
+    the first (the answer as typed and the verdict)."""
+    policy = _policy(policy)
+    if fmt not in ("text", "html"):
+        raise ValueError(f"fmt: 'text' or 'html', not {fmt!r}")
+    if not hasattr(verdict, "grade") or not hasattr(verdict, "typed"):
+        raise TypeError(f"verdict: an AnswerVerdict (from check_answer), not {type(verdict).__name__}")
     name = verdict.name
     grade = verdict.grade.value
     lines = [echo_line(name, verdict.typed or verdict.given, grade, fmt)] if echo else []
