@@ -33,3 +33,21 @@ def no_work(monkeypatch):
         raise AssertionError("grade judged answers before refusing its input or output")
 
     monkeypatch.setattr(grading, "grade", boom)
+
+
+@pytest.fixture
+def read_only_folder(tmp_path):
+    """A folder nothing can be written into, even by root (chattr +i); skipped where none can be made."""
+    import os
+    import subprocess
+
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    if os.geteuid() == 0:
+        if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
+            pytest.skip("running as root without chattr: no folder is read-only")
+    else:
+        os.chmod(folder, 0o555)
+    yield folder
+    subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+    os.chmod(folder, 0o755)

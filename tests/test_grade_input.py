@@ -229,19 +229,8 @@ def test_an_output_that_cannot_be_written_is_refused_first(tmp_path, answers, ca
     assert code == 2 and stdout == "" and message in err
 
 
-def test_a_read_only_output_folder_is_refused_first(tmp_path, answers, capsys, no_work):
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    if os.geteuid() == 0:
-        if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
-            pytest.skip("running as root without chattr: no folder is read-only")
-    else:
-        os.chmod(folder, 0o555)
-    try:
-        code, out, err = run(capsys, "grade", str(answers), "--out", str(folder / "results.csv"))
-    finally:
-        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
-        os.chmod(folder, 0o755)
+def test_a_read_only_output_folder_is_refused_first(read_only_folder, answers, capsys, no_work):
+    code, out, err = run(capsys, "grade", str(answers), "--out", str(read_only_folder / "results.csv"))
     assert code == 2 and "cannot be written" in err
 
 

@@ -5,7 +5,6 @@ their exact id, and output names found wanting before any work."""
 from __future__ import annotations
 
 import json
-import os
 
 import pytest
 
@@ -76,22 +75,9 @@ def test_several_students_into_one_results_file_is_refused_before_the_work(tmp_p
     assert code == 2 and out == "" and "2 students" in err and not (tmp_path / "results.json").exists()
 
 
-def test_a_read_only_parent_is_refused_before_the_work(tmp_path, capsys, no_work):
-    import subprocess
-
-    ro = tmp_path / "ro"
-    ro.mkdir()
-    if os.geteuid() == 0:
-        if subprocess.run(["chattr", "+i", str(ro)], capture_output=True).returncode != 0:
-            pytest.skip("running as root without chattr: no folder is read-only")
-    else:
-        os.chmod(ro, 0o555)
-    try:
-        code, _, err = run(capsys, "grade", str(answers(tmp_path, ["ann"])), "--format", "gradescope", "--out",
-                           str(ro / "out"))
-    finally:
-        subprocess.run(["chattr", "-i", str(ro)], capture_output=True)
-        os.chmod(ro, 0o755)
+def test_a_read_only_parent_is_refused_before_the_work(tmp_path, read_only_folder, capsys, no_work):
+    code, _, err = run(capsys, "grade", str(answers(tmp_path, ["ann"])), "--format", "gradescope", "--out",
+                       str(read_only_folder / "out"))
     assert code == 2 and "cannot be written" in err
 
 

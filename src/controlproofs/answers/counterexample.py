@@ -87,22 +87,11 @@ def _number(expr):
 
 
 def _truth(cond):
-    """The exact truth of a condition with no free symbols, or None when it has none."""
-    from ..magnitude import evaluable
+    """The exact truth of a condition with no free symbols, or None when it has none (the
+    symbolic decisions' own reading of a relation at a point)."""
+    from ..symbolic import _truth as truth_at
 
-    if cond in (sp.true, sp.false):
-        return bool(cond)
-    if not evaluable(cond):
-        return None
-    try:
-        decided = {}
-        for rel in cond.atoms(sp.core.relational.Relational):
-            g = sp.nsimplify(rel.lhs - rel.rhs) if rel.has(sp.Float) else sp.simplify(rel.lhs - rel.rhs)
-            decided[rel] = type(rel)(0 if g == 0 else sp.N(g, 50), 0)
-        value = cond.xreplace(decided)
-    except (TypeError, ValueError, AttributeError):
-        return None
-    return bool(value) if value in (sp.true, sp.false) else None
+    return truth_at(cond, {})
 
 
 def _values(expr: sp.Basic, point: Mapping[str, object]):
