@@ -278,7 +278,21 @@ def _hurwitz(char_poly, var, region) -> Result:
     if region is not sp.true:
         text += f" (with {maths(region)})"
     steps.append(Step(text + ":", cond))
+    if _contradictory(cond):
+        steps.append(Step("No value satisfies these together: no parameter value is asymptotically stable:", sp.false))
+        cond = sp.false
     return Result({"hurwitz": cond, "routh_column": sp.Tuple(*column)}, tuple(steps), references=refs)
+
+
+def _contradictory(cond) -> bool:
+    """Whether a condition in one parameter holds for no real value of it (``k > -4`` and
+    ``k < -5``: a mode no gain moves)."""
+    if cond in (sp.true, sp.false) or len(cond.free_symbols) != 1:
+        return False
+    try:
+        return cond.as_set().intersect(sp.S.Reals) is sp.S.EmptySet
+    except (NotImplementedError, TypeError, ValueError):
+        return False
 
 
 def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:

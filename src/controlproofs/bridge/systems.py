@@ -109,10 +109,12 @@ def _sympy_function(G):
     return tf.num, tf.den, tf.var
 
 
-def read_transfer_function(G, s: sp.Symbol | None = None, proper: bool = True) -> tuple:
+def read_transfer_function(G, s: sp.Symbol | None = None, proper: bool = True, minimal: bool = False) -> tuple:
     """``(num, den, lam)`` of any transfer function accepted: coefficient lists (lowest power
-    first) in a variable ``lam`` of its own, cancelled, each coefficient checked; an improper
-    one is refused unless ``proper`` is False.
+    first) in a variable ``lam`` of its own, each coefficient checked; an improper one is refused
+    unless ``proper`` is False. The denominator is the one given: a factor common to it and the
+    numerator is a mode of the system (hidden from the output, not gone) and is cancelled only
+    when ``minimal`` is True.
 
     Raises
     ------
@@ -150,7 +152,10 @@ def read_transfer_function(G, s: sp.Symbol | None = None, proper: bool = True) -
                          "non-rational term has no finite realisation)")
     if den == 0:
         raise InputError("the transfer function has a zero denominator")
-    num, den = sp.fraction(sp.cancel(num / den))  # a common factor of both is no mode of the system
+    if minimal:
+        num, den = sp.fraction(sp.cancel(num / den))
+    else:
+        num, den = sp.expand(num), sp.expand(den)
     a = _polynomial(den, lam, "the denominator")
     b = _polynomial(num, lam, "the numerator") if num != 0 else [sp.Integer(0)]
     while len(b) > 1 and b[-1] == 0:
@@ -160,6 +165,45 @@ def read_transfer_function(G, s: sp.Symbol | None = None, proper: bool = True) -
         raise InputError(f"the transfer function {shown} is not proper (numerator degree {len(b) - 1} above the "
                          f"denominator's {len(a) - 1}): it has no state-space realisation")
     return b, a, lam
+
+
+def common_factors(b: list, a: list) -> list:
+    """The irreducible factors (with multiplicity) common to the numerator ``b`` and the
+    denominator ``a`` (lowest power first), as polynomials in ``s``: each is a mode that the
+    transfer function hides."""
+    lam = sp.Symbol("s")
+    num = sp.Add(*[c * lam ** k for k, c in enumerate(b)])
+    den = sp.Add(*[c * lam ** k for k, c in enumerate(a)])
+    if num == 0:
+        return []
+    shared = sp.gcd(sp.Poly(num, lam), sp.Poly(den, lam))
+    if shared.degree() < 1:
+        return []
+    found = []
+    for factor, times in sp.factor_list(shared.as_expr(), lam)[1]:
+        if sp.Poly(factor, lam).degree() >= 1:
+            found += [sp.expand(factor)] * times
+    return found
+
+
+def _mode_words(factor) -> str:
+    """Where the mode of one hidden factor lies, and whether it is stable, as a clause."""
+    lam = sp.Symbol("s")
+    poly = sp.Poly(factor, lam)
+    roots = sp.roots(poly, lam) if poly.degree() <= 2 else {}
+    where = (", ".join(maths(sp.Eq(lam, r, evaluate=False)) for r in roots) if roots and sum(roots.values()) == poly.degree()
+             else f"the roots of {maths(factor)}")
+    if roots and sum(roots.values()) == poly.degree():
+        parts = [sp.re(r) for r in roots]
+        if all(p.is_negative for p in parts):
+            verdict = "stable"
+        elif any(p.is_nonnegative for p in parts):
+            verdict = "not stable: the system is not (internally) stable, whatever the output shows"
+        else:
+            verdict = "stable or not as the parameters decide"
+    else:
+        verdict = "counted in every stability verdict"
+    return f"{where}, {verdict}"
 
 
 def realise(b: list, a: list) -> tuple:
@@ -214,8 +258,16 @@ def _plant(A, B, C, D, E, F, states, outputs, input: str, disturbance: str, name
 
 
 def plant_from_transfer_function(G, output: str = "y", states: Sequence[str] | None = None, input: str = "u",
-                                 disturbance: str = "d", s: sp.Symbol | None = None, name: str | None = None) -> Plant:
+                                 disturbance: str = "d", s: sp.Symbol | None = None, name: str | None = None,
+                                 minimal: bool = False) -> Plant:
     """The plant ``Y(s) = G(s) (U(s) + D(s))``, with its output named ``output``.
+
+    The denominator is realised as given: a factor common to the numerator and the denominator
+    of a ``TransferFunction`` (``(s - 1)/(s**2 + 4*s - 5)``) is a mode of the plant, hidden from
+    its output, and every stability verdict counts it; a proof step names it and says whether it
+    is stable. ``minimal=True`` cancels such factors (a minimal realisation) and the step says
+    which modes that removes. (A SymPy *expression* cancels equal factors itself as it is
+    written: give a ``TransferFunction`` to keep them.)
 
     ``G`` is a ``sympy.physics.control`` ``TransferFunction``, ``Series``, ``Parallel``,
     ``Feedback``, ``PIDController`` or 1x1 ``TransferFunctionMatrix`` (symbolic coefficients
@@ -238,6 +290,9 @@ def plant_from_transfer_function(G, output: str = "y", states: Sequence[str] | N
     b, a, lam = read_transfer_function(G, s)
     if all(c == 0 for c in b):
         raise InputError("the transfer function is zero: it has no input to output")
+    hidden = common_factors(b, a)
+    if minimal and hidden:
+        b, a, lam = read_transfer_function(G, s, minimal=True)
     n = len(a) - 1
     A, B, C, D = realise(b, a)
     strictly = D[0, 0] == 0 and n > 0
@@ -251,6 +306,13 @@ def plant_from_transfer_function(G, output: str = "y", states: Sequence[str] | N
             "strictly proper: in observable canonical form, its first state is the output" if strictly else
             "biproper: in observable canonical form, the output feeds through from $u + d$")
     steps = [Step(f"The transfer function {shown} is {kind}.")]
+    for factor in hidden:
+        if minimal:
+            steps.append(Step(f"Minimal realisation, as asked: the factor {maths(factor)} common to numerator and "
+                              f"denominator cancels, which removes the mode at {_mode_words(factor)}."))
+        else:
+            steps.append(Step(f"The factor {maths(factor)} is common to numerator and denominator: it cancels from "
+                              f"the output but is a mode of the plant, at {_mode_words(factor)}."))
     plant = _plant(A, B, C, D, B, D, names, [names[0] if strictly else output], input, disturbance,
                    name or "plant given as a transfer function", steps)
     return plant
