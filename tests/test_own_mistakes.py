@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -276,3 +277,44 @@ def test_a_bound_given_as_a_string_of_one_disturbance_is_not_iterated(p_loop):
 
     with pytest.raises(TypeError, match="wrap one in a list"):
         testing.assert_bound(p_loop, "v", "D/k_p", {"k_p": 2.0, "D": 0.5}, "D")
+
+
+def _gone(pid: int) -> bool:
+    """Whether ``pid`` has ended (a zombie no one reaps has ended too)."""
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()[0] in ("Z", "X")
+    except FileNotFoundError:
+        return True
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc")
+@pytest.mark.parametrize("how", ["fork", "subprocess"])
+def test_a_builder_that_forks_is_built_at_once_and_leaves_no_process_behind(tmp_path, sources, how):
+    started = tmp_path / "started"
+    spawn = ("pid = os.fork()\n            if pid == 0:\n                time.sleep(300)\n                os._exit(0)"
+             if how == "fork" else "pid = subprocess.Popen(['sleep', '300']).pid")
+    folder = folder_with(tmp_path, "mine", {"forks.py": f'''
+        import os, subprocess, time
+        import sympy as sp
+        from controlproofs import Law, MatchesTrajectory, Parameter, Plant, claim, close_loop, make_claim
+
+        @claim("mine/forks")
+        def forks():
+            {spawn}
+            open({str(started)!r}, "w").write(str(pid))
+            x, u, d = sp.symbols("x u d", real=True)
+            k = sp.Symbol("k", positive=True)
+            loop = close_loop(Plant((x,), (u + d,), u, d), Law(-k * x, (k,)))
+            return make_claim("mine/forks", "x' = -k x + d", loop, parameters=[Parameter(k, 1, 2)],
+                              quantities=[("x_dot", loop.rate(x), "-k*x + d", MatchesTrajectory(x))])
+        '''})
+    sources.add_derivations(folder, lecture=False)
+    assert not sources.load_errors()
+    from controlproofs.registry import get_claim
+
+    assert get_claim("mine/forks").id == "mine/forks"  # built, not waited out to a time limit
+    pid, waited = int(started.read_text()), time.monotonic()
+    while not _gone(pid) and time.monotonic() - waited < 120:  # SIGKILL is sent; wait for it to land
+        time.sleep(0.05)
+    assert _gone(pid)

@@ -46,8 +46,9 @@ DIAGNOSIS_SECONDS = 8.0
 ANSWER_SECONDS = VERDICT_SECONDS + NUMERIC_SECONDS + DIAGNOSIS_SECONDS
 #: Seconds a bounded piece of work gets past its limit to answer the alarm before it is killed.
 GRACE_SECONDS = 2.0
-#: Seconds of the grace given to a child to write its stack before it is killed.
-STACK_SECONDS = 0.3
+#: Seconds of the grace given to a child to write its stack before it is killed (a loaded
+#: machine may take a while to schedule it).
+STACK_SECONDS = 1.0
 #: Bytes of memory a bounded piece of work may take beyond what its parent process holds.
 MEMORY_BYTES = 1536 * 2 ** 20
 
@@ -223,7 +224,12 @@ def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dump
     of the parent's (``os._exit``)."""
     code = 0
     _IN_CHILD[0] = True
+    me = os.getpid()
     try:
+        try:
+            os.setpgid(0, 0)  # a group of its own: what the work forks is ended with it
+        except OSError:  # pragma: no cover - not permitted here
+            pass
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent is told and ends this child
         for sig in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, signal.SIG_DFL)
@@ -249,6 +255,8 @@ def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dump
             outcome = (False, LimitError(f"{what} nested too deeply (Python's recursion limit); stopped"))
         except BaseException as err:  # noqa: BLE001 - every outcome goes back to the parent
             outcome = (False, err)
+        if os.getpid() != me:  # a process the work forked came back here: it has nothing to send
+            os._exit(0)
         faulthandler.unregister(signal.SIGUSR1)
         try:
             body = dumps(outcome)
@@ -270,10 +278,12 @@ def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dump
 
 
 def _read_all(fd: int, deadline: float) -> bytes | None:
-    """Everything the child writes to ``fd`` before it closes it, or None at ``deadline``."""
+    """The child's message on ``fd`` (its length first): all of it, or what came before the
+    child closed ``fd``, or None at ``deadline``. It does not wait for the end of the pipe once the
+    message is whole: a process the work forked may hold the pipe open long after."""
     import select
 
-    chunks = []
+    chunks, size, wanted = [], 0, None
     while True:
         left = deadline - time.monotonic()
         if left <= 0:
@@ -285,6 +295,11 @@ def _read_all(fd: int, deadline: float) -> bytes | None:
         if not chunk:
             return b"".join(chunks)
         chunks.append(chunk)
+        size += len(chunk)
+        if wanted is None and size >= 8:
+            wanted = 8 + struct.unpack("<Q", b"".join(chunks)[:8])[0]
+        if wanted is not None and size >= wanted:
+            return b"".join(chunks)
 
 
 def _ask_for_stack(pid: int, dump, wait: float = 0.5) -> None:
@@ -303,18 +318,27 @@ def _ask_for_stack(pid: int, dump, wait: float = 0.5) -> None:
 
 
 def _reap(pid: int, kill: bool) -> int:
+    """Wait for the child (killed first when ``kill``), then end every process it left in its
+    group: work that forks leaves no orphan behind."""
     if kill:
         try:
             os.kill(pid, signal.SIGKILL)
         except ProcessLookupError:
             pass
+    status = 0
     while True:
         try:
-            return os.waitpid(pid, 0)[1]
+            status = os.waitpid(pid, 0)[1]
+            break
         except ChildProcessError:
-            return 0
+            break
         except InterruptedError:  # pragma: no cover - retried by Python itself
             continue
+    try:
+        os.killpg(pid, signal.SIGKILL)  # the group keeps the child's id while a member lives
+    except (ProcessLookupError, PermissionError):
+        pass
+    return status
 
 
 def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMORY_BYTES,
