@@ -42,7 +42,7 @@ _EXPORTS = {
     ".analysis.steady": ("derive_amplitude", "derive_equilibrium", "derive_transfer",),
     ".checks": ("CharacteristicPolynomial", "Conserved", "ControlBound", "ConvergenceCondition",
                 "ConvergenceTime", "CrossingRatio", "DecayRate", "DelayStability", "DifferentiatedNoise",
-                "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "InitialControl",
+                "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "FrequencyResponse", "InitialControl",
                 "LayerInvariance", "LyapunovRadius", "MatchesTrajectory", "ModalCoordinate", "NumericCheck",
                 "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter",
                 "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition", "TikhonovSlope",

@@ -363,8 +363,26 @@ class Verdict:
                               worst.summary)
 
     @property
+    def unsimulated(self) -> tuple:
+        """The names of the quantities that have no numeric check."""
+        return tuple(q.name for q in self.quantities if q.numeric.status is Numeric.SKIPPED)
+
+    @property
     def passed(self) -> bool:
-        return self.symbolic is Symbolic.PROVED and self.numeric.status is not Numeric.FAILED
+        """Proved, and confirmed numerically for every quantity: a claim passes on both halves."""
+        return self.symbolic is Symbolic.PROVED and all(q.numeric.status is Numeric.PASSED for q in self.quantities)
+
+    @property
+    def symbolic_only(self) -> bool:
+        """Proved, nothing numeric failed, but some quantity has no numeric check: reported and
+        counted apart from the claims that passed."""
+        return (self.symbolic is Symbolic.PROVED and bool(self.unsimulated) and
+                self.numeric.status is not Numeric.FAILED)
+
+    @property
+    def outcome(self) -> str:
+        """``passed``, ``symbolic only`` or ``failed``."""
+        return "passed" if self.passed else "symbolic only" if self.symbolic_only else "failed"
 
     @property
     def answers_right(self) -> bool:

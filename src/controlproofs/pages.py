@@ -46,7 +46,13 @@ def verdict_line(c: dict) -> str:
     runs = f"{n['draws']} draw{'s' if n['draws'] != 1 else ''}, seed {n['seed']}"
     simulation = {"passed": f"the simulation agrees ({runs})", "failed": f"the simulation disagrees ({runs})",
                   "skipped": "not simulated"}.get(n["status"], n["status"])
+    if c.get("symbolic_only"):
+        return f"{said}; symbolic only: some quantity is not simulated."
     return f"{said}; {simulation}." if c["passed"] else f"Failed: {said.lower()}; {simulation}."
+
+
+def _status_class(c: dict) -> str:
+    return "passed" if c["passed"] else "symbolic-only" if c.get("symbolic_only") else "failed"
 
 
 def verdict_word(c: dict) -> str:
@@ -58,6 +64,8 @@ def verdict_word(c: dict) -> str:
     """
     if "symbolic" not in c:
         return "not checked"
+    if c.get("symbolic_only"):
+        return "proved, symbolic only"
     if not c["passed"]:
         return "failed"
     return "proved" if c["symbolic"] == "proved" else "checked by simulation"
@@ -346,7 +354,7 @@ math { font-size: 1.08em; } td math { math-style: normal; }
 math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
 .statement { font-style: italic; border-left: 3px solid #999; padding-left: .8rem; }
 .verdict { font-family: system-ui, sans-serif; font-size: .9rem; padding: .35rem .6rem; border-radius: 4px; }
-.passed { background: #e8f4ea; } .failed { background: #fbe9e9; }
+.passed { background: #e8f4ea; } .failed { background: #fbe9e9; } .symbolic-only { background: #fdf6e3; }
 .audit { border: 2px solid #c77d00; background: #fff7e6; padding: .2rem 1rem .6rem; margin: 1rem 0; border-radius: 4px; }
 .audit h4 { margin: .6rem 0 .3rem; color: #8a5600; }
 .audit .reading { margin: .6rem 0; }
@@ -417,7 +425,7 @@ def _html_claim(c: dict, topic: dict | None = None, plan: dict | None = None, le
            f'<h{level}>{h(c["heading"])}<a class="id" href="#{anchor(c["id"])}">{h(c["id"])}</a></h{level}>',
            f'<p class="statement">{html_text(c["statement"])}</p>']
     if _has_verdict(c):
-        out.append(f'<p class="verdict {"passed" if c["passed"] else "failed"}">{h(verdict_line(c))}</p>')
+        out.append(f'<p class="verdict {_status_class(c)}">{h(verdict_line(c))}</p>')
     out += ["<h4>Derivation</h4>"] + _html_derivation((plan or derivations(None, [c]))[c["id"]])
     stated = _stated(topic or {})
     differ = any(not q["same"] for q in c["quantities"])
@@ -452,7 +460,7 @@ def render_claim_html(c: dict) -> str:
 
 def render_verdict_html(c: dict, answers: dict) -> str:
     """A verdict as an HTML fragment: the outcome, each quantity's verdicts and the answers."""
-    status = "passed" if c["passed"] else "failed"
+    status = _status_class(c)
     out = [f'<div><p class="verdict {status}"><strong>{h(c["heading"])}</strong> <code>{h(c["id"])}</code>: '
            f"{h(verdict_line(c))}</p>", "<table><tr><th>quantity</th><th>derived</th><th>checked</th></tr>"]
     for q in c["quantities"]:

@@ -43,12 +43,16 @@ def render_check_entry(c: dict) -> str:
     if c.get("error"):
         return f"FAILED  {c['id']}: could not be derived: {c['error']}\n"
     n = c["numeric"]
-    status = "passed" if c["passed"] else "FAILED"
+    status = "passed" if c["passed"] else "SYMBOLIC ONLY" if c.get("symbolic_only") else "FAILED"
     numeric = n["status"]
     if n["status"] != "skipped":
         said = n.get("summary") or f"max error {_err(n['max_error'])}, tolerance {_err(n['tolerance'])}"
         numeric += f" ({said}, {n['draws']} draws, seed {n['seed']})"
     lines = [f"{status:6}  {c['id']}: symbolic {c['symbolic']}, numeric {numeric}"]
+    skipped = [q["name"] for q in c["details"] if q["numeric"] == "skipped"]
+    if skipped:
+        lines.append(f"        symbolic only: {', '.join(skipped)} {'has' if len(skipped) == 1 else 'have'} no numeric "
+                     "check (give each a check, e.g. FrequencyResponse for a transfer function)")
     for q in c["details"]:
         if q["symbolic"] != "proved" or q["numeric"] == "failed":
             lines.append(f"        {q['name']} = {q['claimed']}: {q['symbolic_reason']}; numeric {q['numeric']}: "
@@ -65,8 +69,10 @@ def render_check_entry(c: dict) -> str:
 
 def render_check_summary(s: dict) -> str:
     """``44 of 44 claims passed``, and how the answers fared."""
-    total = s["passed"] + s["failed"]
-    line = f"{s['passed']} of {total} claims passed" + (f", {s['failed']} failed" if s["failed"] else "")
+    apart = s.get("symbolic_only", 0)
+    total = s["passed"] + s["failed"] + apart
+    line = (f"{s['passed']} of {total} claims passed" + (f", {apart} symbolic only" if apart else "") +
+            (f", {s['failed']} failed" if s["failed"] else ""))
     answers = s.get("answers", {})
     given = sum(answers.values())
     if given:

@@ -88,6 +88,8 @@ def verdict_dict(verdict: Verdict) -> dict:
                     "draws": n.draws, "seed": n.seed, "summary": n.summary},
         "answers": {a.name: answer_dict(a) for a in verdict.answers},
         "passed": verdict.passed,
+        "symbolic_only": verdict.symbolic_only,
+        "outcome": verdict.outcome,
         "details": [{"name": q.name, "claimed": str(q.claimed), "symbolic": q.symbolic.status.value,
                      "symbolic_reason": q.symbolic.reason, "numeric": q.numeric.status.value,
                      "max_error": _number(q.numeric.max_error), "tolerance": q.numeric.tolerance,
@@ -200,8 +202,9 @@ def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler:
 
 def summarize(entries: list) -> dict:
     passed = sum(e["passed"] for e in entries)
+    apart = sum(bool(e.get("symbolic_only")) for e in entries)
     grades = [a["verdict"] for e in entries for a in e["answers"].values()]
-    return {"passed": passed, "failed": len(entries) - passed,
+    return {"passed": passed, "symbolic_only": apart, "failed": len(entries) - passed - apart,
             "answers": {g: grades.count(g) for g in ("right", "wrong", "unproved")}}
 
 

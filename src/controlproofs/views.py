@@ -47,14 +47,14 @@ def verdict_latex(verdict: Verdict) -> str:
     n = verdict.numeric
     rows = [rf"\text{{{q.name.replace('_', ' ')}}} &= {latex(q.derived)} && \text{{symbolic "
             rf"{q.symbolic.status.value}, numeric {q.numeric.status.value}}}" for q in verdict.quantities]
-    head = (rf"\text{{{verdict.claim.id}: {'passed' if verdict.passed else 'FAILED'} (seed {verdict.seed}, "
+    head = (rf"\text{{{verdict.claim.id}: {verdict.outcome if not verdict.outcome == 'failed' else 'FAILED'} (seed {verdict.seed}, "
             rf"{n.draws} draws)}}")
     return "$$\\begin{aligned}" + head + r" \\ " + r" \\ ".join(rows) + r"\end{aligned}$$"
 
 
 def verdict_markdown(verdict: Verdict) -> str:
     n = verdict.numeric
-    lines = [f"**{verdict.claim.id}**: {'passed' if verdict.passed else 'FAILED'} (symbolic {verdict.symbolic.value}, "
+    lines = [f"**{verdict.claim.id}**: {verdict.outcome if not verdict.outcome == 'failed' else 'FAILED'} (symbolic {verdict.symbolic.value}, "
              f"numeric {n.status.value}, max error {_sig(n.max_error)}, tolerance {_sig(n.tolerance)}, "
              f"seed {verdict.seed})"]
     lines += [f"- answer `{a.name} = {a.given}`: {a.grade.value}, {a.reason}" for a in verdict.answers]

@@ -1,12 +1,14 @@
 """Numeric checks: measure a quantity by simulation and compare a candidate with it.
 
 :mod:`.base` states the contract; :mod:`.smooth` holds the checks of smooth loops,
-:mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws.
+:mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws,
+:mod:`.frequency` the frequency response of a channel.
 """
 
 from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
 from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
+from .frequency import FrequencyResponse
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
@@ -14,7 +16,7 @@ from .switching import ConvergenceCondition, ConvergenceTime, CrossingRatio, Sli
 
 __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentControl", "InitialControl",
            "LayerInvariance", "ReachTime", "TikhonovSlope", "VanishingAfterLayer", "CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
-           "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "LyapunovRadius", "MatchesTrajectory",
+           "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "FrequencyResponse", "LyapunovRadius", "MatchesTrajectory",
            "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
            "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition",
            "UltimateBound"]

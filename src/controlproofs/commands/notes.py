@@ -36,7 +36,7 @@ def _cmd_notes(args) -> int:
         pdf = compile_pdf(files, engine)[0] if engine else None
     except NotesError as err:
         raise RuntimeError(str(err)) from None
-    failed = [c["id"] for t in data["topics"] for c in t["claims"] if not c["passed"]]
+    failed = [c["id"] for t in data["topics"] for c in t["claims"] if not c["passed"] and not c.get("symbolic_only")]
     if args.check:
         diff = differences(files, out)
         if diff:

@@ -1,0 +1,147 @@
+"""The numeric half of a transfer-function claim: the loop's frequency response, computed from
+the compiled model, against the candidate on the imaginary axis.
+
+At a parameter draw the loop's matrices are measured by central differences of its compiled
+right-hand side and output (the model as simulated, never the symbolic derivation), and the
+response ``C (j w I - A)^{-1} B + D`` is solved at frequencies spread over the loop's own time
+scales: a decade below its slowest mode to a decade above its fastest, plus a seeded random one.
+A DC gain is the response at ``w = 0``; a high-frequency gain is the feedthrough ``D`` (the limit
+of a proper channel as ``w -> oo``).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError
+from .base import Measurement, NumericCheck, candidate_value
+
+#: Step of the central differences of a linear model (exact up to rounding for a linear one).
+STEP = 1e-4
+
+
+def _channels(loop, output, input):
+    """The input symbol and the output expression of one channel of a loop (by name)."""
+    from ..bridge.export import _input, _output
+
+    return _input(loop, input), _output(loop, output)[1]
+
+
+def _compiled(loop, params, w, h):
+    if getattr(loop, "delays", ()):
+        raise ModelError(f"{loop.name} has a delay: its response is not that of a finite state space")
+    states = list(loop.states)
+    channels = inputs_of_loop(loop)  # a transfer function is of deviations: the other inputs are 0
+    values = {p: params[p.name] for p in loop.parameters if p.name in params and p not in channels}
+    missing = [p.name for p in loop.parameters if p.name not in params and p not in channels]
+    if missing:
+        raise ModelError(f"no value for {', '.join(missing)} at this draw")
+    fixed = {x: 0.0 for x in channels if x != w}
+    rhs = [sp.sympify(f).xreplace(values).xreplace(fixed) for f in loop.rhs]
+    out = sp.sympify(h).xreplace(values).xreplace(fixed)
+    args = states + [w]
+    return sp.lambdify(args, rhs, "numpy"), sp.lambdify(args, out, "numpy")
+
+
+def inputs_of_loop(loop) -> list:
+    return [loop.disturbance] + list(loop.inputs)
+
+
+def numeric_response_parts(loop, params, output=None, input=None) -> tuple:
+    """``(A, B, C, D)`` of one channel of ``loop`` at a draw, by central differences of the
+    compiled model about the origin."""
+    w, h = _channels(loop, output, input)
+    f, g = _compiled(loop, params, w, h)
+    n = len(loop.states)
+    zero = np.zeros(n + 1)
+
+    def diff(fn, i):
+        e = np.zeros(n + 1)
+        e[i] = STEP
+        return (np.asarray(fn(*(zero + e)), dtype=float) - np.asarray(fn(*(zero - e)), dtype=float)) / (2 * STEP)
+
+    columns = [diff(f, i) for i in range(n + 1)]
+    outs = [float(diff(g, i)) for i in range(n + 1)]
+    A = np.array(columns[:n]).T.reshape(n, n) if n else np.zeros((0, 0))
+    B = np.asarray(columns[n]).reshape(n, 1) if n else np.zeros((0, 1))
+    C = np.array(outs[:n]).reshape(1, n)
+    D = np.array([[outs[n]]])
+    return A, B, C, D
+
+
+def response(parts, omega: float) -> complex:
+    """``C (j omega I - A)^{-1} B + D``."""
+    A, B, C, D = parts
+    n = A.shape[0]
+    if n == 0:
+        return complex(D[0, 0])
+    M = 1j * omega * np.eye(n) - A
+    return complex((C @ np.linalg.solve(M, B))[0, 0] + D[0, 0])
+
+
+@dataclass(frozen=True)
+class FrequencyResponse(NumericCheck):
+    """A transfer function (an expression in ``var``) of the channel ``input -> output`` against
+    the loop's numeric frequency response at sampled frequencies; with ``at=0`` a DC gain, with
+    ``at=sp.oo`` a high-frequency gain (a constant candidate). The error is the largest relative
+    difference ``|G_candidate - G_loop| / max(|G_loop|, 1)`` over the frequencies.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> s = sp.Symbol("s")
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k = sp.Symbol("k", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d), cp.Law(-k * x, (k,)))
+    >>> check = FrequencyResponse(output="x", input="d")
+    >>> check.measure(loop, 1 / (s + k), {"k": 2.0}, np.random.default_rng(0)).error < 1e-6
+    True
+    >>> check.measure(loop, 1 / (s + 2 * k), {"k": 2.0}, np.random.default_rng(0)).error > 1e-6
+    True
+    """
+
+    output: str | None = None
+    input: str | None = None
+    var: sp.Symbol = sp.Symbol("s")
+    at: sp.Basic | None = None
+    tolerance: float = 1e-6
+
+    witness = "the loop's frequency response"
+
+    def measure(self, loop, candidate, params, rng):
+        parts = numeric_response_parts(loop, params, self.output, self.input)
+        candidate = sp.sympify(candidate)
+        if self.at is not None and sp.sympify(self.at) is sp.oo:
+            got, claimed = complex(parts[3][0, 0]), candidate_value(candidate, params)
+            return Measurement(_error(claimed, got), f"feedthrough {_shown(got)}, candidate {_shown(claimed)}")
+        if self.at is not None:
+            omega = float(self.at)
+            got, claimed = response(parts, omega), candidate_value(candidate, params)
+            return Measurement(_error(claimed, got), f"at w = {omega:g}: {_shown(got)}, candidate {_shown(claimed)}")
+        scales = [abs(e) for e in np.linalg.eigvals(parts[0]) if abs(e) > 1e-9] or [1.0]
+        low, high = min(scales) / 10, max(scales) * 10
+        omegas = sorted({low, math.sqrt(low * high), high, float(np.exp(rng.uniform(np.log(low), np.log(high))))})
+        named = [x for x in candidate.free_symbols if x.name == self.var.name]
+        worst, shown = 0.0, ""
+        for omega in omegas:
+            got = response(parts, omega)
+            claimed = candidate_value(candidate.xreplace({x: sp.I * sp.Float(omega, 17) for x in named}), params)
+            err = _error(claimed, got)
+            if err >= worst:
+                worst, shown = err, f"at w = {omega:.4g}: {_shown(got)}, candidate {_shown(claimed)}"
+        return Measurement(worst, shown)
+
+
+def _error(claimed: complex, got: complex) -> float:
+    if not (math.isfinite(abs(claimed)) and math.isfinite(abs(got))):
+        return math.inf
+    return abs(claimed - got) / max(abs(got), 1.0)
+
+
+def _shown(z: complex) -> str:
+    return f"{z.real:.6g}" if abs(z.imag) < 1e-12 * max(1.0, abs(z)) else f"{z.real:.6g}{z.imag:+.6g}j"
