@@ -43,7 +43,7 @@ _EXPORTS = {
     ".checks": ("CharacteristicPolynomial", "Conserved", "ControlBound", "ConvergenceCondition",
                 "ConvergenceTime", "CrossingRatio", "DecayRate", "DelayStability", "DifferentiatedNoise",
                 "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "FrequencyResponse", "InitialControl",
-                "LayerInvariance", "LyapunovRadius", "MatchesTrajectory", "ModalCoordinate", "NumericCheck",
+                "LayerInvariance", "LyapunovRadius", "MatchesTrajectory", "Measurement", "ModalCoordinate", "NumericCheck",
                 "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter",
                 "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition", "TikhonovSlope",
                 "UltimateBound", "VanishingAfterLayer",),

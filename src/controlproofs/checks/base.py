@@ -32,8 +32,15 @@ SETTLE = 20.0
 
 @dataclass(frozen=True)
 class Measurement:
-    """One draw's error and what was measured; ``skipped`` when the draw lies outside the
-    check's hypothesis (a sufficient condition that does not hold there)."""
+    """What a check's ``measure`` returns for one draw: the ``error`` (relative unless the check
+    says otherwise; ``inf`` when nothing could be measured) and ``detail``, a sentence saying what
+    was measured. ``params`` is the point measured when it is not the draw itself (a check that
+    moved the draw onto a boundary), as ``(name, value)`` pairs; ``skipped`` marks a draw that lies
+    outside the check's hypothesis (a sufficient condition that does not hold there).
+
+    >>> Measurement(0.002, "settles at t = 1.96, candidate 1.956").error <= 0.01
+    True
+    """
 
     error: float
     detail: str
