@@ -87,17 +87,18 @@ def test_simulate_p_loop_against_closed_form(capsys):
                        "--x0", "v=1", "--t-end", "3", "--samples", "31")
     assert code == 0
     rows = list(csv.DictReader(io.StringIO(out)))
-    assert list(rows[0]) == ["t", "v"] and len(rows) == 31
+    assert list(rows[0]) == ["t", "v", "u_fb"] and len(rows) == 31
     for row in rows:
         t = float(row["t"])
         exact = math.exp(-2 * t) + 0.25 * (1 - math.exp(-2 * t))
         assert abs(float(row["v"]) - exact) < 1e-8
+        assert abs(float(row["u_fb"]) + 2 * exact) < 2e-8  # the control along the run: -k_p v
 
 
 def test_simulate_with_a_disturbance_expression(capsys):
     code, out, _ = run(capsys, "simulate", "first-order/pid/closed-loop", "--disturbance", "D*sin(omega*t)",
                        "--param", "D=1", "--param", "omega=2", "--samples", "5")
-    assert code == 0 and out.splitlines()[0] == "t,v,z"
+    assert code == 0 and out.splitlines()[0] == "t,v,z,u_fb"
 
 
 def test_simulate_twisting_ends_at_the_origin_at_the_derived_time(capsys):

@@ -75,9 +75,11 @@ def test_a_parameter_of_the_disturbance_is_used(capsys):
 ])
 def test_every_simulator_stops_a_divergent_run_at_the_same_bound(capsys, argv, state):
     code, out, err = run(capsys, "simulate", *argv, "--samples", "201")
-    rows = [line.split(",") for line in out.splitlines()[1:]]
+    header, *lines = out.splitlines()
+    rows = [line.split(",") for line in lines]
+    states = [i for i, name in enumerate(header.split(",")) if name not in ("t", "u", "u_fb")]
     assert code == 0 and f"the trajectory diverged: |{state}| passed 1e+12" in err and "rows stop there" in err
-    assert rows and all(abs(float(x)) <= 1e12 for row in rows for x in row[1:])
+    assert rows and all(abs(float(row[i])) <= 1e12 for row in rows for i in states)
 
 
 def test_the_fixed_step_scheme_stops_a_divergent_run_too():

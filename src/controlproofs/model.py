@@ -52,13 +52,24 @@ def _equation(lhs, rhs) -> sp.Eq:
     return sp.Eq(lhs, rhs, evaluate=False)
 
 
-def rate(x: sp.Symbol) -> sp.Symbol:
-    """The symbol that stands for ``x'`` in a law or an equation, named ``x_dot``.
+def rate(x) -> sp.Expr:
+    """The symbol that stands for ``x'`` in a law or an equation, named ``x_dot``; of an
+    expression, its rate by the chain rule (``rate(y_d - y)`` is ``y_d_dot - y_dot``). A
+    reference's or a parameter's rate is 0 in a loop (they are constant there).
 
     >>> rate(sp.Symbol("v"))
     v_dot
+    >>> y, y_d = sp.symbols("y y_d", real=True)
+    >>> rate(y_d - 2 * y)
+    -2*y_dot + y_d_dot
     """
-    return sp.Symbol(f"{x.name}_dot", real=True)
+    if isinstance(x, sp.Symbol):
+        return sp.Symbol(f"{x.name}_dot", real=True)
+    expr = sp.sympify(x)
+    if not isinstance(expr, sp.Expr) or expr.has(t):
+        raise ModelError(f"rate of {x!r}: give a symbol or an expression in symbols (a signal's rate), not "
+                         f"{type(x).__name__}" + (" in the time t" if isinstance(expr, sp.Expr) else ""))
+    return sp.expand(sum((sp.diff(expr, s) * rate(s) for s in sorted(expr.free_symbols, key=str)), sp.Integer(0)))
 
 
 def _check_declared(what: str, exprs, declared: set) -> None:
@@ -382,7 +393,8 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     measured = {y: sp.sympify(h) for y, h in plant.outputs if y not in plant.states}
     declared = set(states) | set(rates) | set(law.parameters) | set(plant.parameters) | {plant.disturbance}
     declared |= {y for y, _, _ in law.delays} | set(law.inputs) | set(measured) | {rate(y) for y in measured}
-    _check_declared(law.name, (law.control,) + tuple(e for _, e in law.integrals), declared)
+    constant = {rate(p): 0 for p in tuple(law.inputs) + tuple(law.parameters) + tuple(plant.parameters)}
+    _check_declared(law.name, (law.control,) + tuple(e for _, e in law.integrals), declared | set(constant))
 
     steps = list(plant.steps) + [Step(f"The {plant.name}:", eq) for eq in plant.equations()]
     steps.append(Step(f"The {law.name}:", _equation(plant.input, law.control)))
@@ -393,6 +405,11 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
         steps.append(Step(f"{maths(y)} is {maths(x)} delayed by {maths(h)}:", _equation(y, sp.Function(x.name)(t - h))))
 
     control, integrals = sp.sympify(law.control), [sp.sympify(e) for _, e in law.integrals]
+    held = [r for r in constant if control.has(r) or any(e.has(r) for e in integrals)]
+    if held:
+        said = ", ".join(f"${r.name[:-4]}' = 0$" for r in held)
+        steps.append(Step(f"A reference or a parameter is constant in the loop: {said}."))
+        control, integrals = control.xreplace(constant), [e.xreplace(constant) for e in integrals]
     control, integrals = _use_outputs(plant, measured, control, integrals, steps)
     solvable = sp.true
     if control.has(plant.input):

@@ -17,6 +17,7 @@ def _cmd_simulate(args) -> int:
     from ..model import t
     from ..registry import find_claims
     from ..simulation import DivergenceError, simulate_loop, validate_disturbance
+    from ..simulation.smooth import with_control
 
     claims = find_claims([args.id])
     loops = {c.loop for c in claims}
@@ -73,10 +74,10 @@ def _cmd_simulate(args) -> int:
         traj = run_bounded(simulate_loop, loop, params, x0, disturbance, args.t_end, args.samples,
                            seconds=SIMULATION_SECONDS, what=f"simulating {claim.id} to t = {args.t_end:g}")
     except DivergenceError as err:
-        _out(err.partial.to_csv(), end="")
+        _out(with_control(loop, err.partial, params, disturbance).to_csv(), end="")
         _err(f"controlproofs: {err}")
         return 0
     except SimulationError as err:  # the integrator gave up at these inputs (stiff, accumulating)
         raise InputError(f"simulate {claim.id}: {err}") from None
-    _out(traj.to_csv(), end="")
+    _out(with_control(loop, traj, params, disturbance).to_csv(), end="")
     return 0

@@ -89,6 +89,14 @@ class Trajectory:
             raise InputError("to_dataframe needs pandas: pip install pandas (or 'controlproofs[control]')") from None
         return pd.DataFrame({"t": self.t, **{name: self.y[i] for i, name in enumerate(self.names)}})
 
+    def with_column(self, name: str, values) -> "Trajectory":
+        """The trajectory with one more column (the control ``u`` along it, say)."""
+        if name in self.names:
+            raise ValueError(f"the trajectory has a column {name!r} already")
+        y = np.vstack([self.y, np.asarray(values, dtype=float).reshape(1, -1)])
+        return Trajectory(self.t, self.names + (name,), y, self.method, self.rtol, self.atol, self.nfev, self.message,
+                          self.events, self.event_states)
+
     def to_csv(self, digits: int = 12) -> str:
         rows = [",".join(("t",) + self.names)]
         for j, tj in enumerate(self.t):
@@ -208,6 +216,18 @@ class _LoopFunction:
 
     def control(self, time, x):
         return self.control_fn(time, *x, self.d(time), *self.p)
+
+
+def with_control(loop: ClosedLoop, traj: Trajectory, params: Mapping[str, float], disturbance=0.0) -> Trajectory:
+    """``traj`` with the control along it as a column named like the plant's input (``u``),
+    evaluated from the states, the disturbance and the parameters at each sample. A loop with a
+    delay, whose control needs the past, is returned as it is."""
+    name = loop.plant.input.name
+    if loop.delays or name in traj.names:
+        return traj
+    f = _LoopFunction(loop, params, disturbance)
+    values = [float(np.real(f.control(tj, traj.y[:, j]))) + 0.0 for j, tj in enumerate(traj.t)]  # no -0
+    return traj.with_column(name, values)
 
 
 def numeric_jacobian(f: Callable, x: np.ndarray, time: float = 0.0, h: float = 1e-6) -> np.ndarray:

@@ -1,0 +1,60 @@
+"""A law on the rate of an expression (``rate(y_d - y)``), references held constant, and the
+control carried by every simulated trajectory."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import controlproofs as cp
+from controlproofs.simulation.smooth import with_control
+
+y, v, u, d, y_d = sp.symbols("y v u d y_d", real=True)
+k_p, k_d = sp.symbols("k_p k_d", positive=True)
+
+
+def test_the_rate_of_an_expression_is_the_chain_rule_of_its_symbols():
+    assert cp.rate(y_d - y) == cp.rate(y_d) - cp.rate(y)
+    assert cp.rate(3 * y - 2 * v) == 3 * cp.rate(y) - 2 * cp.rate(v)
+    assert cp.rate(y**2) == 2 * y * cp.rate(y)
+    with pytest.raises(cp.ModelError, match="in the time t"):
+        cp.rate(cp.t * y)
+
+
+def test_a_pd_on_the_error_of_a_constant_reference_closes_with_its_rate_zero():
+    plant = cp.Plant((y, v), (v, u + d), u, d, name="cart")
+    law = cp.Law(k_p * (y_d - y) + k_d * cp.rate(y_d - y), (k_p, k_d), inputs=(y_d,), name="PD law")
+    loop = cp.close_loop(plant, law)
+    assert loop.rhs == (v, d - k_d * v + k_p * (y_d - y))
+    assert any("$y_d' = 0$" in s.text for s in loop.steps)
+    wrong = cp.close_loop(plant, cp.Law(k_p * (y_d - y) + k_d * cp.rate(y - y_d), (k_p, k_d), inputs=(y_d,)))
+    assert wrong.rhs != loop.rhs
+
+
+def test_a_rate_of_a_symbol_that_is_no_signal_is_still_refused():
+    plant = cp.Plant((y, v), (v, u + d), u, d)
+    q = sp.Symbol("q", real=True)
+    with pytest.raises(cp.ModelError, match="q_dot"):
+        cp.close_loop(plant, cp.Law(-k_p * y - cp.rate(q), (k_p,)))
+
+
+def test_a_trajectory_carries_the_control_and_it_is_the_law_along_the_states():
+    plant = cp.Plant((y, v), (v, u + d), u, d)
+    loop = cp.close_loop(plant, cp.Law(-k_p * y - k_d * v, (k_p, k_d)))
+    params = {"k_p": 2.0, "k_d": 3.0}
+    traj = with_control(loop, cp.simulate_loop(loop, params, {"y": 1.0}, t_end=2.0, samples=5), params, 0.5)
+    assert traj.names == ("y", "v", "u")
+    assert np.allclose(traj["u"], -2.0 * traj["y"] - 3.0 * traj["v"], atol=1e-12)
+    assert not np.allclose(traj["u"], -2.0 * traj["y"], atol=1e-3)
+
+
+def test_the_simulate_command_prints_the_control_column():
+    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "simulate", "double-integrator/pd/decoupling",
+                           "--t-end", "1", "--samples", "3"], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    header, *rows = proc.stdout.splitlines()
+    assert header.split(",")[-1] == "u" and len(rows) == 3
