@@ -58,3 +58,46 @@ def test_the_simulate_command_prints_the_control_column():
     assert proc.returncode == 0, proc.stderr
     header, *rows = proc.stdout.splitlines()
     assert header.split(",")[-1] == "u" and len(rows) == 3
+
+
+theta_d = sp.Symbol("theta_d", real=True)
+g_p, g_d = sp.symbols("g_p g_d", real=True)
+
+
+def _stability_claim(parameters):
+    plant = cp.Plant((y, v), (v, u + d), u, d, name="cart")
+    loop = cp.close_loop(plant, cp.Law(g_p * (theta_d - y) - g_d * v, (g_p, g_d), inputs=(theta_d,)))
+    poly = cp.derive_characteristic_polynomial(loop)
+    hurwitz = cp.derive_hurwitz(poly["char_poly"])
+    return cp.make_claim("mine/stability", "stable if and only if $g_p > 0$ and $g_d > 0$", loop,
+                         parameters=parameters, results=[poly, hurwitz],
+                         quantities=[("char_poly", poly["char_poly"], "s**2 + g_d*s + g_p",
+                                      cp.CharacteristicPolynomial(cp.s), cp.Comparison.POLYNOMIAL),
+                                     ("hurwitz", hurwitz["hurwitz"], "g_p > 0 and g_d > 0", cp.StabilityCondition(),
+                                      cp.Comparison.CONDITION)])
+
+
+@pytest.mark.parametrize("declared", [False, True])
+def test_a_reference_a_stability_claim_does_not_use_is_held_not_drawn(declared):
+    from controlproofs.sampling import draw_parameters
+
+    gains = [cp.Parameter(g_p, -2, 4), cp.Parameter(g_d, -2, 4)]
+    claim = _stability_claim(gains + ([cp.Parameter(theta_d, -1, 1)] if declared else []))
+    draws = draw_parameters(claim, np.random.default_rng(0), 20)
+    assert all(draw["theta_d"] == 0.0 for draw in draws)
+    assert len({draw["g_p"] for draw in draws}) == 20
+    verdict = cp.check_claim(claim, draws=5)
+    assert verdict.passed
+    assert verdict.quantities[0].numeric.max_error < 1e-12  # no noise from a drawn set point
+
+
+def test_a_reference_a_quantity_uses_is_still_drawn():
+    from controlproofs.sampling import draw_parameters
+
+    plant = cp.Plant((y, v), (v, u + d), u, d, name="cart")
+    loop = cp.close_loop(plant, cp.Law(g_p * (theta_d - y) - g_d * v, (g_p, g_d), inputs=(theta_d,)))
+    claim = cp.make_claim("mine/loop", "$v' = g_p (theta_d - y) - g_d v + d$", loop,
+                          parameters=[cp.Parameter(g_p, 1, 4), cp.Parameter(g_d, 1, 4), cp.Parameter(theta_d, -1, 1)],
+                          quantities=[("v_dot", loop.rate(v), "g_p*(theta_d - y) - g_d*v + d", cp.MatchesTrajectory(v))])
+    draws = draw_parameters(claim, np.random.default_rng(0), 10)
+    assert len({draw["theta_d"] for draw in draws}) == 10

@@ -100,15 +100,40 @@ def claim_rng(claim, seed: int, *salt: str) -> np.random.Generator:
     return np.random.default_rng([seed, zlib.crc32(claim.id.encode()), *(zlib.crc32(x.encode()) for x in salt)])
 
 
+def held_references(claim) -> dict:
+    """The references of the claim's loop (``theta_d``, ``x_r``) that none of its quantities, their
+    hypotheses or its region uses, with the value they are held at instead of being drawn: 0 (the
+    loop about its set point), or the middle of a declared box that excludes 0. A stability or a
+    characteristic-polynomial claim then needs no value for them, and its checks no noise from them."""
+    refs = tuple(getattr(getattr(claim, "loop", None), "inputs", ()) or ())
+    if not refs:
+        return {}
+    used = {x.name for x in getattr(claim.region, "free_symbols", ())}
+    for q in getattr(claim, "quantities", ()):
+        for part in (q.derived, q.claimed, q.given):
+            used |= {x.name for x in getattr(sp.sympify(part), "free_symbols", ())}
+    declared = {p.name: p for p in claim.parameters}
+    held = {}
+    for r in refs:
+        if r.name in used:
+            continue
+        p = declared.get(r.name)
+        held[r.name] = 0.0 if p is None or p.low <= 0 <= p.high else (p.low + p.high) / 2
+    return held
+
+
 def draw_parameters(claim, rng: np.random.Generator, count: int, fixed: Mapping[str, float] = (),
                     given: sp.Basic = sp.true) -> list:
     """``count`` admissible draws: uniform in each parameter's box, rejected outside the region
-    (and outside ``given``); fixed parameters keep their value in every draw."""
-    fixed = dict(fixed)
+    (and outside ``given``); fixed parameters keep their value in every draw, and a reference no
+    quantity uses is held (:func:`held_references`), not drawn."""
+    fixed = {**held_references(claim), **dict(fixed)}
     draws = []
     for _ in range(count):
         for _attempt in range(1000):
-            values = {p.name: fixed.get(p.name, float(rng.uniform(p.low, p.high))) for p in claim.parameters}
+            values = {p.name: fixed[p.name] if p.name in fixed else float(rng.uniform(p.low, p.high))
+                      for p in claim.parameters}
+            values.update({name: value for name, value in fixed.items() if name not in values})
             if _admissible(claim, values, given):
                 draws.append(values)
                 break
