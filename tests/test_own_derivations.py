@@ -46,7 +46,7 @@ def test_the_examples_check_simulate_and_draw():
     assert code == 0 and out.strip().endswith("5 of 5 claims passed"), out + err
     code, out, _ = cli("simulate", "examples/pendulum/pd-hurwitz", "--derivations", str(EXAMPLES),
                        "--param", "k_p=20", "--param", "k_d=4", "--samples", "3")
-    assert code == 0 and out.splitlines()[0] == "t,theta,omega"
+    assert code == 0 and out.splitlines()[0] == "t,theta,omega,u"
     code, out, _ = cli("figures", "--derivations", str(EXAMPLES), "--no-lecture", "--list")
     assert code == 0 and out.split() == ["examples/mass-spring-damper", "examples/pendulum"]
 

@@ -258,7 +258,9 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
 
     Each quantity is :func:`quantity` (by keyword) or a tuple ``(name, derived, claimed, check[,
     comparison])``. ``claimed`` is text in SymPy syntax (the lecture's statement), parsed with the
-    claim's own symbols by the safe parser. ``definitions`` are names the lecture defines in the
+    claim's own symbols by the safe parser (up to :data:`CLAIMED_LENGTH` characters; a decimal is
+    refused, since a claim states exact values), or a SymPy object the derivation computed (its
+    names are bound to the claim's symbols). ``definitions`` are names the lecture defines in the
     claim's setting (``K = D + eta``): an answer may use them. The steps are the loop's followed by
     every result's.
 
@@ -303,10 +305,37 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     symbols.update(definitions or {})
     made = []
     for q in specs:
-        claimed = parse_expression(q["claimed"], symbols, f"{id}: claimed {q['name']}")
-        made.append(Quantity(**dict(q, claimed=claimed)))
+        made.append(Quantity(**dict(q, claimed=_claimed_form(q["claimed"], symbols, f"{id}: claimed {q['name']}"))))
     return Claim(id, statement, loop, tuple(parameters), tuple(made), steps, region, tuple(audit),
                  tuple(notes), references, tuple(sorted((definitions or {}).items())))
+
+
+#: The longest claimed form read from text: a derivation's own (a 6th-order stability condition
+#: runs to several thousand characters), far beyond what an answer may be.
+CLAIMED_LENGTH = 200_000
+
+
+def _claimed_form(claimed, symbols: Mapping, what: str) -> sp.Basic:
+    """A quantity's claimed form: text read by the safe parser (a decimal refused: a claim states
+    exact values), or a SymPy object of the derivation's own, its names bound to the claim's
+    symbols."""
+    if isinstance(claimed, sp.Basic):
+        unknown = sorted(x.name for x in claimed.free_symbols if x.name not in symbols)
+        if unknown:
+            raise ExpressionError(f"{what}: unknown name(s) {', '.join(unknown)} (the claim's symbols: "
+                                  f"{', '.join(sorted(symbols))})")
+        if claimed.has(sp.Float):
+            raise ExpressionError(f"{what}: a claim states exact values, and {sp.sstr(claimed)[:80]} has a float; give "
+                                  "the exact form (sp.Rational, sp.sqrt, ...)")
+        return claimed.xreplace({x: symbols[x.name] for x in claimed.free_symbols})
+    decimals: dict = {}
+    expr = parse_expression(claimed, symbols, what, decimals=decimals, max_length=CLAIMED_LENGTH)
+    if decimals:
+        written = ", ".join(v.text for v in decimals.values())
+        raise ExpressionError(f"{what}: a claim states exact values, and {written} is a decimal (read as an answer is, "
+                              "it would stand for every value that rounds to it); write the exact form, such as "
+                              "1817/5000 or sqrt(64695)/700")
+    return expr
 
 
 # --- verdicts -----------------------------------------------------------------------------------

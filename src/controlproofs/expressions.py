@@ -82,7 +82,8 @@ def _figures(text: str) -> int:
 
 
 def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "expression",
-                     decimals: dict | None = None, readings: list | None = None) -> sp.Basic:
+                     decimals: dict | None = None, readings: list | None = None,
+                     max_length: int = MAX_LENGTH) -> sp.Basic:
     """Parse ``text`` into a SymPy object using only ``symbols``, numbers and :data:`FUNCTIONS`.
 
     The notation of the notes is read where it is unambiguous: a subscripted name that matches one
@@ -107,6 +108,9 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
     readings : list, optional
         When given, each place where the text was read in another notation than the symbols'
         (``k_1`` for ``k1``, ``x_{1,0}`` for ``x1_0``) is appended to it as ``"k_1 as k1"``.
+    max_length : int
+        The longest text read (:data:`MAX_LENGTH` for untrusted text such as answers; a
+        derivation's own claimed forms may be longer).
 
     Raises
     ------
@@ -131,8 +135,8 @@ def parse_expression(text: str, symbols: Mapping[str, sp.Symbol], what: str = "e
         raise ExpressionError(f"{what}: expected text, not {type(text).__name__}")
     if not text.strip():
         raise ExpressionError(f"{what}: empty expression")
-    if len(text) > MAX_LENGTH:
-        raise ExpressionError(f"{what}: longer than {MAX_LENGTH} characters")
+    if len(text) > max_length:
+        raise ExpressionError(f"{what}: longer than {max_length} characters")
     text = re.sub(r"^\s*=(?!=)", "", text, count=1)  # "=D/k_p", as a spreadsheet's user types it
     if not text.strip():
         raise ExpressionError(f"{what}: empty expression")
