@@ -33,6 +33,7 @@ _EXPORTS = {
                 "plant_from_transfer_function", "series", "state_space", "to_control", "transfer_function",),
     ".analysis.linear": ("classify_stability", "derive_characteristic_polynomial", "derive_eigenvalue_series",
                          "derive_eigenvalues", "derive_hurwitz", "derive_second_order_form", "routh_array", "s",),
+    ".analysis.operating": ("operating_point",),
     ".analysis.signals": ("derive_noise_through_law", "sinusoid_amplitude",),
     ".analysis.sliding": ("cite_condition", "derive_equivalent_control", "derive_reaching", "derive_sliding_set",),
     ".analysis.switching": ("derive_convergence_time", "derive_half_turn",),

@@ -61,7 +61,7 @@ def rate(x) -> sp.Expr:
     v_dot
     >>> y, y_d = sp.symbols("y y_d", real=True)
     >>> rate(y_d - 2 * y)
-    -2*y_dot + y_d_dot
+    y_d_dot - 2*y_dot
     """
     if isinstance(x, sp.Symbol):
         return sp.Symbol(f"{x.name}_dot", real=True)
@@ -228,6 +228,9 @@ class ClosedLoop:
     none. ``steps`` are the moves that built it. ``plant`` and ``law`` are kept so that a numeric
     check can evaluate the loop without the symbolic solution. ``outputs`` are the plant's outputs
     along the loop (in the states, ``d`` and the references), ``inputs`` the law's references.
+    ``operating`` is the point its analyses linearise about, ``(symbol, value)`` for each state
+    and the disturbance, and ``(saturation, active argument)`` for each ``Min``/``Max`` decided
+    there (see :func:`~controlproofs.operating_point`); empty, the origin with ``d = 0``.
 
     Examples
     --------
@@ -257,6 +260,7 @@ class ClosedLoop:
     delays: tuple = ()
     outputs: tuple = ()
     inputs: tuple = ()
+    operating: tuple = ()
 
     def __post_init__(self):
         declared = set(self.states) | {self.disturbance} | set(self.parameters) | {y for y, _, _ in self.delays}
@@ -277,7 +281,19 @@ class ClosedLoop:
         new = tuple(rhs if x == state else f for x, f in zip(self.states, self.rhs))
         return ClosedLoop(self.states, new, self.disturbance, self.parameters, self.control,
                           self.plant, self.law, self.solvable, self.steps, self.name, self.delays, self.outputs,
-                          self.inputs)
+                          self.inputs, self.operating)
+
+    def point(self) -> dict:
+        """``{symbol: value}`` of the operating point (every state and the disturbance): the
+        origin with ``d = 0`` unless :func:`~controlproofs.operating_point` set one."""
+        at = {x: sp.Integer(0) for x in self.states} | {self.disturbance: sp.Integer(0)}
+        at.update({x: v for x, v in self.operating if isinstance(x, sp.Symbol)})
+        return at
+
+    def branches(self) -> dict:
+        """Each saturation (``Min``/``Max``) of the loop with its argument active at the operating
+        point: what the linearisation there differentiates."""
+        return {c: v for c, v in self.operating if not isinstance(c, sp.Symbol)}
 
 
 def delayed(x: sp.Symbol, h: sp.Symbol) -> tuple:

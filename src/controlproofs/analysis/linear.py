@@ -22,9 +22,22 @@ s = sp.Symbol("s")
 
 
 def linearize(loop: ClosedLoop) -> sp.Matrix:
-    """The Jacobian of the closed loop at the origin with ``d = 0``."""
-    origin = {x: 0 for x in loop.states} | {loop.disturbance: 0}
-    return sp.Matrix(loop.rhs).jacobian(loop.states).subs(origin)
+    """The Jacobian of the closed loop at its operating point (the origin with ``d = 0`` unless
+    :func:`~controlproofs.operating_point` gave one)."""
+    from .steady import unclip
+
+    rhs = sp.Matrix([unclip(f, loop.branches()) for f in loop.rhs]) if loop.operating else sp.Matrix(loop.rhs)
+    J = rhs.jacobian(loop.states).xreplace(loop.point())
+    return J.applyfunc(sp.cancel) if loop.operating else J
+
+
+def where_linearised(loop: ClosedLoop) -> str:
+    """``at the origin with d = 0`` or ``about the operating point v = v_e, z = ... (d = 0)``."""
+    if not loop.operating:
+        return f"at the origin with {maths(sp.Eq(loop.disturbance, 0))}"
+    at = loop.point()
+    shown = ", ".join(maths(sp.Eq(x, at[x])) for x in loop.states)
+    return f"about the operating point {shown}, with {maths(sp.Eq(loop.disturbance, at[loop.disturbance]))}"
 
 
 def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Result:
@@ -44,7 +57,7 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
     k_p + s
     """
     A = linearize(loop)
-    steps = [Step(f"Linearise at the origin with {maths(sp.Eq(loop.disturbance, 0))}: the Jacobian is", A)]
+    steps = [Step(f"Linearise {where_linearised(loop)}: the Jacobian is", A)]
     what = f"the characteristic polynomial of {loop.name} ({A.rows} states)"
     num, den = bounded(characteristic_polynomial, A, var, what=what)
     poly = sp.collect(num, var)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import sympy as sp
 
 from ..errors import DerivationError
@@ -12,11 +14,82 @@ from .linear import linearize, s
 from .result import Result
 
 
+#: Saturations (``Min``/``Max``) split into cases at most: 2**n cases.
+MAX_SATURATIONS = 4
+
+
+def _clips(exprs) -> list:
+    """The ``Min``/``Max`` terms of ``exprs``, innermost first."""
+    found = []
+    for e in exprs:
+        for node in sp.postorder_traversal(sp.sympify(e)):
+            if isinstance(node, (sp.Min, sp.Max)) and node not in found:
+                found.append(node)
+    return found
+
+
+def _branches(term) -> list:
+    """``[(value, condition)]`` of one ``Min``/``Max`` of two or more arguments: each argument
+    where it is the least (greatest)."""
+    args = list(term.args)
+    better = (lambda a, b: a <= b) if isinstance(term, sp.Min) else (lambda a, b: a >= b)
+    return [(a, sp.And(*[better(a, b) for b in args if b is not a])) for a in args]
+
+
+def unclip(expr, replace: dict):
+    """``expr`` with each saturation replaced by its branch in ``replace``, nested ones too."""
+    expr = sp.sympify(expr)
+    for _ in range(MAX_SATURATIONS + 2):
+        done = expr.xreplace(replace)
+        if done == expr:
+            return done
+        expr = done
+    return expr
+
+
+def equilibrium_cases(equations, unknowns, what: str) -> list:
+    """``[(solution, region, active)]``: the solutions of ``equations = 0`` for ``unknowns``, by
+    cases of every saturation in them (each ``Min``/``Max`` replaced by the argument that is
+    active, ``active`` mapping each to it, the region where it is), the cases whose region is
+    empty dropped. Without a saturation, one case per solution, its region ``True``.
+
+    >>> x, k, U, r = sp.symbols("x k U r", positive=True)
+    >>> [(s[x], c) for s, c, _ in equilibrium_cases([sp.Min(U, k * (r - x)) - x], [x], "a clipped loop")]
+    [(U, U <= k*(-U + r)), (k*r/(k + 1), U >= k*r/(k + 1))]
+    """
+    equations = [sp.sympify(e) for e in equations]
+    clips = _clips(equations)
+    if len(clips) > MAX_SATURATIONS:
+        raise DerivationError(f"{what}: {len(clips)} saturations would split into {2 ** len(clips)} cases (at most "
+                              f"{2 ** MAX_SATURATIONS})")
+    found = []
+    for choice in itertools.product(*[_branches(c) for c in clips]):
+        replace = {c: value for c, (value, _) in zip(clips, choice)}
+        smooth = [unclip(e, replace) for e in equations]
+        try:
+            if unknowns:
+                solutions = sp.solve(smooth, unknowns, dict=True)
+            else:  # every value given: the point is an equilibrium in this case or not
+                solutions = [{}] if all(sp.simplify(e) == 0 for e in smooth) else []
+        except NotImplementedError:
+            raise DerivationError(f"{what}: SymPy cannot solve {', '.join(sp.sstr(e) for e in smooth)} = 0") from None
+        for solution in solutions:
+            if not all(x in solution for x in unknowns):
+                continue
+            region = unclip(sp.And(*[cond for _, cond in choice]), replace).xreplace(solution)
+            region = sp.simplify(region) if region not in (sp.true, sp.false) else region
+            if region is not sp.false:
+                found.append(({x: sp.simplify(solution[x]) for x in unknowns}, region, replace))
+    return found
+
+
 def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Result:
     """The equilibrium of the loop under a constant disturbance ``d``: all rates set to zero.
 
     With ``stability`` (a Hurwitz result) the equilibrium is also the final value of every
-    trajectory, and the step says so.
+    trajectory, and the step says so. A loop with a saturation (``Min``/``Max``, a clipped
+    throttle) is decided by cases: each case's equilibrium with the region where its active
+    branch holds; the quantity is then a ``Piecewise`` of the cases.
 
     Returns
     -------
@@ -36,6 +109,8 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
     d/k
     """
     steps = [Step("With a constant $d$, set every rate to zero:", sp.Tuple(*[sp.Eq(f, 0) for f in loop.rhs]))]
+    if _clips(loop.rhs):
+        return _equilibrium_by_cases(loop, steps, stability)
     solutions = sp.solve(list(loop.rhs), list(loop.states), dict=True)
     if len(solutions) != 1:
         raise DerivationError(f"{loop.name}: expected one equilibrium, found {len(solutions)}")
@@ -45,6 +120,29 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
         steps.append(Step("The loop is asymptotically stable when", stability["hurwitz"]))
         steps.append(Step("so every trajectory tends to this equilibrium."))
     return Result({x.name: sol[x] for x in loop.states}, tuple(steps))
+
+
+def _equilibrium_by_cases(loop: ClosedLoop, steps: list, stability: Result | None) -> Result:
+    cases = equilibrium_cases(loop.rhs, list(loop.states), f"the equilibrium of {loop.name}")
+    if not cases:
+        raise DerivationError(f"{loop.name}: no case of its saturation has an equilibrium")
+    found = _clips(loop.rhs)
+    clips = ", ".join(maths(c) for c in found)
+    several = len(found) > 1
+    steps.append(Step(f"The saturation{'s' if several else ''} {clips} {'are' if several else 'is'} one of "
+                      f"{'their' if several else 'its'} arguments in each case: solve each case, and keep the region "
+                      "where its branch is active."))
+    for i, (solution, region, _) in enumerate(cases, 1):
+        steps.append(Step(f"Case {i}, where {maths(region) if region is not sp.true else 'always'}:",
+                          sp.Tuple(*[sp.Eq(x, solution[x]) for x in loop.states])))
+    if stability is not None:
+        steps.append(Step("The loop is asymptotically stable when", stability["hurwitz"]))
+        steps.append(Step("so every trajectory tends to the equilibrium of its case."))
+    values = {}
+    for x in loop.states:
+        pieces = [(solution[x], region) for solution, region, _ in cases]
+        values[x.name] = pieces[0][0] if len(pieces) == 1 and pieces[0][1] is sp.true else sp.Piecewise(*pieces)
+    return Result(values, tuple(steps))
 
 
 def derive_transfer(loop: ClosedLoop, state: sp.Symbol) -> Result:

@@ -18,6 +18,7 @@ import numpy as np
 import sympy as sp
 
 from ..errors import ModelError
+from ..simulation.smooth import operating_values
 from .base import Measurement, NumericCheck, candidate_value
 
 #: Step of the central differences of a linear model (exact up to rounding for a linear one).
@@ -32,19 +33,24 @@ def _channels(loop, output, input):
 
 
 def _compiled(loop, params, w, h):
+    """The loop's right-hand side and the channel's output as functions of ``(*states, w)``, the
+    parameters and the other inputs bound to their values at the operating point."""
     if getattr(loop, "delays", ()):
         raise ModelError(f"{loop.name} has a delay: its response is not that of a finite state space")
-    states = list(loop.states)
-    channels = inputs_of_loop(loop)  # a transfer function is of deviations: the other inputs are 0
-    values = {p: params[p.name] for p in loop.parameters if p.name in params and p not in channels}
+    channels = inputs_of_loop(loop)
+    values = {p: params[p.name] for p in loop.parameters if p.name in params and p != w}
     missing = [p.name for p in loop.parameters if p.name not in params and p not in channels]
     if missing:
         raise ModelError(f"no value for {', '.join(missing)} at this draw")
-    fixed = {x: 0.0 for x in channels if x != w}
-    rhs = [sp.sympify(f).xreplace(values).xreplace(fixed) for f in loop.rhs]
-    out = sp.sympify(h).xreplace(values).xreplace(fixed)
-    args = states + [w]
-    return sp.lambdify(args, rhs, "numpy"), sp.lambdify(args, out, "numpy")
+    states, d = operating_values(loop, params)
+    values.update({x: values.get(x, 0.0) for x in channels if x != w})
+    if w != loop.disturbance:
+        values[loop.disturbance] = d
+    base = np.append(states, d if w == loop.disturbance else params.get(w.name, 0.0))
+    rhs = [sp.sympify(f).xreplace(values) for f in loop.rhs]
+    out = sp.sympify(h).xreplace(values)
+    args = list(loop.states) + [w]
+    return sp.lambdify(args, rhs, "numpy"), sp.lambdify(args, out, "numpy"), base
 
 
 def inputs_of_loop(loop) -> list:
@@ -53,16 +59,15 @@ def inputs_of_loop(loop) -> list:
 
 def numeric_response_parts(loop, params, output=None, input=None) -> tuple:
     """``(A, B, C, D)`` of one channel of ``loop`` at a draw, by central differences of the
-    compiled model about the origin."""
+    compiled model about its operating point."""
     w, h = _channels(loop, output, input)
-    f, g = _compiled(loop, params, w, h)
+    f, g, base = _compiled(loop, params, w, h)
     n = len(loop.states)
-    zero = np.zeros(n + 1)
 
     def diff(fn, i):
         e = np.zeros(n + 1)
-        e[i] = STEP
-        return (np.asarray(fn(*(zero + e)), dtype=float) - np.asarray(fn(*(zero - e)), dtype=float)) / (2 * STEP)
+        e[i] = STEP * max(1.0, abs(base[i]))
+        return (np.asarray(fn(*(base + e)), dtype=float) - np.asarray(fn(*(base - e)), dtype=float)) / (2 * e[i])
 
     columns = [diff(f, i) for i in range(n + 1)]
     outs = [float(diff(g, i)) for i in range(n + 1)]

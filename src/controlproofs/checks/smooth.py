@@ -61,8 +61,12 @@ class FinalValue(NumericCheck):
     """The value of ``state`` after the transient, under the constant disturbance ``d``.
 
     Integrates from the drawn initial state (``<state>_0``, else random) to ``t = SETTLE/rate``
-    (``rate``: the slowest non-zero decay rate of the numeric Jacobian). Error relative to
-    ``max(1, |value|)``.
+    (``rate``: the slowest non-zero decay rate of the numeric Jacobian at the operating point), or
+    to ``horizon`` when the claim sets it (a number, or an expression in the parameters). Where
+    the Jacobian does not describe the whole run (a loop with a saturation, ``Min``/``Max``, or
+    another kink) the horizon is chosen from the simulation: doubled until the state moves by
+    less than a tenth of the tolerance over the last doubling (at most :data:`MAX_DOUBLINGS`
+    times, else the error is infinite, "not settled"). Error relative to ``max(1, |value|)``.
 
     Examples
     --------
@@ -74,7 +78,7 @@ class FinalValue(NumericCheck):
     >>> claim = cp.get_claim("first-order/p/constant-disturbance")
     >>> q = claim.quantity("v_inf")
     >>> q.check
-    FinalValue(state=v, tolerance=1e-06)
+    FinalValue(state=v, tolerance=1e-06, horizon=None)
     >>> at = {'k_p': 2.5, 'd': 1.0}
     >>> bool(q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0)).error <= q.check.tolerance)
     True
@@ -84,16 +88,42 @@ class FinalValue(NumericCheck):
 
     state: sp.Symbol
     tolerance: float = 1e-6
+    horizon: object = None
 
     def measure(self, loop, candidate, params, rng):
         x0 = {x.name: params.get(f"{x.name}_0", rng.uniform(-2, 2)) for x in loop.states}
-        t_end = SETTLE / slowest_rate(loop, params)
         d = params.get(loop.disturbance.name, 0.0)
-        traj = simulate(loop, params, x0, d, t_end, t_eval=[0.0, t_end])
-        measured = traj[self.state.name][-1]
         claimed = candidate_value(candidate, params).real
+        if self.horizon is not None:
+            t_end = candidate_value(sp.sympify(self.horizon), params).real
+            if not (t_end > 0 and math.isfinite(t_end)):
+                return Measurement(math.inf, f"the horizon {self.horizon} is {t_end:g} at this draw, not a positive time")
+            measured = simulate(loop, params, x0, d, t_end, t_eval=[0.0, t_end])[self.state.name][-1]
+        else:
+            t_end = SETTLE / slowest_rate(loop, params)
+            measured = simulate(loop, params, x0, d, t_end, t_eval=[0.0, t_end])[self.state.name][-1]
+            if _kinked(loop):
+                for _ in range(MAX_DOUBLINGS):
+                    later = simulate(loop, params, x0, d, 2 * t_end, t_eval=[0.0, 2 * t_end])[self.state.name][-1]
+                    settled = abs(later - measured) <= self.tolerance / 10 * max(1.0, abs(later))
+                    t_end, measured = 2 * t_end, later
+                    if settled:
+                        break
+                else:
+                    return Measurement(math.inf, f"{self.state} had not settled by t = {t_end:.3g} "
+                                       f"({self.state} = {measured:.9g}); set the claim's horizon")
         err = abs(measured - claimed) / max(1.0, abs(measured))
         return Measurement(err, f"{self.state}({t_end:.3g}) = {measured:.9g}, candidate {claimed:.9g}")
+
+
+#: How many times :class:`FinalValue` doubles its horizon on a loop its Jacobian does not describe.
+MAX_DOUBLINGS = 10
+
+
+def _kinked(loop) -> bool:
+    """Whether the loop has a saturation or another kink, where the Jacobian at one point does not
+    give the decay of the whole run."""
+    return any(sp.sympify(f).has(sp.Min, sp.Max, sp.Abs, sp.sign, sp.Heaviside, sp.Piecewise) for f in loop.rhs)
 
 
 def _steady_window(loop, params, disturbance, omega, periods=2, per_period=128):

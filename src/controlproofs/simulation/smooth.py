@@ -241,10 +241,29 @@ def numeric_jacobian(f: Callable, x: np.ndarray, time: float = 0.0, h: float = 1
     return np.array(cols).T
 
 
+def operating_values(loop: ClosedLoop, params: Mapping[str, float]) -> tuple:
+    """``(x, d)``: the loop's operating point at a draw, as numbers (the origin and ``d = 0``
+    unless :func:`~controlproofs.operating_point` set one)."""
+    if not getattr(loop, "operating", ()):
+        return np.zeros(len(loop.states)), 0.0
+    at = loop.point()
+
+    def number(expr) -> float:
+        expr = sp.sympify(expr)
+        value = sp.sympify(expr.xreplace({p: sp.Float(params[p.name]) for p in expr.free_symbols if p.name in params}))
+        if value.free_symbols:
+            raise ModelError(f"the operating point needs a value for {', '.join(sorted(map(str, value.free_symbols)))}")
+        return float(sp.re(sp.N(value)))
+
+    return np.array([number(at[x]) for x in loop.states]), number(at[loop.disturbance])
+
+
 def loop_jacobian(loop: ClosedLoop, params: Mapping[str, float], x=None) -> np.ndarray:
-    """The numeric Jacobian of the loop at ``x`` (default the origin) with ``d = 0``."""
-    f = _LoopFunction(loop, params, 0.0)
-    return numeric_jacobian(f, np.zeros(len(loop.states)) if x is None else x)
+    """The numeric Jacobian of the loop at ``x`` (default its operating point: the origin with
+    ``d = 0`` unless one was set)."""
+    at, d = operating_values(loop, params)
+    f = _LoopFunction(loop, params, d)
+    return numeric_jacobian(f, at if x is None else x)
 
 
 def _initial_state(states, params, x0) -> np.ndarray:
