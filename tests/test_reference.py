@@ -79,3 +79,26 @@ def test_the_guides_teaching_test_passes_and_catches_the_mistake(tmp_path):
                 os.devnull, "--claims-dir", "course", "test_motor.py", cwd=GUIDE)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "3 passed" in proc.stdout
+
+
+def test_the_guides_car_checks_as_shown_and_its_origin_polynomial_fails():
+    proc = _run("-m", "controlproofs.cli", "check", "--derivations", str(GUIDE / "car"), "--no-lecture")
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    shown = (REFERENCE / "guide.rst").read_text()
+    for line in proc.stdout.splitlines():
+        assert re.sub(r"max error [^,]+", "", line) in re.sub(r"max error [^,]+", "", shown), line
+    script = f"""
+import sys
+sys.path.insert(0, {str(GUIDE / 'car')!r})
+import cruise, controlproofs as cp
+loop = cp.operating_point(cruise.cruise(), {{cruise.v: cruise.v_r}})
+poly = cp.derive_characteristic_polynomial(loop)
+claim = cp.make_claim("car/origin", "the origin's polynomial", loop, results=[poly], parameters=cruise.CAR,
+                      region=cruise.U > cruise.c * cruise.v_r**2,
+                      quantities=[("char_poly", poly["char_poly"], "m*s**2 + k_p*s + k_i",
+                                   cp.CharacteristicPolynomial(cp.s), cp.Comparison.POLYNOMIAL)])
+q = cp.check_claim(claim).quantities[0]
+print(q.symbolic.status.value, q.numeric.status.value)
+"""
+    proc = _run("-c", script)
+    assert proc.stdout.split() == ["refuted", "failed"], proc.stdout + proc.stderr
