@@ -101,3 +101,28 @@ def test_a_reference_a_quantity_uses_is_still_drawn():
                           quantities=[("v_dot", loop.rate(v), "g_p*(theta_d - y) - g_d*v + d", cp.MatchesTrajectory(v))])
     draws = draw_parameters(claim, np.random.default_rng(0), 10)
     assert len({draw["theta_d"] for draw in draws}) == 10
+
+
+@pytest.mark.parametrize("b,c", [(1, 1), (0, 0), (sp.Rational(1, 2), 0), (1, sp.Rational(1, 4))])
+def test_a_two_degree_of_freedom_pid_passes_the_textbooks_transfer_function(b, c):
+    s = sp.Symbol("s")
+    G = 1 / ((s + 1) * (s + 2))
+    kp, ki, kd, N = 3, 2, sp.Rational(1, 2), 10
+    plant = cp.Plant.from_transfer_function(G)
+    loop = cp.close_loop(plant, cp.pid(kp, ki, kd, N, reference="r", b=b, c=c))
+    ours = sp.cancel(loop.transfer_function("y", "r").to_expr())
+    C_r = kp * b + ki / s + kd * c * N * s / (s + N)
+    C_y = kp + ki / s + kd * N * s / (s + N)
+    textbook = sp.cancel(G * C_r / (1 + G * C_y))
+    assert sp.cancel(ours - textbook) == 0
+    check = cp.FrequencyResponse("y", "r")
+    rng = np.random.default_rng(0)
+    assert check.measure(loop, textbook, {"r": 0.0}, rng).error <= 1e-6
+    unweighted = sp.cancel(G * C_y / (1 + G * C_y))
+    if (b, c) != (1, 1):
+        assert check.measure(loop, unweighted, {"r": 0.0}, rng).error > 1e-3
+
+
+def test_set_point_weights_need_a_reference():
+    with pytest.raises(cp.InputError, match="give reference="):
+        cp.pid(1, 1, 0, b=0)

@@ -193,16 +193,17 @@ def _registered() -> tuple:
 def _complex_at(setup: _Setup, q, expr) -> Decision | None:
     """A scalar answer to a real quantity that is complex at an admissible exact point is
     refuted there (the point is the counterexample); None when no point shows it."""
-    if q.kind is not Kind.SCALAR:
+    if q.kind is not Kind.SCALAR or expr == q.derived:  # the derived form itself is as real as it is
         return None
     from ..magnitude import evaluable
 
     for point in setup.sample(q.given).points[:6]:
         try:
-            if not (evaluable(q.derived.subs(point)) and evaluable(expr.subs(point))):
+            at_derived, at_expr = sp.sympify(q.derived).xreplace(point), sp.sympify(expr).xreplace(point)
+            if not (evaluable(at_derived) and evaluable(at_expr)):
                 continue
-            derived = complex(sp.N(q.derived.subs(point)))
-            value = complex(sp.N(expr.subs(point)))
+            derived = complex(sp.N(at_derived))
+            value = complex(sp.N(at_expr))
         except (TypeError, ValueError, ZeroDivisionError, AttributeError):
             continue
         if abs(derived.imag) <= 1e-12 * (1 + abs(derived)) and abs(value.imag) > 1e-9 * (1 + abs(value)):

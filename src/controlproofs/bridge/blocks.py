@@ -150,22 +150,32 @@ def _gain(value, what: str) -> sp.Expr:
 
 
 def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str = "z", filtered: str = "w",
-        name: str | None = None) -> Law:
-    """The PID law ``u = k_p e + k_i z + D(e)`` with ``e = r - y`` (``-y`` without a reference),
-    ``z' = e``, and the derivative term filtered, ``D(s) = k_d s/(1 + s/N)`` as the filter state
-    ``w' = N (e - w)`` and the term ``k_d N (e - w)``; without ``N`` it is ``k_d e'``, which for a
-    constant reference is ``-k_d y'`` (an algebraic loop where ``y'`` depends on ``u``).
+        name: str | None = None, b=1, c=1) -> Law:
+    """The PID law ``u = k_p e_p + k_i z + D(e_d)`` with ``e = r - y`` (``-y`` without a
+    reference), ``z' = e``, and the derivative term filtered, ``D(s) = k_d s/(1 + s/N)`` as the
+    filter state ``w' = N (e_d - w)`` and the term ``k_d N (e_d - w)``; without ``N`` it is
+    ``k_d e_d'``, which for a constant reference is ``-k_d y'`` (an algebraic loop where ``y'``
+    depends on ``u``). The set-point weights of the two-degree-of-freedom PID (Astrom and
+    Murray, *Feedback Systems*, sec. 11.5) give ``e_p = b r - y`` and ``e_d = c r - y``; ``b = c =
+    1`` (the default) acts on the error throughout.
 
     Gains are symbols (real: their signs are for the analysis to find) or numbers.
 
     >>> k_p, k_d, N = sp.symbols("k_p k_d N", real=True)
     >>> pid(k_p, 0, k_d, N).integrals
     ((w, N*(-w - y)),)
+    >>> pid(k_p, 0, k_d, N, reference="r", b=0, c=0).control
+    -N*k_d*w - N*k_d*y - k_p*y
     """
     y, r, e = _error(output, reference)
     gains = [_gain(g, name) for g, name in ((k_p, "k_p"), (k_i, "k_i"), (k_d, "k_d"))]
     kp, ki, kd = gains
-    control = kp * e
+    wb, wc = _gain(b, "b"), _gain(c, "c")
+    if r is None and (wb != 1 or wc != 1):
+        raise InputError("pid: the set-point weights b and c weigh the reference; give reference= too")
+    e_p = e if r is None else sp.expand(wb * r - y)
+    e_d = e if r is None else sp.expand(wc * r - y)
+    control = kp * e_p
     integrals, steps = [], []
     z, w = sp.Symbol(integral, real=True), sp.Symbol(filtered, real=True)
     if ki != 0:
@@ -178,11 +188,16 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
                               if r is not None else f"The derivative of the error $e = -{y}$ is $-{y}'$."))
         else:
             N = _gain(N, "N")
-            control += kd * N * (e - w)
-            integrals.append((w, N * (e - w)))
-            steps.append(Step(f"The derivative term $k_d s/(1 + s/N)$ filters the error: ${w} = N/(s + N) e$, and the "
-                              f"term is $k_d N (e - {w})$, with", sp.Eq(rate(w), N * (e - w))))
-    parameters = tuple(sorted(set().union(*(g.free_symbols for g in gains + [_gain(N or 0, "N")])), key=str))
+            control += kd * N * (e_d - w)
+            integrals.append((w, N * (e_d - w)))
+            said = "the error" if e_d == e else f"{maths(e_d)}"
+            steps.append(Step(f"The derivative term $k_d s/(1 + s/N)$ filters {said}: ${w} = N/(s + N) ({sp.sstr(e_d)})$, "
+                              f"and the term is $k_d N ({sp.sstr(e_d)} - {w})$, with", sp.Eq(rate(w), N * (e_d - w))))
+    if r is not None and (wb != 1 or wc != 1):
+        steps.append(Step(f"The set-point weights {maths(sp.Eq(sp.Symbol('b'), wb))} and {maths(sp.Eq(sp.Symbol('c'), wc))}: "
+                          f"the proportional term acts on {maths(e_p)}, the derivative on {maths(e_d)}."))
+    weights = [wb, wc] if r is not None else []
+    parameters = tuple(sorted(set().union(*(g.free_symbols for g in gains + weights + [_gain(N or 0, "N")])), key=str))
     label = name or ("PID law" + (" with a derivative filter" if N is not None and kd != 0 else ""))
     return Law(sp.expand(control), parameters, tuple(integrals), label, inputs=(r,) if r is not None else (),
                steps=tuple(steps))
