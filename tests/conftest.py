@@ -6,6 +6,20 @@ import matplotlib.pyplot as plt  # noqa: E402
 import pytest  # noqa: E402
 
 
+#: The quick tier, ``pytest -m quick``: the library's units (the safe reader, the model and its
+#: loops, the analyses, the symbolic decisions, the numeric checks' contract, the limits), run
+#: first; the rest (commands end to end, notes, grading, the lecture's every claim) in the full run.
+QUICK = {"test_expressions.py", "test_model.py", "test_simulation.py", "test_safe_gains.py", "test_switching.py",
+         "test_hidden_modes.py", "test_symbolic.py", "test_claimed_forms.py", "test_analysis.py",
+         "test_symbolic_only.py", "test_signals_and_rates.py", "test_limits.py", "test_grade_input.py"}
+
+
+def pytest_collection_modifyitems(config, items):
+    for item in items:
+        if item.path.name in QUICK:
+            item.add_marker(pytest.mark.quick)
+
+
 @pytest.fixture
 def close_figures():
     """Close every figure a test made (figures are passed explicitly, never through pyplot state)."""

@@ -9,6 +9,8 @@ import sys
 import time
 
 import numpy as np
+from pathlib import Path
+
 import pytest
 import sympy as sp
 
@@ -245,9 +247,17 @@ CONTRACT = [(c, q.name, type(q.check).__name__) for c in cp.claim_ids() for q in
             if q.check is not None]
 
 
+#: Checks no lecture claim uses, each with its own test that false candidates fail by measurement.
+OWN_CONTRACT = {"FrequencyResponse": "test_symbolic_only.py::test_a_false_transfer_function_is_rejected_by_each_half"}
+
+
 def test_every_check_class_is_under_contract():
-    assert {c for _, _, c in CONTRACT} >= {name for name in cp.checks.__all__
-                                            if name not in ("Measurement", "NumericCheck")}
+    assert {c for _, _, c in CONTRACT} | set(OWN_CONTRACT) >= {name for name in cp.checks.__all__
+                                                               if name not in ("Measurement", "NumericCheck")}
+    here = Path(__file__).parent
+    for test in OWN_CONTRACT.values():
+        file, name = test.split("::")
+        assert f"def {name}" in (here / file).read_text()
 
 
 @pytest.mark.parametrize("cid,name,cls", CONTRACT)
