@@ -318,3 +318,18 @@ def test_a_builder_that_forks_is_built_at_once_and_leaves_no_process_behind(tmp_
     while not _gone(pid) and time.monotonic() - waited < 120:  # SIGKILL is sent; wait for it to land
         time.sleep(0.05)
     assert _gone(pid)
+
+
+def test_a_warm_list_of_ones_own_imports_nothing_and_still_names_the_broken_file(tmp_path):
+    marker = tmp_path / "imported"
+    folder = folder_with(tmp_path, "mine", {"bad.py": "raise KeyError('oops')\n",
+                                            "mark.py": f"open({str(marker)!r}, 'a').write('x')\n"})
+    env = {"CONTROLPROOFS_CACHE": str(tmp_path / "cache")}
+    first = cli("list", "--derivations", str(folder), "--no-lecture", env=env)
+    assert first[0] == 2 and "mine/good" in first[1] and "bad.py:1" in first[2] and marker.exists()
+    marker.unlink()
+    second = cli("list", "--derivations", str(folder), "--no-lecture", env=env)
+    assert second == first and not marker.exists()  # the same answer, from the cache
+    (folder / "good.py").write_text(GOOD.replace("x' = -k x + d", "x' = d - k x"))
+    third = cli("list", "--derivations", str(folder), "--no-lecture", env=env)
+    assert third[0] == 2 and "x' = d - k x" in third[1] and marker.exists()  # an edit is seen at once

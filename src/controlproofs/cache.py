@@ -134,6 +134,43 @@ def run_folder() -> Path | None:
     return None if folder is None else folder / "runs" / _run_key(discovery.generation())
 
 
+LOADS = "loaded.json"
+
+
+def recorded_loads() -> list | None:
+    """The load errors (``[{"where", "message"}]``) this set of sources gave when it was loaded,
+    with its listing, or None when either is not kept: ``list`` then needs no import of a
+    derivation file of one's own (the run's key digests every file, so the same files load the
+    same way)."""
+    import json
+
+    folder = run_folder()
+    if folder is None or not (folder / "listing.json").is_file() or not (folder / LOADS).is_file():
+        return None
+    try:
+        found = json.loads((folder / LOADS).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    ok = isinstance(found, list) and all(isinstance(e, dict) and {"where", "message"} <= set(e) for e in found)
+    return found if ok else None
+
+
+def record_loads(errors) -> None:
+    """Keep the load errors of this set of sources (see :func:`recorded_loads`)."""
+    import json
+
+    from .files import write_atomic
+
+    folder = run_folder()
+    if folder is None:
+        return
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        write_atomic(folder / LOADS, json.dumps([{"where": e.where, "message": e.message} for e in errors]))
+    except OSError:  # a cache that cannot be written only costs time
+        pass
+
+
 def _prune(parent: Path, keep: int, pattern: re.Pattern, exclude: Path) -> None:
     """Delete all but the newest ``keep`` folders of ``parent`` named by ``pattern`` (never
     ``exclude``, the one being made)."""

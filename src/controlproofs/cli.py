@@ -215,10 +215,20 @@ def _load_derivations(args) -> int:
         add_derivations(folder, lecture=not args.no_lecture)
     from .discovery import entry_point_modules
 
-    errors = load_errors() if args.derivations or entry_point_modules() else []
-    for error in errors:
-        _err(f"controlproofs: warning: a derivation file failed to load: {_one_line(error)}")
-    return len(errors)
+    if not (args.derivations or entry_point_modules()):
+        return 0
+    from . import cache
+
+    recorded = cache.recorded_loads() if args.command == "list" else None
+    if recorded is not None:  # the listing of these very files is kept: no file of yours is imported
+        messages = [f"{e['where']}: {e['message']}" for e in recorded]
+    else:
+        errors = load_errors()
+        cache.record_loads(errors)
+        messages = [str(e) for e in errors]
+    for message in messages:
+        _err(f"controlproofs: warning: a derivation file failed to load: {_one_line(message)}")
+    return len(messages)
 
 
 if __name__ == "__main__":  # pragma: no cover
