@@ -333,3 +333,43 @@ def test_a_warm_list_of_ones_own_imports_nothing_and_still_names_the_broken_file
     (folder / "good.py").write_text(GOOD.replace("x' = -k x + d", "x' = d - k x"))
     third = cli("list", "--derivations", str(folder), "--no-lecture", env=env)
     assert third[0] == 2 and "x' = d - k x" in third[1] and marker.exists()  # an edit is seen at once
+
+
+def _built_marking(cid: str, marker: Path, extra: str = "") -> str:
+    return f'''
+import sympy as sp
+from controlproofs import Law, MatchesTrajectory, Parameter, Plant, claim, close_loop, make_claim
+{extra}
+
+@claim("{cid}")
+def build():
+    open({str(marker)!r}, "a").write("x")
+    x, u, d = sp.symbols("x u d", real=True)
+    k = sp.Symbol("k", positive=True)
+    loop = close_loop(Plant((x,), (u + d,), u, d), Law(-k * x, (k,)))
+    return make_claim("{cid}", "x' = -k x + d", loop, parameters=[Parameter(k, 1, 2)],
+                      quantities=[("x_dot", loop.rate(x), "-k*x + d", MatchesTrajectory(x))])
+'''
+
+
+def test_an_edit_of_one_file_derives_only_its_claims_and_those_that_import_it(tmp_path):
+    marks = {name: tmp_path / f"built-{name}" for name in ("a", "b")}
+    folder = tmp_path / "mine"
+    folder.mkdir()
+    (folder / "helper.py").write_text("GAIN = 1\n")
+    (folder / "a.py").write_text(_built_marking("mine/a", marks["a"]))
+    (folder / "b.py").write_text(_built_marking("mine/b", marks["b"], "from .helper import GAIN"))
+    env = {"CONTROLPROOFS_CACHE": str(tmp_path / "cache")}
+    args = ("check", "--derivations", str(folder), "--no-lecture", "--draws", "1")
+    assert cli(*args, env=env)[0] == 0 and all(m.exists() for m in marks.values())
+
+    def rebuilt_after(edit) -> set:
+        for m in marks.values():
+            m.unlink(missing_ok=True)
+        edit()
+        assert cli(*args, env=env)[0] == 0
+        return {name for name, m in marks.items() if m.exists()}
+
+    assert rebuilt_after(lambda: None) == set()  # warm: nothing derived
+    assert rebuilt_after(lambda: (folder / "a.py").write_text((folder / "a.py").read_text() + "\n# edited\n")) == {"a"}
+    assert rebuilt_after(lambda: (folder / "helper.py").write_text("GAIN = 2\n")) == {"b"}

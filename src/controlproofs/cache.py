@@ -8,8 +8,10 @@ its own, so that work with one set never evicts another's:
 - ``<key>/``: the lecture's claims (and installed packages' entry points). The key is a digest
   of every source file of the library and the derivations and of the versions of Python, SymPy,
   NumPy, SciPy and matplotlib. The newest :data:`KEEP_VERSIONS` keys are kept.
-- ``own-<key>/``: the claims of one ``--derivations`` folder, keyed by that key and the folder's
-  files. The newest :data:`KEEP_OWN` are kept.
+- ``own-<key>/``: the claims of one file of a ``--derivations`` folder, keyed by that key, the
+  file, the folder's ``__init__.py`` and the folder's files it imports (followed through their
+  imports): an edit of one file derives only its claims and those of the files that import it
+  again. The newest :data:`KEEP_OWN` are kept.
 - ``<key>/runs/<run>/``: what depends on the whole set loaded (the listing, the notes' data),
   one folder per set of folders and lecture setting. The newest :data:`KEEP_RUNS` are kept.
 
@@ -35,7 +37,7 @@ from . import discovery
 #: How many versions of the library's sources keep their folders (the newest ones).
 KEEP_VERSIONS = 3
 #: How many versions of derivation folders of one's own keep theirs.
-KEEP_OWN = 12
+KEEP_OWN = 64
 #: How many sets of sources (folders given, lecture in or out) keep their run folders.
 KEEP_RUNS = 12
 
@@ -116,7 +118,51 @@ def folder_for(module: str) -> Path | None:
     if base is None:
         return None
     folder = discovery.folder_of(module)
-    return base / source_key() if folder is None else base / f"own-{_folder_key(folder)}"
+    return base / source_key() if folder is None else base / f"own-{_module_key(folder, module.rsplit('.', 1)[-1])}"
+
+
+def _imported_siblings(path: Path, names: set) -> set:
+    """The names of the folder's modules that the file at ``path`` imports (``from . import a``,
+    ``from .a import b``, ``import a``), read from its syntax tree; an unreadable file imports none."""
+    import ast
+
+    try:
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+    except (OSError, SyntaxError, ValueError, UnicodeDecodeError):
+        return set()
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom):
+            head = (node.module or "").split(".")[0]
+            if node.level and not node.module:
+                found |= {a.name for a in node.names}
+            elif head:
+                found.add(head)
+        elif isinstance(node, ast.Import):
+            found |= {a.name.split(".")[0] for a in node.names}
+    return found & names
+
+
+def _module_key(folder: Path, stem: str) -> str:
+    return _module_key_at(folder, stem, discovery.generation())
+
+
+@functools.lru_cache(maxsize=None)
+def _module_key_at(folder: Path, stem: str, _generation: int) -> str:
+    """The key of one module of a derivation folder: the library's sources, the folder, its
+    ``__init__.py``, the module's file and every file of the folder it imports, transitively."""
+    names = {p.stem for p in folder.glob("*.py")}
+    digest = hashlib.sha256(source_key().encode() + b"\0" + str(folder).encode() + b"\0")
+    wanted, seen = [stem, "__init__"], set()
+    while wanted:
+        name = wanted.pop()
+        if name in seen or name not in names:
+            continue
+        seen.add(name)
+        wanted += sorted(_imported_siblings(folder / f"{name}.py", names))
+    for name in sorted(seen):
+        _digest_files(digest, folder / f"{name}.py")
+    return digest.hexdigest()[:20]
 
 
 @functools.lru_cache(maxsize=None)
