@@ -382,11 +382,30 @@ def _decide_proportional(a, b, points, variables, positive, admissible):
     return Decision(Symbolic.UNPROVED, f"SymPy could not show {brief(a)} proportional to {brief(b)}")
 
 
+def _approximately(x) -> complex:
+    """A number's value to about 15 digits; each ``CRootOf`` in it by mpmath's root finder (its
+    interval refinement can take seconds for a complex root of a high degree)."""
+    x = sp.sympify(x)
+    roots = {r: sp.sympify(r.eval_approx(15)) for r in x.atoms(sp.CRootOf)}
+    return complex(sp.N(x.xreplace(roots) if roots else x, 15))
+
+
 def _decide_multiset(a, b, points, positive):
     a_items = list(a) if isinstance(a, sp.Tuple) else [a]
     b_items = list(b) if isinstance(b, sp.Tuple) else [b]
     if len(a_items) != len(b_items):
         return Decision(Symbolic.REFUTED, f"has {len(a_items)} element(s), the derived {brief(b)} has {len(b_items)}")
+    if not any(sp.sympify(x).free_symbols for x in a_items + b_items):
+        # numbers (radicals, CRootOf): values to 30 digits separate two lists at once, where matching
+        # each pair symbolically can take long; lists that agree numerically are still matched below
+        try:
+            va = sorted((_approximately(x) for x in a_items), key=lambda z: (round(z.real, 9), z.imag))
+            vb = sorted((_approximately(y) for y in b_items), key=lambda z: (round(z.real, 9), z.imag))
+        except (TypeError, ValueError, ArithmeticError):
+            va = vb = None
+        if va is not None and max(abs(p - q) for p, q in zip(va, vb)) > 1e-9 * (1 + max(abs(q) for q in vb)):
+            return _refuted(f"differs from {brief(b)}: the values are [{', '.join(map(_show, va))}], not "
+                            f"[{', '.join(map(_show, vb))}]", {})
     rest = list(b_items)
     for x in a_items:
         match = next((y for y in rest if _is_zero(x - y, positive)), None)
