@@ -126,3 +126,31 @@ def test_a_two_degree_of_freedom_pid_passes_the_textbooks_transfer_function(b, c
 def test_set_point_weights_need_a_reference():
     with pytest.raises(cp.InputError, match="give reference="):
         cp.pid(1, 1, 0, b=0)
+
+
+def test_a_derivative_on_the_error_gives_the_textbooks_transfer_function_from_the_reference():
+    """``u = k_p e + k_i z + k_d e'`` with ``e = r - y``: the loop simulated has ``r' = 0`` (a
+    constant reference), and its transfer function from ``r`` has the term ``k_d s`` of ``e'``,
+    as python-control's ``feedback(C G, 1)`` has."""
+    s = sp.Symbol("s")
+    r, z = sp.symbols("r z", real=True)
+    kp, ki, kd = 3, 2, sp.Rational(1, 2)
+    plant = cp.Plant.from_transfer_function(1 / (s**2 + 3 * s + 2))
+    y1 = plant.states[0]
+    law = cp.Law(kp * (r - y1) + ki * z + kd * cp.rate(r - y1), (), ((z, r - y1),), inputs=(r,))
+    loop = cp.close_loop(plant, law)
+    C = kp + ki / s + kd * s
+    G = 1 / (s**2 + 3 * s + 2)
+    textbook = sp.cancel(C * G / (1 + C * G))
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - textbook) == 0
+    on_output = sp.cancel((kp + ki / s) * G / (1 + C * G))  # what differentiating -y alone gives
+    assert sp.cancel(on_output - textbook) != 0
+    check = cp.FrequencyResponse("y", "r")
+    rng = np.random.default_rng(0)
+    assert check.measure(loop, textbook, {"r": 0.0}, rng).error <= 1e-6
+    assert check.measure(loop, on_output, {"r": 0.0}, rng).error > 1e-3
+    control_ = pytest.importorskip("control")
+    theirs = control_.feedback(control_.tf([0.5, 3, 2], [1, 0]) * control_.tf([1], [1, 3, 2]), 1)
+    for w in (0.3, 1.0, 4.0):
+        ours = complex(sp.N(textbook.subs(s, sp.I * w)))
+        assert abs(ours - complex(theirs(1j * w))) < 1e-9

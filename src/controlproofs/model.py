@@ -261,6 +261,7 @@ class ClosedLoop:
     outputs: tuple = ()
     inputs: tuple = ()
     operating: tuple = ()
+    reference_rates: tuple = field(default=(), compare=False)
 
     def __post_init__(self):
         declared = set(self.states) | {self.disturbance} | set(self.parameters) | {y for y, _, _ in self.delays}
@@ -281,7 +282,7 @@ class ClosedLoop:
         new = tuple(rhs if x == state else f for x, f in zip(self.states, self.rhs))
         return ClosedLoop(self.states, new, self.disturbance, self.parameters, self.control,
                           self.plant, self.law, self.solvable, self.steps, self.name, self.delays, self.outputs,
-                          self.inputs, self.operating)
+                          self.inputs, self.operating, self.reference_rates)
 
     def point(self) -> dict:
         """``{symbol: value}`` of the operating point (every state and the disturbance): the
@@ -422,10 +423,14 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
 
     control, integrals = sp.sympify(law.control), [sp.sympify(e) for _, e in law.integrals]
     held = [r for r in constant if control.has(r) or any(e.has(r) for e in integrals)]
+    # a reference's rate stays a signal of its own through the closing (its transfer function from
+    # r has the term s r'), and is 0 in the loop that is simulated (a constant reference)
+    kept = {rate(r): 0 for r in law.inputs if rate(r) in held}
     if held:
         said = ", ".join(f"${r.name[:-4]}' = 0$" for r in held)
         steps.append(Step(f"A reference or a parameter is constant in the loop: {said}."))
-        control, integrals = control.xreplace(constant), [e.xreplace(constant) for e in integrals]
+        parameters_only = {r: v for r, v in constant.items() if r not in kept}
+        control, integrals = control.xreplace(parameters_only), [e.xreplace(parameters_only) for e in integrals]
     control, integrals = _use_outputs(plant, measured, control, integrals, steps)
     solvable = sp.true
     if control.has(plant.input):
@@ -461,6 +466,12 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     control = control.subs({rate(x): f for x, f in zip(states, rhs)})
     outputs = tuple((y, y if y in plant.states else sp.sympify(h).subs(plant.input, control))
                     for y, h in plant.outputs)
+    reference_rates = ()
+    if kept:
+        reference_rates = (tuple((r, rate(r)) for r in law.inputs if rate(r) in kept), tuple(rhs), control, outputs)
+        rhs = [sp.sympify(f).xreplace(kept) for f in rhs]
+        control = sp.sympify(control).xreplace(kept)
+        outputs = tuple((y, sp.sympify(h).xreplace(kept)) for y, h in outputs)
     parameters = tuple(dict.fromkeys(tuple(plant.parameters) + tuple(law.parameters) + tuple(law.inputs)))
     used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control] + [h for _, h in outputs]))
     used |= {h for _, _, h in law.delays}
@@ -469,7 +480,7 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
         sorted(used - set(parameters) - set(states) - delayed_symbols - {plant.disturbance, t}, key=str))
     return ClosedLoop(tuple(states), tuple(rhs), plant.disturbance, parameters, control, plant, law,
                       solvable, tuple(steps), name or f"{plant.name} under the {law.name}", tuple(law.delays),
-                      outputs, tuple(law.inputs))
+                      outputs, tuple(law.inputs), reference_rates=reference_rates)
 
 
 def _use_outputs(plant: Plant, measured: dict, control, integrals: list, steps: list) -> tuple:

@@ -141,12 +141,32 @@ def transfer_function(system, output=None, input=None, s: sp.Symbol | None = Non
     s = s or _laplace(system)
     w = _input(system, input)
     name, _ = _output(system, output)
+    rated = dict(system.reference_rates[0]) if isinstance(system, ClosedLoop) and system.reference_rates else {}
+    if w in rated:  # the law uses r': the channel from r is G_r + s G_r'
+        return _with_reference_rate(system, w, rated[w], output if output is not None else name, s)
     A, B, C, D = linear_parts(system, [w], [output if output is not None else name])
     what = f"the transfer function {w} -> {name} of {system.name} ({A.rows} states)"
     try:
         num, den = run_bounded(_polynomial_transfer_function, A, B, C, D[0, 0], s, seconds=TRANSFER_SECONDS, what=what)
     except LimitError as err:
         raise ModelError(str(err)) from None
+    return TransferFunction(sp.expand(num), sp.expand(den), s)
+
+
+def _with_reference_rate(loop: ClosedLoop, r: sp.Symbol, r_dot: sp.Symbol, output, s: sp.Symbol):
+    """The transfer function from ``r`` of a loop whose law uses ``r'``: ``r'`` is ``s r`` in the
+    Laplace domain, so the channel is ``G_r(s) + s G_r'(s)``, both from the loop with ``r'`` kept."""
+    import dataclasses
+
+    from sympy.physics.control import TransferFunction
+
+    _, rhs, control, outputs = loop.reference_rates
+    kept = dataclasses.replace(loop, rhs=tuple(rhs), control=control, outputs=tuple(outputs),
+                               parameters=tuple(loop.parameters) + (r_dot,), inputs=tuple(loop.inputs) + (r_dot,),
+                               reference_rates=())
+    parts = [transfer_function(kept, output, x, s) for x in (r, r_dot)]
+    total = sp.cancel(parts[0].to_expr() + s * parts[1].to_expr())
+    num, den = sp.fraction(total)
     return TransferFunction(sp.expand(num), sp.expand(den), s)
 
 

@@ -78,14 +78,34 @@ def numeric_response_parts(loop, params, output=None, input=None) -> tuple:
     return A, B, C, D
 
 
-def response(parts, omega: float) -> complex:
-    """``C (j omega I - A)^{-1} B + D``."""
+def _rated(loop, params, output, input):
+    """The parts of the channel from ``r'`` when the law uses the rate of the input ``r`` (its
+    response adds ``j w`` times that channel's), else None."""
+    import dataclasses
+
+    if not getattr(loop, "reference_rates", ()):
+        return None
+    pairs, rhs, control, outputs = loop.reference_rates
+    w = _channels(loop, output, input)[0]
+    r_dot = dict(pairs).get(w)
+    if r_dot is None:
+        return None
+    kept = dataclasses.replace(loop, rhs=tuple(rhs), control=control, outputs=tuple(outputs),
+                               parameters=tuple(loop.parameters) + (r_dot,), inputs=tuple(loop.inputs) + (r_dot,),
+                               reference_rates=())
+    return numeric_response_parts(kept, dict(params, **{r_dot.name: 0.0}), output, r_dot.name)
+
+
+def response(parts, omega: float, rated=None) -> complex:
+    """``C (j omega I - A)^{-1} B + D``, plus ``j omega`` times the channel ``rated`` (from a
+    reference's rate) when given."""
     A, B, C, D = parts
     n = A.shape[0]
     if n == 0:
-        return complex(D[0, 0])
-    M = 1j * omega * np.eye(n) - A
-    return complex((C @ np.linalg.solve(M, B))[0, 0] + D[0, 0])
+        value = complex(D[0, 0])
+    else:
+        value = complex((C @ np.linalg.solve(1j * omega * np.eye(n) - A, B))[0, 0] + D[0, 0])
+    return value + (1j * omega * response(rated, omega) if rated is not None else 0)
 
 
 @dataclass(frozen=True)
@@ -120,13 +140,18 @@ class FrequencyResponse(NumericCheck):
 
     def measure(self, loop, candidate, params, rng):
         parts = numeric_response_parts(loop, params, self.output, self.input)
+        rated = _rated(loop, params, self.output, self.input)
         candidate = sp.sympify(candidate)
         if self.at is not None and sp.sympify(self.at) is sp.oo:
-            got, claimed = complex(parts[3][0, 0]), candidate_value(candidate, params)
+            got = complex(parts[3][0, 0])
+            if rated is not None:  # j w (C (j w I - A)^-1 B' + D') tends to C B' when D' is 0
+                A_, B_, C_, D_ = rated
+                got = complex("inf") if abs(D_[0, 0]) > 1e-12 else got + complex((C_ @ B_)[0, 0]) if A_.size else got
+            claimed = candidate_value(candidate, params)
             return Measurement(_error(claimed, got), f"feedthrough {_shown(got)}, candidate {_shown(claimed)}")
         if self.at is not None:
             omega = float(self.at)
-            got, claimed = response(parts, omega), candidate_value(candidate, params)
+            got, claimed = response(parts, omega, rated), candidate_value(candidate, params)
             return Measurement(_error(claimed, got), f"at w = {omega:g}: {_shown(got)}, candidate {_shown(claimed)}")
         scales = [abs(e) for e in np.linalg.eigvals(parts[0]) if abs(e) > 1e-9] or [1.0]
         low, high = min(scales) / 10, max(scales) * 10
@@ -134,7 +159,7 @@ class FrequencyResponse(NumericCheck):
         named = [x for x in candidate.free_symbols if x.name == self.var.name]
         worst, shown = 0.0, ""
         for omega in omegas:
-            got = response(parts, omega)
+            got = response(parts, omega, rated)
             claimed = candidate_value(candidate.xreplace({x: sp.I * sp.Float(omega, 17) for x in named}), params)
             err = _error(claimed, got)
             if err >= worst:
