@@ -307,3 +307,19 @@ def test_conversions_round_trip_as_python_controls_convert_tests_do(states):
         back = from_ss.to_control({})["y", "u"]
         assert np.allclose(np.sort_complex(back.poles()), np.sort_complex(sys.poles()), rtol=1e-9)
         assert np.allclose(control.dcgain(back), control.dcgain(sys), rtol=1e-9)
+
+
+@pytest.mark.parametrize("kind", ["sympy", "python-control", "plant"])
+def test_the_feedback_of_two_state_space_blocks_is_python_controls(kind):
+    """python-control's ``feedback(ss1, ss2)`` test case, with each block a SymPy StateSpace, a
+    python-control one or a plant."""
+    from sympy.physics.control import StateSpace
+
+    A1, B1, C1, D1 = [[-1, 2], [0, -3]], [[0], [1]], [[1, 0]], [[0]]
+    A2, B2, C2, D2 = [[-4]], [[1]], [[2]], [[1]]
+    make = {"sympy": lambda *m: StateSpace(*map(sp.Matrix, m)), "python-control": control.ss,
+            "plant": cp.Plant.from_state_space}[kind]
+    loop = feedback(make(A1, B1, C1, D1), make(A2, B2, C2, D2))
+    theirs = control.feedback(control.ss(A1, B1, C1, D1), control.ss(A2, B2, C2, D2))
+    same_function(transfer_function(loop, "y", "r"), theirs)
+    assert len(loop.states) == 3

@@ -275,7 +275,7 @@ def feedback(G, H=1, sign: int = -1, output: str = "y", reference="r", name: str
     plant = _block(G, output)
     y = plant.outputs[0][0] if plant.outputs else plant.states[0]
     r = _signal(reference, "reference")
-    if isinstance(H, (int, float, sp.Basic)) and not isinstance(H, bool) and not _has_s(H):
+    if (isinstance(H, (int, float)) and not isinstance(H, bool)) or (isinstance(H, sp.Expr) and not _has_s(H)):
         gain = sp.nsimplify(H, rational=True) if isinstance(H, float) else sp.sympify(H)
         law = Law(r + sign * gain * y, tuple(sorted(gain.free_symbols, key=str)), name=f"feedback by {gain}",
                   inputs=(r,))
