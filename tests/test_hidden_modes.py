@@ -68,3 +68,18 @@ def test_a_coprime_function_names_no_hidden_mode_and_a_symbolic_one_is_left_to_i
     text = next(step.text for step in plant.steps if "common to" in step.text)
     assert "$s = -a$" in text and "as the parameters decide" in text
     assert len(plant.states) == 2
+
+
+@pytest.mark.parametrize("sign", [-1, 1])
+def test_a_sympy_feedback_has_the_states_of_its_blocks_and_no_more(sign):
+    """SymPy's ``Feedback(G1, G2).doit()`` multiplies in a copy of G1's denominator; realised by
+    interconnection, the loop has the two blocks' states, as python-control's ``feedback`` has."""
+    from sympy.physics.control import Feedback
+
+    G1, G2 = TransferFunction(1, s + 1, s), TransferFunction(3, s**2 + 2 * s + 5, s)
+    plant = cp.Plant.from_transfer_function(Feedback(G1, G2, sign))
+    assert len(plant.states) == 3
+    assert not any("common to" in step.text for step in plant.steps)
+    theirs = control.feedback(control.tf([1], [1, 1]), control.tf([3], [1, 2, 5]), sign)
+    assert np.allclose(_eigenvalues(plant), sorted((complex(p) for p in theirs.poles()),
+                                                   key=lambda z: (round(z.real, 9), z.imag)), atol=1e-9)

@@ -103,6 +103,15 @@ def _sympy_function(G):
     if not isinstance(G, siso) and not isinstance(G, getattr(spc, "SISOLinearTimeInvariant", ())):
         return None
     _continuous(G, "transfer function")
+    if isinstance(G, spc.Feedback) and hasattr(G, "sys1") and not isinstance(G, mimo or ()):
+        # by interconnection, N1 D2/(D1 D2 - sign N1 N2): the loop's states are both blocks' and no
+        # more (SymPy's doit() multiplies in a copy of D1, a mode the loop does not have)
+        parts = [_sympy_function(block) for block in (G.sys1, G.sys2)]
+        if all(p is not None for p in parts):
+            (n1, d1, v1), (n2, d2, v2) = parts
+            n2, d2 = sp.sympify(n2).xreplace({v2: v1}), sp.sympify(d2).xreplace({v2: v1})
+            sign = sp.sympify(getattr(G, "sign", -1))
+            return sp.expand(n1 * d2), sp.expand(d1 * d2 - sign * n1 * n2), v1
     tf = G.doit()  # a Series, Parallel, Feedback or PIDController as one TransferFunction
     if not isinstance(tf, spc.TransferFunction):
         tf = spc.TransferFunction.from_rational_expression(sp.cancel(G.to_expr()), G.var)
