@@ -323,3 +323,39 @@ def test_the_feedback_of_two_state_space_blocks_is_python_controls(kind):
     theirs = control.feedback(control.ss(A1, B1, C1, D1), control.ss(A2, B2, C2, D2))
     same_function(transfer_function(loop, "y", "r"), theirs)
     assert len(loop.states) == 3
+
+
+def test_the_symbolic_transfer_function_of_a_six_state_nested_loop_is_quick_and_right():
+    """A servo's position, speed and current loops, each PI, with eleven symbols: the gcd of two
+    polynomials in eleven parameters took past 60 s; coprimality shown at a point takes none."""
+    J, b, K, L, R = sp.symbols("J b K L R", positive=True)
+    th, w, i, z1, z2, z3, u, d, r = sp.symbols("theta w i z1 z2 z3 u d r", real=True)
+    gains = sp.symbols("k_p1 k_i1 k_p2 k_i2 k_p3 k_i3", real=True)
+    kp1, ki1, kp2, ki2, kp3, ki3 = gains
+    plant = cp.Plant((th, w, i), (w, (K * i - b * w + d) / J, (u - R * i - K * w) / L), u, d, (J, b, K, L, R),
+                     name="servo")
+    w_ref = kp3 * (r - th) + ki3 * z3
+    i_ref = kp2 * (w_ref - w) + ki2 * z2
+    law = Law(kp1 * (i_ref - i) + ki1 * z1, gains, ((z1, i_ref - i), (z2, w_ref - w), (z3, r - th)), inputs=(r,))
+    loop = close_loop(plant, law)
+    G = transfer_function(loop, "theta", "r")
+    assert sp.degree(G.den, s) == 6
+    values = {"J": 1, "b": 0.5, "K": 2, "L": 0.1, "R": 1, "k_p1": 3, "k_i1": 2, "k_p2": 5, "k_i2": 1, "k_p3": 2,
+              "k_i3": 1 / 3, "r": 0.0}
+    sys = loop.to_control(values)
+    at = {x: sp.nsimplify(values[x.name]) for x in G.num.free_symbols | G.den.free_symbols if x.name in values}
+    from sympy.physics.control import TransferFunction
+
+    numeric = TransferFunction(G.num.xreplace(at), G.den.xreplace(at), G.var)
+    same_function(numeric, sys[sys.output_labels.index("theta"), sys.input_labels.index("r")])
+
+
+def test_a_common_factor_in_s_is_still_cancelled_from_a_transfer_function():
+    from sympy.physics.control import TransferFunction
+
+    a, k = sp.symbols("a k", positive=True)
+    plant = cp.Plant.from_transfer_function(TransferFunction(s + a, (s + a) * (s + k), s))
+    assert len(plant.states) == 2  # the mode at -a is kept in the plant
+    assert sp.cancel(transfer_function(plant).to_expr() - 1 / (s + k)) == 0
+    G = transfer_function(plant)
+    assert sp.degree(G.den, G.var) == 1  # and cancelled from its transfer function

@@ -77,6 +77,32 @@ def characteristic_polynomial(A: sp.Matrix, var: sp.Symbol) -> tuple:
     return sp.expand(num), den
 
 
+def _coprime_somewhere(num: sp.Poly, den: sp.Poly, var: sp.Symbol, tries: int = 2) -> bool:
+    """Whether ``num`` and ``den`` are shown coprime in ``var`` at a random integer point of their
+    parameters: a common factor of degree ``m`` in ``var`` stays a common factor of degree ``m`` at
+    every point where the leading coefficients do not vanish, so a gcd of degree 0 there proves
+    there is none. It replaces the multivariate gcd (seconds to minutes with ten parameters) by a
+    univariate one over the rationals; when no point shows it, the caller computes the gcd."""
+    import random
+
+    params = sorted((num.free_symbols | den.free_symbols) - {var}, key=str)
+    if not params:
+        return False
+    chooser = random.Random(len(params))  # reproducible: the same points every run
+    num_e, den_e = num.as_expr(), den.as_expr()
+    for _ in range(tries):
+        point = {p: sp.Integer(chooser.randint(2, 97)) for p in params}
+        try:
+            pn, pd = sp.Poly(num_e.xreplace(point), var, domain="QQ"), sp.Poly(den_e.xreplace(point), var, domain="QQ")
+        except (sp.PolynomialError, sp.CoercionFailed, ZeroDivisionError):
+            continue
+        if pn.degree() != num.degree() or pd.degree() != den.degree() or pn.is_zero:
+            continue  # a leading coefficient vanishes there: that point proves nothing
+        if pn.gcd(pd).degree() == 0:
+            return True
+    return False
+
+
 def transfer_function(A: sp.Matrix, B: sp.Matrix, C: sp.Matrix, D, var: sp.Symbol) -> tuple:
     """``(num, den)`` of ``C (var I - A)^-1 B + D`` for one input and one output, cancelled:
     polynomials in ``var`` with no common factor.
@@ -100,8 +126,9 @@ def transfer_function(A: sp.Matrix, B: sp.Matrix, C: sp.Matrix, D, var: sp.Symbo
     P, Q = open_.charpoly(), closed.charpoly()  # det(sI - A), det(sI - A + BC)
     num = sp.Poly([Q[k] - P[k] + d * P[k] for k in range(n + 1)], var, domain=domain)
     den = sp.Poly(list(P), var, domain=domain)
-    common = num.gcd(den)
-    num, den = num.exquo(common), den.exquo(common)
+    if not _coprime_somewhere(num, den, var):  # a common factor in s may exist: find it
+        common = num.gcd(den)
+        num, den = num.exquo(common), den.exquo(common)
     (n_expr, n_den), (d_expr, d_den) = _expression(num.all_coeffs(), domain, var), _expression(den.all_coeffs(),
                                                                                                domain, var)
     factor = sp.cancel(d_den / n_den)  # num/den = (n_expr/n_den)/(d_expr/d_den)
