@@ -24,7 +24,7 @@ s = sp.Symbol("s")
 def linearize(loop: ClosedLoop) -> sp.Matrix:
     """The Jacobian of the closed loop at its operating point (the origin with ``d = 0`` unless
     :func:`~controlproofs.operating_point` gave one)."""
-    from .steady import unclip
+    from .saturation import unclip
 
     rhs = sp.Matrix([unclip(f, loop.branches()) for f in loop.rhs]) if loop.operating else sp.Matrix(loop.rhs)
     J = rhs.jacobian(loop.states).xreplace(loop.point())

@@ -45,7 +45,7 @@ def _symbol(loop: ClosedLoop, key) -> sp.Symbol:
 
 
 def _solve(equations, unknowns, what):
-    from .steady import equilibrium_cases
+    from .saturation import equilibrium_cases
 
     return equilibrium_cases(equations, unknowns, what)
 
@@ -126,7 +126,7 @@ def _active_branches(rhs, given, active) -> dict:
     """Each saturation of the loop's ``rhs`` with its argument that is active in the case chosen
     (``active`` is keyed by the saturations with the given values put in): a linearisation is of
     that branch."""
-    from .steady import _clips
+    from .saturation import _clips
 
     out = {}
     for clip in _clips(rhs):
