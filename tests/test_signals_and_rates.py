@@ -154,3 +154,18 @@ def test_a_derivative_on_the_error_gives_the_textbooks_transfer_function_from_th
     for w in (0.3, 1.0, 4.0):
         ours = complex(sp.N(textbook.subs(s, sp.I * w)))
         assert abs(ours - complex(theirs(1j * w))) < 1e-9
+
+
+@pytest.mark.parametrize("c", [1, 0])
+def test_an_unfiltered_pid_on_the_error_has_the_textbooks_transfer_function(c):
+    s = sp.Symbol("s")
+    G = 1 / (s**2 + 3 * s + 2)
+    kp, ki, kd = 3, 2, sp.Rational(1, 2)
+    loop = cp.close_loop(cp.Plant.from_transfer_function(G), cp.pid(kp, ki, kd, reference="r", c=c))
+    C_r, C_y = kp + ki / s + c * kd * s, kp + ki / s + kd * s
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - G * C_r / (1 + G * C_y)) == 0
+    assert cp.FrequencyResponse("y", "r").measure(loop, sp.cancel(G * C_r / (1 + G * C_y)), {"r": 0.0},
+                                                  np.random.default_rng(0)).error <= 1e-6
+    other = kp + ki / s + (1 - c) * kd * s
+    assert cp.FrequencyResponse("y", "r").measure(loop, sp.cancel(G * other / (1 + G * C_y)), {"r": 0.0},
+                                                  np.random.default_rng(0)).error > 1e-3

@@ -154,8 +154,9 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
     """The PID law ``u = k_p e_p + k_i z + D(e_d)`` with ``e = r - y`` (``-y`` without a
     reference), ``z' = e``, and the derivative term filtered, ``D(s) = k_d s/(1 + s/N)`` as the
     filter state ``w' = N (e_d - w)`` and the term ``k_d N (e_d - w)``; without ``N`` it is
-    ``k_d e_d'``, which for a constant reference is ``-k_d y'`` (an algebraic loop where ``y'``
-    depends on ``u``). The set-point weights of the two-degree-of-freedom PID (Astrom and
+    ``k_d e_d'``: ``-k_d y'`` in the simulated loop (a constant reference; an algebraic loop where
+    ``y'`` depends on ``u``), and ``k_d (c s r - s y)`` in the transfer function from ``r``, as the
+    textbook's ``C(s) = k_p + k_i/s + k_d s`` on the error has it (``c = 0``: on the output only). The set-point weights of the two-degree-of-freedom PID (Astrom and
     Murray, *Feedback Systems*, sec. 11.5) give ``e_p = b r - y`` and ``e_d = c r - y``; ``b = c =
     1`` (the default) acts on the error throughout.
 
@@ -183,9 +184,10 @@ def pid(k_p=0, k_i=0, k_d=0, N=None, output="y", reference=None, integral: str =
         integrals.append((z, e))
     if kd != 0:
         if N is None:
-            control += -kd * rate(y)
-            steps.append(Step(f"The derivative of the error: ${r}' = 0$ for a constant reference, so $e' = -{y}'$."
-                              if r is not None else f"The derivative of the error $e = -{y}$ is $-{y}'$."))
+            control += kd * rate(e_d)  # r' is 0 in the simulated loop, s r in the transfer function from r
+            steps.append(Step(f"The derivative acts on {maths(e_d)}: its rate is {maths(rate(e_d))}, with "
+                              f"${r}' = 0$ for a constant reference (and $s {r}$ in a transfer function from {maths(r)})."
+                              if r is not None and e_d != -y else f"The derivative of $e = -{y}$ is $-{y}'$."))
         else:
             N = _gain(N, "N")
             control += kd * N * (e_d - w)
