@@ -116,3 +116,20 @@ def test_a_runaway_decision_is_unproved_not_a_hang():
     decision = decide(heavy, sp.Integer(0), Comparison.EXPRESSION, [], seconds=0.5)
     assert decision.status is Symbolic.UNPROVED and "could not decide within 0.5 s" in decision.reason
     assert time.monotonic() - start < 0.5 + GRACE_SECONDS + 3.0
+
+
+def test_a_step_inside_the_standard_library_is_named_by_the_sympy_call_around_it():
+    """Where the alarm strikes inside ``random.shuffle`` that SymPy's ``simplify`` called, the
+    step is ``simplify``, called by the user's function: never the standard library's frame."""
+    import random
+
+    from controlproofs.limits import step_of_dump
+
+    dump = ("Current thread 0x1 (most recent call first):\n"
+            f'  File "{random.__file__}", line 376 in shuffle\n'
+            '  File "/x/site-packages/sympy/simplify/simplify.py", line 9 in simplify\n'
+            '  File "/u/good.py", line 21 in slow\n')
+    assert step_of_dump(dump) == "sympy's simplify, called by slow (good.py:21)"
+    mine = "Current thread 0x1 (most recent call first):\n" + dump.split("\n", 1)[1].split("\n", 2)[0] + "\n" + \
+        '  File "/u/good.py", line 5 in spin\n'
+    assert step_of_dump(mine) == "spin (good.py:5)"  # the user's own call into it: the user's line

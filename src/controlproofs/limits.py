@@ -84,6 +84,8 @@ def _describe(frames) -> str:
     for module, name, filename, line in frames:
         if module.startswith(("importlib", "_frozen_importlib")) or filename.startswith("<frozen"):
             continue  # an import under way (SymPy imports lazily): not the step
+        if inner is None and _standard_library(module, filename):
+            continue  # the standard library called by SymPy (random.shuffle in simplify): look further out
         in_sympy = module.startswith(("sympy", "mpmath")) or re.search(r"[/\\](sympy|mpmath)[/\\]", filename)
         if not in_sympy:
             here = f"{name} ({os.path.basename(filename)}:{line})"
@@ -91,6 +93,17 @@ def _describe(frames) -> str:
         if _public(name):
             inner = name  # the outermost public SymPy function (not a decorator's wrapper)
     return inner or ""
+
+
+def _standard_library(module: str, filename: str) -> bool:
+    """Whether a frame is Python's own library (not site-packages, not the user's code)."""
+    import sysconfig
+
+    top = module.split(".")[0]
+    if top and top in getattr(sys, "stdlib_module_names", ()):
+        return True
+    stdlib = sysconfig.get_paths().get("stdlib", "")
+    return bool(stdlib) and filename.startswith(stdlib) and "site-packages" not in filename
 
 
 def step_of(frame) -> str:
