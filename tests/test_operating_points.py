@@ -120,7 +120,7 @@ def test_a_final_value_on_a_saturated_run_waits_for_the_simulation_to_settle():
 
 
 def test_a_piece_is_taken_only_where_the_region_selects_it():
-    from controlproofs.symbolic import resolve_pieces
+    from controlproofs.pieces import resolve_pieces
 
     a, b = sp.symbols("a b", real=True)
     pieces = sp.Piecewise((1, a > 0), (2, b > 0), (3, True))

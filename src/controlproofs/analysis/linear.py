@@ -51,7 +51,8 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
 
     Examples
     --------
-    >>> from controlproofs.model import Plant, Law, close_loop
+    >>> from controlproofs.model import Plant, Law
+    >>> from controlproofs.closing import close_loop
     >>> v, d, u, k_p = sp.symbols("v d u k_p", real=True)
     >>> derive_characteristic_polynomial(close_loop(Plant((v,), (u + d,), u, d), Law(-k_p*v, (k_p,))))["char_poly"]
     k_p + s

@@ -16,7 +16,8 @@ python-control is optional (``pip install 'controlproofs[control]'``); only :fun
 and reading its systems need it.
 """
 
-from ..model import ClosedLoop, Plant, close_loop  # noqa: F401  (handed out with their methods)
+from ..closing import close_loop  # noqa: F401
+from ..model import ClosedLoop, Plant  # noqa: F401  (handed out with their methods)
 from .blocks import compensator, feedback, parallel, pid, series
 from .export import dc_gain, inputs_of, linear_parts, outputs_of, state_space, to_control, transfer_function
 from .systems import plant_from_state_space, plant_from_transfer_function

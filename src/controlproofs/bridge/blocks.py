@@ -19,7 +19,8 @@ from typing import Sequence
 import sympy as sp
 
 from ..errors import InputError
-from ..model import ClosedLoop, Law, Plant, Step, close_loop, rate
+from ..closing import close_loop
+from ..model import ClosedLoop, Law, Plant, Step, rate
 from ..prose import maths
 from .systems import _plant, is_python_control, plant_from_state_space, plant_from_transfer_function, read_transfer_function, \
     realise

@@ -351,7 +351,8 @@ def simulate(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, flo
 
     Examples
     --------
-    >>> from controlproofs.model import Plant, Law, close_loop
+    >>> from controlproofs.model import Plant, Law
+    >>> from controlproofs.closing import close_loop
     >>> v, d, u, k_p = sp.symbols("v d u k_p", real=True)
     >>> loop = close_loop(Plant((v,), (u + d,), u, d), Law(-k_p*v, (k_p,)))
     >>> traj = simulate(loop, {"k_p": 2.0}, {"v": 1.0}, t_end=1.0, samples=3)
