@@ -137,15 +137,12 @@ def equal_constants(a, b) -> bool:
     if not (a.has(*_INVERSE) or b.has(*_INVERSE)):
         return False
     try:
-        if sp.simplify((a - b).rewrite(sp.log)) == 0:
-            return True
-        if a.free_symbols or b.free_symbols:
-            return False
-        gap = abs(complex(sp.N(a - b, 50)))
-        if gap > 1e-30:
-            return False
-        tangents = sp.simplify(sp.expand_trig(sp.tan(a)) - sp.expand_trig(sp.tan(b)))
-        return tangents == 0
+        if not (a.free_symbols or b.free_symbols):  # numbers: 50 digits and the tangents, before logarithms
+            if abs(complex(sp.N(a - b, 50))) > 1e-30:
+                return False
+            if sp.simplify(sp.expand_trig(sp.tan(a)) - sp.expand_trig(sp.tan(b))) == 0:
+                return True
+        return sp.simplify((a - b).rewrite(sp.log)) == 0
     except (TypeError, ValueError, NotImplementedError, AttributeError, ZeroDivisionError):
         return False
 
