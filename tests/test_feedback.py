@@ -366,7 +366,7 @@ def test_a_huge_periodic_argument_gets_an_answer():
 @pytest.mark.parametrize("a,b", [
     ("a*(2+I) = b", "a = b*(2-I)/5"), ("(1+I)*(x+y) = 0", "y = -x"), ("|x| = |y|", "x = y | x = -y"),
     ("atan(1/2)", "pi/2 - atan(2)"), ("asinh(x)", "log(x + sqrt(x^2 + 1))"), ("oo", "oo"),
-    ("x = 1 | x = 2", "(x - 1)*(x - 2) = 0"), ("acot(3)", "atan(1/3)"),
+    ("x = 1 | x = 2", "(x - 1)*(x - 2) = 0"), ("acot(3)", "atan(1/3)"), ("atan(1) + atan(2)", "pi - atan(3)"),
 ])
 def test_equations_and_identities_a_checker_decides(a, b):
     assert assert_equivalent(a, b) is True
@@ -374,6 +374,7 @@ def test_equations_and_identities_a_checker_decides(a, b):
 
 @pytest.mark.parametrize("a,b", [
     ("|x| = |y|", "x = y"), ("atan(1/2)", "pi/2 - atan(3)"), ("(1+I)*(x+y) = 0", "y = x"), ("oo", "-oo"),
+    ("atan(2)", "atan(2) + pi"),
 ])
 def test_their_false_twins_are_refused(a, b):
     with pytest.raises(ClaimFailure):
