@@ -11,7 +11,6 @@ from typing import Mapping
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
@@ -26,6 +25,8 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
     With ``stop_above``, the run stops in the interval where a state passes it in magnitude
     and raises :class:`~controlproofs.simulation.DivergenceError` with the rows before.
     """
+    from scipy.integrate import solve_ivp  # SciPy's integrators load where a run integrates
+
     if len(loop.delays) != 1:
         raise ModelError(f"{loop.name}: the method of steps here takes exactly one delay, not {len(loop.delays)}")
     (y, x_of, lag), = loop.delays

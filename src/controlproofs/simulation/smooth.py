@@ -21,7 +21,6 @@ from typing import Callable, Mapping
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, rate, t
@@ -282,6 +281,8 @@ def _integrate(f, names, y0, t_end, t_eval, method, rtol, atol, events, max_step
         method = "LSODA"
     if method == "LSODA" and events is None and not dense and t_eval is not None:
         return _integrate_odeint(f, names, y0, t_eval, rtol, atol, max_step)
+    from scipy.integrate import solve_ivp  # SciPy's integrators load where a run integrates
+
     try:
         sol = solve_ivp(f, (0.0, t_end), y0, method=method, t_eval=t_eval, rtol=rtol, atol=atol,
                         events=events, max_step=max_step, dense_output=dense)

@@ -37,7 +37,6 @@ from typing import Mapping
 
 import numpy as np
 import sympy as sp
-from scipy.integrate import solve_ivp
 
 from ..errors import ModelError, SimulationError
 from ..model import ClosedLoop, t
@@ -208,6 +207,8 @@ def simulate_switching(loop: ClosedLoop, params: Mapping[str, float], x0: Mappin
     >>> traj.method
     'exact arcs and events'
     """
+    from scipy.integrate import solve_ivp  # SciPy's integrators load where a run integrates
+
     if not (t_end > 0 and np.isfinite(t_end)):
         raise ModelError(f"t_end must be a positive number, not {t_end}")
     symbols = {p.name: p for p in loop.parameters} | {x.name: x for x in loop.states} | {"t": t}
