@@ -4,9 +4,10 @@ Usage: python benchmarks/bench_check.py [--runs 5] [--jobs N] [ID ...]
 
 Prints the machine's speed (a fixed pure-Python loop, to compare runs made on different days),
 then each run's wall time and the median: with the derivation cache warm (the usual case: it is
-filled by the first run after a change of the sources) and cold (an empty cache folder each run,
-so every claim is derived), and the warm median with one worker (the ratio is the speed-up of the
-parallel check). Timings are measured here, never asserted in tests.
+filled by the first run after a change of the sources, and the verdicts of the identical check
+before are reused), cold (an empty cache folder each run, so every claim is derived and checked),
+warm with ``--fresh`` (derivations read, every check run), and that with one worker (the ratio is
+the speed-up of the parallel check). Timings are measured here, never asserted in tests.
 """
 
 from __future__ import annotations
@@ -28,8 +29,8 @@ def machine_speed() -> float:
     return time.perf_counter() - start
 
 
-def time_check(ids, jobs, runs, cold: bool) -> tuple:
-    cmd = [sys.executable, "-m", "controlproofs.cli", "check", *ids]
+def time_check(ids, jobs, runs, cold: bool, extra=()) -> tuple:
+    cmd = [sys.executable, "-m", "controlproofs.cli", "check", *ids, *extra]
     if jobs:
         cmd += ["--jobs", str(jobs)]
     times = []
@@ -60,9 +61,12 @@ def main() -> None:
     print("warm cache:  " + "  ".join(f"{t:.2f}s" for t in warm) + f"   median {statistics.median(warm):.2f}s")
     cold, _ = time_check(args.ids, args.jobs, args.runs, cold=True)
     print("cold cache:  " + "  ".join(f"{t:.2f}s" for t in cold) + f"   median {statistics.median(cold):.2f}s")
-    serial, _ = time_check(args.ids, 1, args.runs, cold=False)
-    print(f"--jobs 1 (warm): median {statistics.median(serial):.2f}s; speed-up "
-          f"{statistics.median(serial) / statistics.median(warm):.2f}x")
+    fresh, _ = time_check(args.ids, args.jobs, args.runs, cold=False, extra=["--fresh"])
+    print("warm, --fresh (every check run again):  " + "  ".join(f"{t:.2f}s" for t in fresh) +
+          f"   median {statistics.median(fresh):.2f}s")
+    serial, _ = time_check(args.ids, 1, args.runs, cold=False, extra=["--fresh"])
+    print(f"--jobs 1 (warm, --fresh): median {statistics.median(serial):.2f}s; speed-up "
+          f"{statistics.median(serial) / statistics.median(fresh):.2f}x")
 
 
 if __name__ == "__main__":

@@ -6,8 +6,10 @@ Writes a pack of ``--claims`` claims (one file each: a first-order plant under P
 rest state, a PI loop with its Hurwitz condition, alternately) to a temporary folder, with a cache
 folder of its own, and prints, each a median wall time in seconds:
 
-- ``lecture check``: ``controlproofs check`` of the 44 lecture claims, warm;
-- ``pack check``: ``check --derivations PACK --no-lecture``, warm, and its ratio to the lecture's;
+- ``lecture check``: ``controlproofs check`` of the 44 lecture claims, warm (the verdicts of the
+  identical check before reused), and with ``--fresh`` (every check run again);
+- ``pack check``: ``check --derivations PACK --no-lecture``, warm, and its ratio to the lecture's,
+  both ways;
 - ``pack list``: ``list --derivations PACK --no-lecture``, warm;
 - ``edit one file``: ``check`` of the pack after one file's statement is changed (only its claims
   are derived again; the other files' are read from the cache).
@@ -98,7 +100,9 @@ def main() -> None:
         subprocess.run(cli + ["check"], capture_output=True, env=env)  # fills the caches
         subprocess.run(cli + ["check", *own], capture_output=True, env=env)
         lecture = median_time(cli + ["check"], env, args.runs)
+        lecture_fresh = median_time(cli + ["check", "--fresh"], env, args.runs)
         checked = median_time(cli + ["check", *own], env, args.runs)
+        checked_fresh = median_time(cli + ["check", "--fresh", *own], env, args.runs)
         listed = median_time(cli + ["list", *own], env, args.runs)
         edits = []
         for n in range(args.runs):
@@ -106,8 +110,9 @@ def main() -> None:
             (pack / "plant0.py").write_text(text.replace("The loop is", f"The loop ({n}) is", 1).replace(
                 f"The loop ({n - 1}) is", f"The loop ({n}) is"))
             edits.append(median_time(cli + ["check", *own], env, 1))
-        print(f"lecture check (44 claims, warm): {lecture:.2f} s")
-        print(f"pack check ({args.claims} claims, warm): {checked:.2f} s, {checked / lecture:.2f} of the lecture's")
+        print(f"lecture check (44 claims, warm): {lecture:.2f} s; --fresh {lecture_fresh:.2f} s")
+        print(f"pack check ({args.claims} claims, warm): {checked:.2f} s, {checked / lecture:.2f} of the lecture's; "
+              f"--fresh {checked_fresh:.2f} s, {checked_fresh / lecture_fresh:.2f} of the lecture's --fresh")
         print(f"pack list (warm): {listed:.2f} s")
         print(f"pack check after editing one file: {statistics.median(edits):.2f} s")
 

@@ -28,6 +28,14 @@ def close_figures():
 
 
 @pytest.fixture(autouse=True)
+def fresh_checks(monkeypatch):
+    """Every ``check`` of a test runs its checks (a test patches code that no source digest sees,
+    so a verdict kept from another run could be another code's); the reuse itself is tested with
+    this taken away."""
+    monkeypatch.setenv("CONTROLPROOFS_REUSE", "off")
+
+
+@pytest.fixture(autouse=True)
 def instructor_feedback(monkeypatch):
     """The library's own tests read failure messages as an instructor does (``feedback="answer"``:
     the expected value and both checks' evidence); what a student sees by default is tested with

@@ -45,7 +45,7 @@ def test_derive_formats(capsys, fmt, needle):
 def test_check_json_schema(capsys):
     code, out, _ = run(capsys, "check", "first-order/p", "--json", "--draws", "2", "--seed", "3")
     report = json.loads(out)
-    assert code == 0 and report["summary"] == {"passed": 3, "symbolic_only": 0, "failed": 0, "answers": {"right": 0, "wrong": 0, "unproved": 0}}
+    assert code == 0 and report["summary"] == {"passed": 3, "symbolic_only": 0, "failed": 0, "answers": {"right": 0, "wrong": 0, "unproved": 0}, "reused": 0}
     claim = report["claims"][0]
     assert set(claim) >= {"id", "statement", "quantities", "symbolic", "numeric", "answers", "passed"}
     assert set(claim["numeric"]) == {"status", "max_error", "tolerance", "draws", "seed", "summary"}

@@ -15,8 +15,12 @@ its own, so that work with one set never evicts another's:
 - ``<key>/runs/<run>/``: what depends on the whole set loaded (the listing, the notes' data),
   one folder per set of folders and lecture setting. The newest :data:`KEEP_RUNS` are kept.
 
-Only derivations (and what follows from them alone, such as symbolic decisions) are cached:
-numeric checks always run. The folder can be deleted at any time.
+Derivations are cached, with what follows from them alone (symbolic decisions), and the verdict
+of a ``check`` that passed (:func:`kept_verdict`): it follows from the claim's sources, the
+library's, the versions above and the check's arguments (seed, draws, fixed parameters, answers),
+all of them in its key, so the same check of the same sources gives it again. A verdict that did
+not pass, or that SymPy or a limit left undecided, is never kept: it is checked anew each time.
+``check --fresh`` runs every check again. The folder can be deleted at any time.
 """
 
 from __future__ import annotations
@@ -40,6 +44,8 @@ KEEP_VERSIONS = 3
 KEEP_OWN = 64
 #: How many sets of sources (folders given, lecture in or out) keep their run folders.
 KEEP_RUNS = 12
+#: How many sets of ``check`` arguments keep their verdict, for each claim.
+KEEP_VERDICTS = 8
 
 _KEY = re.compile(r"[0-9a-f]{20}")
 
@@ -316,6 +322,62 @@ def remember(cid: str, module: str, key: tuple, compute: Callable):
     if path is not None:
         write(path, memo)
     return value
+
+
+def _verdicts_path(cid: str, module: str) -> Path | None:
+    path = claim_path(cid, module)
+    return None if path is None else path.with_suffix(".verdicts.pickle")
+
+
+def kept_verdict(cid: str, module: str, key: tuple) -> dict | None:
+    """The verdict of an earlier check of ``cid`` with the arguments ``key`` (see
+    :func:`keep_verdict`), or None."""
+    kept = read(_verdicts_path(cid, module))
+    found = kept.get(key) if isinstance(kept, dict) else None
+    return found if isinstance(found, dict) else None
+
+
+def keep_verdict(cid: str, module: str, key: tuple, verdict: dict) -> None:
+    """Keep the verdict (a ``check --json`` entry) of checking ``cid`` with the arguments ``key``.
+    One file per claim, so that parallel workers never write the same file; the newest
+    :data:`KEEP_VERDICTS` argument sets of a claim are kept."""
+    path = _verdicts_path(cid, module)
+    if path is None:
+        return
+    kept = read(path)
+    kept = kept if isinstance(kept, dict) else {}
+    kept.pop(key, None)
+    kept[key] = verdict
+    while len(kept) > KEEP_VERDICTS:
+        kept.pop(next(iter(kept)))
+    write(path, kept)
+
+
+CLEAN_LOAD = "loaded-cleanly"
+
+
+def loaded_before(module: str) -> bool:
+    """Whether ``module`` (of a derivation folder of one's own) loaded cleanly, in the bounded
+    child and here, with the same sources (its key digests them and the files it imports)."""
+    folder = folder_for(module)
+    return folder is not None and (folder / CLEAN_LOAD).is_file()
+
+
+def record_loaded(module: str) -> None:
+    """Remember that ``module`` loaded cleanly (see :func:`loaded_before`)."""
+    folder = folder_for(module)
+    if folder is None:
+        return
+    try:
+        if not folder.exists():
+            folder.mkdir(parents=True, exist_ok=True)
+            _made(folder)
+        (folder / CLEAN_LOAD).write_text("")
+    except OSError:
+        pass
+
+
+discovery.remember_loads(loaded_before, record_loaded)
 
 
 def _durations_path(module: str) -> Path | None:

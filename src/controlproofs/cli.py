@@ -77,6 +77,8 @@ def _parser() -> argparse.ArgumentParser:
                     "point against what the answer predicts")
     ch.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     ch.add_argument("--json", action="store_true", help="print JSON")
+    ch.add_argument("--fresh", action="store_true", help="check every claim again, even one whose identical check "
+                    "of the same sources passed before (whose verdict is otherwise given again)")
     _executor_options(ch)
 
     si = sub.add_parser("simulate", parents=[common], help="simulate a claim's closed loop; CSV on stdout")

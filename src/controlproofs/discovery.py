@@ -243,24 +243,43 @@ def _attempt(run, own_file: str | None):
     return None
 
 
+#: ``(loaded_before(module) -> bool, record_loaded(module))``: what remembers the modules of one's
+#: own that loaded cleanly, by a digest of their sources (set by :mod:`controlproofs.cache`, which
+#: sits above this module). A module that loaded in the bounded child before, unchanged, is
+#: imported here without that probe again.
+_MEMORY: list = []
+
+
+def remember_loads(loaded_before, record_loaded) -> None:
+    """Set what remembers clean loads (see :data:`_MEMORY`)."""
+    _MEMORY[:] = [(loaded_before, record_loaded)]
+
+
 def _load_safely(module: str, own_file: str | None, run) -> LoadError | None:
-    """Load a module of one's own: probed in a bounded child, then (if it loaded there) here."""
+    """Load a module of one's own: probed in a bounded child, then (if it loaded there) here. The
+    probe is skipped for a module whose same sources loaded cleanly before."""
     from .limits import LimitError, run_bounded, time_limit
 
     shown = own_file or module
-    try:
-        failure = run_bounded(_attempt, run, own_file, seconds=IMPORT_SECONDS, what=f"loading {shown}",
-                              in_process_fallback=False)
-    except LimitError as err:
-        return LoadError(module, shown, str(err))
-    if failure is not None:
-        return LoadError(module, *failure)
+    known = bool(_MEMORY) and _MEMORY[0][0](module)
+    if not known:
+        try:
+            failure = run_bounded(_attempt, run, own_file, seconds=IMPORT_SECONDS, what=f"loading {shown}",
+                                  in_process_fallback=False)
+        except LimitError as err:
+            return LoadError(module, shown, str(err))
+        if failure is not None:
+            return LoadError(module, *failure)
     try:
         with time_limit(IMPORT_SECONDS, f"loading {shown}"):
             failure = _attempt(run, own_file)
     except LimitError as err:
         return LoadError(module, shown, str(err))
-    return LoadError(module, *failure) if failure is not None else None
+    if failure is not None:
+        return LoadError(module, *failure)
+    if not known and _MEMORY:
+        _MEMORY[0][1](module)
+    return None
 
 
 def _import(module: str) -> None:

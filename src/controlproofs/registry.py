@@ -229,6 +229,18 @@ def duration(cid: str) -> float:
     return cache.duration(cid, module_of(cid)) if cid in _BUILDERS else 0.1
 
 
+def kept_verdict(cid: str, key: tuple) -> dict | None:
+    """The verdict an earlier check of ``cid`` with arguments ``key`` gave; see
+    :func:`controlproofs.cache.kept_verdict`."""
+    return cache.kept_verdict(cid, module_of(cid), key) if cid in _BUILDERS else None
+
+
+def keep_verdict(cid: str, key: tuple, verdict: dict) -> None:
+    """Keep the verdict of checking ``cid`` with arguments ``key``."""
+    if cid in _BUILDERS:
+        cache.keep_verdict(cid, module_of(cid), key, verdict)
+
+
 def remember(cid: str, key: tuple, compute: Callable):
     """``compute()``, kept in the derivation cache of claim ``cid`` under ``key``; see
     :func:`controlproofs.cache.remember`."""

@@ -78,6 +78,10 @@ def render_check_summary(s: dict) -> str:
     if given:
         parts = [f"{answers[g]} {g}" for g in ("right", "wrong", "unproved") if answers.get(g)]
         line += f"; {given} answer{'s' if given > 1 else ''}: {', '.join(parts)}"
+    reused = s.get("reused", 0)
+    if reused:
+        line += (f" ({reused} verdict{'s' if reused > 1 else ''} reused from an identical check of the same "
+                 "sources; --fresh checks again)")
     return line + "\n"
 
 

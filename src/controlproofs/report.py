@@ -126,11 +126,35 @@ def answer_dict(a) -> dict:
             "readings": list(a.readings)}
 
 
+def _reuse_verdicts() -> bool:
+    """Whether ``check`` gives the kept verdict of an identical earlier check (see
+    :func:`controlproofs.cache.kept_verdict`): unless ``CONTROLPROOFS_REUSE=off`` (the test suite
+    sets it, since it patches code that no source digest sees)."""
+    import os
+
+    return os.environ.get("CONTROLPROOFS_REUSE", "").lower() not in ("off", "0", "no", "false")
+
+
+def _job_key(job) -> tuple:
+    """What a check's verdict depends on besides the sources: its arguments, as plain text."""
+    _, seed, draws, fixed, answers, tolerance = job
+    return ("check", seed, draws, repr(sorted(fixed.items())), repr(sorted(answers.items())),
+            repr(sorted(tolerance.items())))
+
+
+def _reusable(entry: dict) -> bool:
+    """A verdict that passed, every answer right: the same check gives it again. A failure, a
+    wrong answer, or what SymPy or a limit left undecided, is checked anew each time, its evidence
+    with it."""
+    return (entry.get("passed") is True and not entry.get("error") and
+            all(a.get("verdict") == "right" for a in entry.get("answers", {}).values()))
+
+
 def _check_one(job) -> dict:
     """Check one claim with the fixed parameters and answers that apply to it."""
     import time
 
-    from .registry import record_duration
+    from .registry import keep_verdict, record_duration
 
     cid, seed, draws, fixed, answers, tolerance = job
     start = time.perf_counter()
@@ -140,6 +164,8 @@ def _check_one(job) -> dict:
         return failed_derivation(cid, str(err), seed, draws)
     entry = verdict_dict(check_claim(claim, seed, draws, fixed, answers, **tolerance))
     record_duration(cid, (time.perf_counter() - start) / max(draws, 1))
+    if _reuse_verdicts() and _reusable(entry):
+        keep_verdict(cid, _job_key(job), entry)
     return entry
 
 
@@ -189,15 +215,26 @@ def plan_check(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = D
     return jobs
 
 
-def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler: str | None = None) -> Iterator[dict]:
+def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler: str | None = None,
+               fresh: bool = False) -> Iterator[dict]:
     """The verdict dicts of :func:`plan_check`'s jobs, in order, each as soon as it and those
     before it are done. ``workers > 1`` checks in that many forked processes; ``executor="dask"``
-    on the Dask cluster at ``scheduler``."""
+    on the Dask cluster at ``scheduler``. A claim whose identical check passed before, on the
+    same sources, gives that verdict again, marked ``"reused": true``, unless ``fresh``."""
     from .executor import parallel_map
-    from .registry import duration
+    from .registry import duration, kept_verdict
 
-    return parallel_map(_check_one, jobs, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
-                        scheduler=scheduler)
+    kept = {}
+    if _reuse_verdicts() and not fresh:
+        for i, job in enumerate(jobs):
+            found = kept_verdict(job[0], _job_key(job))
+            if found is not None:
+                kept[i] = dict(found, reused=True)
+    todo = [job for i, job in enumerate(jobs) if i not in kept]
+    checked = parallel_map(_check_one, todo, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
+                           scheduler=scheduler)
+    for i in range(len(jobs)):
+        yield kept[i] if i in kept else next(checked)
 
 
 def summarize(entries: list) -> dict:
@@ -205,7 +242,8 @@ def summarize(entries: list) -> dict:
     apart = sum(bool(e.get("symbolic_only")) for e in entries)
     grades = [a["verdict"] for e in entries for a in e["answers"].values()]
     return {"passed": passed, "symbolic_only": apart, "failed": len(entries) - passed - apart,
-            "answers": {g: grades.count(g) for g in ("right", "wrong", "unproved")}}
+            "answers": {g: grades.count(g) for g in ("right", "wrong", "unproved")},
+            "reused": sum(bool(e.get("reused")) for e in entries)}
 
 
 def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
@@ -218,7 +256,7 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
     or quantity of that name. Every input is validated before any check runs (see
     :func:`plan_check`).
     """
-    entries = list(run_checks(plan_check(ids, seed, draws, fixed, answers), jobs))
+    entries = list(run_checks(plan_check(ids, seed, draws, fixed, answers), jobs, fresh=True))
     return {"claims": entries, "summary": summarize(entries)}
 
 

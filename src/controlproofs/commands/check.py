@@ -29,7 +29,7 @@ def _cmd_check(args) -> int:
     jobs = plan_check(args.ids, args.seed, args.draws, fixed, answers, **tolerance)
     entries = []
     progress = _Progress(len(jobs), not args.json)
-    for entry in run_checks(jobs, args.jobs or default_jobs(), args.executor, args.scheduler):
+    for entry in run_checks(jobs, args.jobs or default_jobs(), args.executor, args.scheduler, args.fresh):
         entries.append(entry)
         progress.step(entry["id"])
         if not args.json:
