@@ -199,6 +199,27 @@ def test_sympy_pid_controller_on_a_biproper_plant():
     assert sp.cancel(loop.transfer_function("y", "r").to_expr() - expected) == 0
 
 
+def test_an_unfiltered_compensator_differentiates_the_error():
+    """SymPy's PIDController without a filter, (k_d s^2 + k_p s + k_i)/s: its s term acts on e = r - y,
+    so the loop from r is the textbook's C G/(1 + C G), from d G/(1 + C G), and r -> u C/(1 + C G)."""
+    from sympy.physics.control import PIDController
+
+    k_p, k_i, k_d = sp.symbols("k_p k_i k_d", positive=True)
+    G = 1 / (s ** 2 + s)
+    C = k_p + k_i / s + k_d * s
+    loop = close_loop(cp.Plant.from_transfer_function(G), compensator(PIDController(k_p, k_i, k_d), reference="r"))
+    for output, input, expected in (("y", "r", C * G / (1 + C * G)), ("u", "r", C / (1 + C * G)),
+                                    ("y", "d", G / (1 + C * G))):
+        assert sp.cancel(loop.transfer_function(output, input).to_expr() - expected) == 0, (output, input)
+    derivative_of_y_only = (k_p + k_i / s) * G / (1 + C * G)  # what differentiating -y alone gives
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - derivative_of_y_only) != 0
+    # numerically: the frequency response at s = 2j of the exported loop, against the textbook's
+    point = {k_p: 2, k_i: 1, k_d: sp.Rational(1, 2), s: 2 * sp.I}
+    ours = complex(loop.transfer_function("y", "r").to_expr().subs(point))
+    assert abs(ours - complex((C * G / (1 + C * G)).subs(point))) < 1e-12
+    assert abs(ours - complex(derivative_of_y_only.subs(point))) > 0.1
+
+
 def test_a_static_gain_is_a_plant_with_no_state():
     for system in (control.tf(23, 46), control.ss(control.tf(23, 46))):
         plant = cp.Plant.from_transfer_function(system) if isinstance(system, control.TransferFunction) \
@@ -359,3 +380,22 @@ def test_a_common_factor_in_s_is_still_cancelled_from_a_transfer_function():
     assert sp.cancel(transfer_function(plant).to_expr() - 1 / (s + k)) == 0
     G = transfer_function(plant)
     assert sp.degree(G.den, G.var) == 1  # and cancelled from its transfer function
+
+
+def test_a_pid_without_filter_in_the_feedback_path():
+    """feedback(G, PIDController(k_p, k_i, k_d)): the path's s term is the rate of y, and y/r is
+    G/(1 + C G); one degree more is refused naming the path, and an improper plant with a hint."""
+    from sympy.physics.control import PIDController
+
+    k_p, k_i, k_d = sp.symbols("k_p k_i k_d", positive=True)
+    G, C = 1 / (s ** 2 + s), k_p + k_i / s + k_d * s
+    loop = feedback(G, PIDController(k_p, k_i, k_d))
+    got = loop.transfer_function("y", "r").to_expr()
+    assert sp.cancel(got - G / (1 + C * G)) == 0
+    assert sp.cancel(got - G / (1 + (k_p + k_i / s) * G)) != 0  # the derivative left out
+    point = {k_p: 3, k_i: 2, k_d: 1, s: sp.I}
+    assert abs(complex(got.subs(point)) - complex((G / (1 + C * G)).subs(point))) < 1e-12
+    with pytest.raises(InputError, match="the feedback path H is improper by 2 degrees"):
+        feedback(G, s ** 2)
+    with pytest.raises(InputError, match=r"not proper .*compensator\(C, reference='r'\)"):
+        feedback(PIDController(k_p, k_i, k_d), G)

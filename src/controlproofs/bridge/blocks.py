@@ -210,7 +210,8 @@ def compensator(C, output="y", reference=None, states: Sequence[str] | None = No
     """The law of a compensator given as a transfer function ``U = C(s) E``, ``e = r - y``
     (``-y`` without a reference): realised as ``z' = A_c z + B_c e``, ``u = C_c z + D_c e``. An
     improper ``C`` of one degree more (a PID without filter, ``(k_d s^2 + k_p s + k_i)/s``) gives
-    its ``s`` term as ``e'``, which for a constant reference is ``-y'``.
+    its ``s`` term as ``e' = r' - y'``: ``-y'`` in a simulation with a constant reference, and
+    ``s R(s)`` in the transfer function from ``r``, which is then the textbook's ``C G/(1 + C G)``.
 
     Raises
     ------
@@ -231,7 +232,7 @@ def compensator(C, output="y", reference=None, states: Sequence[str] | None = No
         raise InputError(f"{len(names)} state names for a compensator of order {n}")
     zs = [sp.Symbol(x, real=True) for x in names]
     Z = sp.Matrix(zs) if n else sp.zeros(0, 1)
-    control = ((Cc * Z)[0, 0] if n else 0) + D[0, 0] * e - slope * rate(y)
+    control = ((Cc * Z)[0, 0] if n else 0) + D[0, 0] * e + slope * rate(e)  # r' is s r in a transfer function
     integrals = tuple((z, sp.expand(row)) for z, row in zip(zs, (A * Z + B * e) if n else []))
     free = set().union(*(sp.sympify(c).free_symbols for c in b + a)) | sp.sympify(slope).free_symbols
     S = sp.Symbol("s")
@@ -239,13 +240,14 @@ def compensator(C, output="y", reference=None, states: Sequence[str] | None = No
                         sp.Add(*[c * S ** k for k, c in enumerate(a)]) + slope * S, evaluate=False))
     text = f"The compensator {shown} acts on {maths(sp.Eq(sp.Symbol('e'), e, evaluate=False))}, realised in observable canonical form"
     if slope != 0:
-        text += (f"; its term in $s$ is {maths(slope * sp.Symbol('e_dot'))}, that is {maths(-slope * rate(y))}" +
-                 (f" (${r}' = 0$: a constant reference)" if r else ""))
+        text += (f"; its term in $s$ is {maths(slope * sp.Symbol('e_dot'))}, that is {maths(slope * rate(e))}" +
+                 (f", with ${r}' = 0$ for a constant reference (and $s {r}$ in a transfer function from {maths(r)})"
+                  if r is not None else ""))
     return Law(sp.expand(control), tuple(sorted(free, key=str)), integrals, name or "compensator",
                inputs=(r,) if r is not None else (), steps=(Step(text + "."),))
 
 
-def _proper_part(C) -> tuple:
+def _proper_part(C, what: str = "the compensator") -> tuple:
     """``(b, a, slope)``: the proper part of ``C`` and the coefficient of its ``s`` term (0 when
     ``C`` is proper)."""
     b, a, lam = read_transfer_function(C, proper=False)
@@ -255,7 +257,7 @@ def _proper_part(C) -> tuple:
     den = sp.Poly(list(reversed(a)), lam)
     quotient, remainder = sp.div(num, den)
     if quotient.degree() > 1:
-        raise InputError(f"the compensator is improper by {quotient.degree()} degrees: at most one (a derivative) is "
+        raise InputError(f"{what} is improper by {quotient.degree()} degrees: at most one (a derivative) is "
                          "realisable")
     proper = remainder + quotient.coeff_monomial(1) * den
     coefficients = list(reversed(proper.all_coeffs())) if not proper.is_zero else [sp.Integer(0)]
@@ -266,7 +268,9 @@ def feedback(G, H=1, sign: int = -1, output: str = "y", reference="r", name: str
     """The loop ``u = r + sign H(s) y`` around the plant ``G`` (negative feedback by default),
     with the reference ``r`` an input of the loop: ``loop.transfer_function("y", "r")`` is
     ``G/(1 + G H)``, as python-control's ``feedback(G, H)``. ``H`` is a number, an expression
-    free of ``s``, or any block (its states become the law's, ``h1, h2, ...``).
+    free of ``s``, or any block (its states become the law's, ``h1, h2, ...``); a block improper by
+    one degree (a PID without filter, SymPy's ``PIDController(k_p, k_i, k_d)``) gives its ``s``
+    term as the rate of ``y``.
 
     >>> s = sp.Symbol("s")
     >>> from controlproofs.bridge import transfer_function
@@ -275,7 +279,14 @@ def feedback(G, H=1, sign: int = -1, output: str = "y", reference="r", name: str
     """
     if sign not in (1, -1):
         raise InputError(f"sign: 1 or -1 (positive or negative feedback), not {sign!r}")
-    plant = _block(G, output)
+    try:
+        plant = _block(G, output)
+    except InputError as err:
+        if "is not proper" not in str(err):
+            raise
+        raise InputError(f"{err}; G is the plant of the loop (the forward path): a compensator C acts on the error "
+                         "as close_loop(plant, compensator(C, reference='r')), or in the feedback path as "
+                         "feedback(plant, C)") from None
     y = plant.outputs[0][0] if plant.outputs else plant.states[0]
     r = _signal(reference, "reference")
     if (isinstance(H, (int, float)) and not isinstance(H, bool)) or (isinstance(H, sp.Expr) and not _has_s(H)):
@@ -283,18 +294,40 @@ def feedback(G, H=1, sign: int = -1, output: str = "y", reference="r", name: str
         law = Law(r + sign * gain * y, tuple(sorted(gain.free_symbols, key=str)), name=f"feedback by {gain}",
                   inputs=(r,))
         return close_loop(plant, law, name)
+    H, slope = _improper_path(H)
     path = _block(H, "y_H")
     A, B, C, D = _abcd(path)
     n = A.rows
     zs = [sp.Symbol(f"h{i}", real=True) for i in range(1, n + 1)]
     Z = sp.Matrix(zs) if n else sp.zeros(0, 1)
-    measured = ((C * Z)[0, 0] if n else 0) + D[0, 0] * y
+    measured = ((C * Z)[0, 0] if n else 0) + D[0, 0] * y + slope * rate(y)
     integrals = tuple((z, sp.expand(row)) for z, row in zip(zs, (A * Z + B * y) if n else []))
     held = ", ".join(maths(z) for z in zs) or "none"
-    step = Step(f"The feedback path $H$ ({path.name}) acts on {maths(y)}; with its states {held}, its output is", measured)
-    law = Law(sp.expand(r + sign * measured), tuple(path.parameters), integrals, name="feedback through H(s)",
+    derivative = f" and its term in $s$ is {maths(slope * rate(y))}" if slope != 0 else ""
+    step = Step(f"The feedback path $H$ ({path.name}) acts on {maths(y)}; with its states {held}{derivative}, its "
+                "output is", measured)
+    gains = tuple(path.parameters) + tuple(sorted(sp.sympify(slope).free_symbols - set(path.parameters), key=str))
+    law = Law(sp.expand(r + sign * measured), gains, integrals, name="feedback through H(s)",
               inputs=(r,), steps=(step,))
     return close_loop(plant, law, name)
+
+
+def _improper_path(H) -> tuple:
+    """``(H_p, k)`` with ``H = H_p + k s``: a feedback path improper by one degree (a PID without
+    filter on the measured output) as its proper part and the coefficient of its derivative."""
+    from sympy.physics.control import StateSpace, TransferFunction
+
+    if isinstance(H, (Plant, ClosedLoop, StateSpace)) or is_python_control(H, "StateSpace"):
+        return H, sp.Integer(0)
+    try:
+        num, den, lam = read_transfer_function(H, proper=False)
+    except InputError:
+        return H, sp.Integer(0)  # _block names what is wrong with it
+    if len(num) <= len(den):
+        return H, sp.Integer(0)
+    b, a, slope = _proper_part(H, "the feedback path H")
+    return TransferFunction(sum(c * lam ** k for k, c in enumerate(b)), sum(c * lam ** k for k, c in enumerate(a)),
+                            lam), slope
 
 
 def _has_s(H) -> bool:
