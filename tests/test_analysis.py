@@ -103,3 +103,33 @@ def test_feedforward_cancels_the_drag():
     ff = cp.derive_feedforward(Plant((v,), ((u - b * v * sp.Abs(v) + d) / m,), u, d, (m, b)), u_fb)
     assert ff["u_ff"] == b * v * sp.Abs(v)
     assert ff.plant.parameters == (m,)
+
+
+def test_a_static_loop_has_no_mode():
+    """A plant that is a gain (SymPy's TransferFunction(6, 1, s)) closed by feedback: no state,
+    characteristic polynomial 1, no eigenvalue, stable; its loop from r is the gain 6/7."""
+    from controlproofs.bridge import feedback
+
+    loop = feedback(cp.Plant.from_transfer_function(sp.Integer(6)))
+    poly = cp.derive_characteristic_polynomial(loop)
+    assert poly["char_poly"] == 1 and poly["A"].shape == (0, 0)
+    assert cp.derive_eigenvalues(poly["char_poly"])["eigenvalues"] == sp.Tuple()
+    assert cp.derive_hurwitz(poly["char_poly"])["hurwitz"] is sp.true
+    assert sp.cancel(loop.transfer_function("y", "r").to_expr() - sp.Rational(6, 7)) == 0
+
+
+def test_eigenvalues_name_what_they_take_and_why_roots_are_missing():
+    from controlproofs.bridge import feedback
+
+    loop = feedback(cp.Plant.from_transfer_function(1 / (cp.s + 1)))
+    with pytest.raises(cp.InputError, match=r"takes a characteristic polynomial in s .* not a ClosedLoop"):
+        cp.derive_eigenvalues(loop)
+    a0 = sp.Symbol("a0")
+    with pytest.raises(cp.DerivationError, match=r"found 1 of the 10 roots .*parameters \(a0\) has in general no "
+                                                 r"roots in radicals; give them numbers"):
+        cp.derive_eigenvalues(a0 * cp.s ** 10 + 2 * cp.s ** 2 + cp.s)
+    roots = cp.derive_eigenvalues(3 * cp.s ** 6 + 2 * cp.s ** 2 + cp.s)["eigenvalues"]  # numbers: every root
+    assert any(isinstance(r, sp.CRootOf) for r in roots)  # 3 s^5 + 2 s + 1 has none in radicals
+    values = [complex(r.evalf(20)) for r in roots]
+    assert len(roots) == 6 and all(abs(3 * z ** 6 + 2 * z ** 2 + z) < 1e-12 for z in values)
+    assert len({round(z.real, 9) + 1j * round(z.imag, 9) for z in values}) == 6  # six distinct roots

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from ..errors import DerivationError
+from ..errors import DerivationError, InputError
 from ..model import ClosedLoop, Step
 from ..prose import maths
 from .conditions import condition_from_atoms, normalize_condition, positives_of
@@ -26,6 +26,8 @@ def linearize(loop: ClosedLoop) -> sp.Matrix:
     :func:`~controlproofs.operating_point` gave one)."""
     from .saturation import unclip
 
+    if not loop.states:  # a static loop: no state, no mode
+        return sp.zeros(0, 0)
     rhs = sp.Matrix([unclip(f, loop.branches()) for f in loop.rhs]) if loop.operating else sp.Matrix(loop.rhs)
     J = rhs.jacobian(loop.states).xreplace(loop.point())
     return J.applyfunc(sp.cancel) if loop.operating else J
@@ -104,9 +106,20 @@ def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     >>> cp.derive_eigenvalues(cp.s**2 + k)["eigenvalues"]
     (-I*sqrt(k), I*sqrt(k))
     """
-    roots = bounded(_roots, char_poly, var, what=f"the roots of a degree-{sp.degree(char_poly, var)} polynomial")
-    if sum(roots.values()) != sp.degree(char_poly, var):
-        raise DerivationError(f"SymPy found only some roots of {char_poly}")
+    if isinstance(char_poly, ClosedLoop) or not isinstance(sp.sympify(char_poly, strict=False), sp.Expr):
+        raise InputError(f"derive_eigenvalues takes a characteristic polynomial in {var} "
+                         "(derive_characteristic_polynomial(loop)['char_poly']), not a "
+                         f"{type(char_poly).__name__}")
+    char_poly = sp.sympify(char_poly)
+    degree = sp.degree(char_poly, var)
+    roots = bounded(_roots, char_poly, var, what=f"the roots of a degree-{degree} polynomial")
+    if sum(roots.values()) != degree:
+        free = sorted(map(str, char_poly.free_symbols - {var}))
+        raise DerivationError(
+            f"SymPy found {sum(roots.values())} of the {degree} roots of {char_poly}: a polynomial of degree 5 or more "
+            f"whose coefficients hold parameters ({', '.join(free)}) has in general no roots in radicals; give them "
+            "numbers (the roots are then exact, as CRootOf), or claim its stability condition instead"
+            if free else f"SymPy found only some roots of {char_poly}")
     values = tuple(r for r, m in roots.items() for _ in range(m))
     steps = [Step("The eigenvalues are the roots of the characteristic polynomial:", sp.Tuple(*values))]
     if any(isinstance(r, sp.CRootOf) for r in values):  # roots without radicals: their values beside them
