@@ -65,6 +65,17 @@ def test_the_guides_derivations_check_as_the_guide_shows():
         assert re.sub(r"max error [^,]+", "", line) in re.sub(r"max error [^,]+", "", shown), line
 
 
+def test_the_guides_second_check_says_it_reused_the_verdicts(tmp_path, monkeypatch):
+    monkeypatch.delenv("CONTROLPROOFS_REUSE")
+    monkeypatch.setenv("CONTROLPROOFS_CACHE", str(tmp_path / "cache"))
+    args = ("-m", "controlproofs.cli", "check", "--derivations", str(GUIDE / "course"), "--no-lecture")
+    assert _run(*args).returncode == 0
+    again = _run(*args)
+    summary = again.stdout.splitlines()[-1]
+    assert again.returncode == 0 and "2 verdicts reused" in summary
+    assert f"``{summary}``" in " ".join((REFERENCE / "guide.rst").read_text().split())
+
+
 def test_the_guides_notes_build_as_one_topic(tmp_path):
     proc = _run("-m", "controlproofs.cli", "notes", "--derivations", str(GUIDE / "course"), "--no-lecture", "--out",
                 str(tmp_path / "motor-notes"), "--format", "md,html,ipynb")

@@ -75,11 +75,20 @@ def test_the_text_summary_says_how_many_were_reused(pack):
 
 def test_other_arguments_are_another_check(pack):
     check(pack)
-    for args in (["--seed", "1"], ["--draws", "3"], ["--param", "k=1.5"], ["--answer", "x_dot=d - k*x"], ["--answer", "x_dot=d - k*x", "--exact"]):
-        _, _, summary = check(pack, *args)
-        assert summary["reused"] == 0, args
-        _, _, summary = check(pack, *args)
-        assert summary["reused"] == 2, args  # each set of arguments keeps its own verdicts
+    _, _, summary = check(pack, "--seed", "1")
+    assert summary["reused"] == 0
+
+
+@pytest.mark.parametrize("changed", [{"seed": 1}, {"draws": 3}, {"fixed": {"k": 1.5}}, {"answers": {"x_dot": "d - k*x"}},
+                                     {"tolerance": {"exact": True, "rtol": None}},
+                                     {"tolerance": {"exact": False, "rtol": 1e-3}}])
+def test_every_argument_of_a_check_is_in_its_key(changed):
+    from controlproofs.report import _job_key
+
+    base = {"seed": 0, "draws": 5, "fixed": {}, "answers": {}, "tolerance": {"exact": False, "rtol": None}}
+    job = lambda a: ("mine/one", a["seed"], a["draws"], a["fixed"], a["answers"], a["tolerance"])  # noqa: E731
+    assert _job_key(job(base)) == _job_key(job(dict(base)))
+    assert _job_key(job(dict(base, **changed))) != _job_key(job(base))
 
 
 def test_an_edit_checks_only_the_claims_of_the_file_edited(pack):
