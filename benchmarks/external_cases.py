@@ -8,14 +8,16 @@ system constructors recorded, and gives each distinct system built there to cont
 transfer function to ``Plant.from_transfer_function``, a state space to
 ``Plant.from_state_space``. Each is then
 
-- **right**: its poles are the library's own (python-control's ``poles()``, SymPy's roots of the
-  denominator as given), to 1e-6 relative, and its frequency response at three points agrees;
+- **right**: its characteristic polynomial ``det(sI - A)`` is the library's own (python-control's
+  ``A`` or denominator, SymPy's denominator as given: every pole kept), to 1e-6 relative, symbolic
+  coefficients read at the same random numbers (seed 20261220);
 - **refused rightly**: an ``InputError`` for what has no continuous SISO realisation here
   (improper, MIMO, discrete-time, zero, not rational, a coefficient that is no number);
 - **refused**: any other refusal, or one whose reason does not hold;
 - **wrong**: poles or response that disagree; **crash**: any other exception; **timeout**.
 
-Prints one line per system that is not right, then the counts. Measured here, never asserted.
+Prints one line per system that is neither right nor rightly refused (``--all``: every system),
+then the counts. Measured here, never asserted.
 """
 
 from __future__ import annotations
@@ -40,58 +42,59 @@ def _alarm(_signum, _frame):
 
 
 def _recorded(module_name: str, constructors: list) -> list:
-    """The systems the test functions of ``module_name`` build with ``constructors``."""
+    """The systems the tests of ``module_name`` build with ``constructors``, run by pytest (their
+    fixtures and parameters as they are written), whatever the tests' own verdicts."""
+    import pytest
+
     seen = []
     try:
         mod = importlib.import_module(module_name)
     except Exception as err:  # noqa: BLE001 - a test module that does not import here
         print(f"# {module_name}: not imported ({type(err).__name__})")
         return seen
-    originals = {}
+    originals = []
     for owner, name in constructors:
         real = getattr(owner, name)
-        originals[(owner, name)] = real
-
-        if isinstance(real, type):  # a class (SymPy's TransferFunction): a subclass that records, so that
-            # its class methods and isinstance still work in the tests
+        if isinstance(real, type) and hasattr(real, "is_commutative"):  # a SymPy class: a subclass that
+            # records, named in the test module only (the library's own methods name the class itself)
             def __new__(cls, *args, _real=real, **kwargs):
                 made = _real.__new__(_real, *args, **kwargs)
                 seen.append(made)
                 return made
 
-            record = type(real.__name__, (real,), {"__new__": __new__})
+            record, places = type(real.__name__, (real,), {"__new__": __new__}), [mod]
+        elif isinstance(real, type):  # a python-control class: its instances record themselves
+            def __init__(self, *args, _real=real, **kwargs):
+                _real.__init__(self, *args, **kwargs)
+                self.__class__ = _real  # what the test built, as the library's own class
+                seen.append(self)
+
+            record, places = type(real.__name__, (real,), {"__init__": __init__}), [mod]
         else:
             def record(*args, _real=real, **kwargs):
                 made = _real(*args, **kwargs)
                 seen.append(made)
                 return made
 
-        setattr(owner, name, record)
-        if hasattr(mod, name) and getattr(mod, name) is real:
-            setattr(mod, name, record)
+            places = [owner, mod]
+        for place in places:
+            if getattr(place, name, None) is real:
+                originals.append((place, name, real))
+                setattr(place, name, record)
     try:
-        for attr in dir(mod):
-            fn = getattr(mod, attr)
-            if attr.startswith("test") and callable(fn) and not isinstance(fn, type):
-                signal.alarm(10)
-                try:
-                    with warnings.catch_warnings():
-                        warnings.simplefilter("ignore")
-                        fn()
-                except BaseException:  # noqa: BLE001 - fixtures missing, parametrised tests: what was built counts
-                    pass
-                finally:
-                    signal.alarm(0)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pytest.main([mod.__file__, "-q", "-p", "no:cacheprovider", "--no-header", "-W", "ignore"],
+                        plugins=[])
     finally:
-        for (owner, name), real in originals.items():
-            setattr(owner, name, real)
-            if hasattr(mod, name):
-                setattr(mod, name, real)
+        for place, name, real in originals:
+            setattr(place, name, real)
     return seen
 
 
 RIGHTLY = ("not proper", "inputs and", "outputs", "discrete", "is zero", "not a ratio of polynomials",
-           "not a finite real number", "MIMO", "one input", "no input to output", "is not a number")
+           "not a finite real number", "MIMO", "one input", "no input to output", "is not a number",
+           "one control input is supported", "must be proper")
 
 
 def _judge(system, kind: str, seconds: float) -> tuple:
@@ -104,19 +107,19 @@ def _judge(system, kind: str, seconds: float) -> tuple:
     try:
         plant = cp.Plant.from_state_space(system) if kind == "ss" else cp.Plant.from_transfer_function(system)
         X = list(plant.states)
-        if plant.parameters:
-            return "refused rightly", f"symbolic parameters {plant.parameters}: numbers compared only"
+        # symbolic coefficients: both read at the same random numbers
+        values = {p: sp.Rational(int(RNG.integers(2, 40)), int(RNG.integers(2, 9))) for p in plant.parameters}
         if X:
             rhs = sp.Matrix(list(plant.rhs)).subs(plant.disturbance, 0)
-            A = np.array(rhs.jacobian(X).subs(plant.input, 0), dtype=float)
-            ours = np.sort_complex(np.linalg.eigvals(A))
+            A = rhs.jacobian(X).subs(plant.input, 0).subs(values)
+            ours = np.array([complex(c) for c in A.charpoly().all_coeffs()])  # exact, monic
         else:
-            ours = np.array([], dtype=complex)
-        theirs = _their_poles(system, kind)
+            ours = np.array([1.0 + 0j])
+        theirs = _their_polynomial(system, kind, {str(k): v for k, v in values.items()})
         if theirs is None:
             return "right", "poles not compared"
-        if len(ours) != len(theirs) or not np.allclose(ours, np.sort_complex(theirs), rtol=1e-6, atol=1e-8):
-            return "wrong", f"poles {ours} against {np.sort_complex(theirs)}"
+        if len(ours) != len(theirs) or not np.allclose(ours, theirs, rtol=1e-6, atol=1e-9):
+            return "wrong", f"det(sI - A) {np.round(ours.real, 6)} against {np.round(theirs.real, 6)}"
         return "right", ""
     except _Timeout:
         return "timeout", f"over {seconds:g} s"
@@ -129,28 +132,43 @@ def _judge(system, kind: str, seconds: float) -> tuple:
         signal.alarm(0)
 
 
-def _their_poles(system, kind: str):
+RNG = np.random.default_rng(20261220)
+
+
+def _their_polynomial(system, kind: str, values: dict):
+    """The library's own characteristic polynomial, monic, highest power first: python-control's
+    ``det(sI - A)`` or denominator as it keeps it, SymPy's denominator as given (its symbols at
+    ``values``); None where it has none to compare (MIMO, discrete)."""
     import sympy as sp
 
-    if hasattr(system, "poles") and not isinstance(system, sp.Basic):
+    if not isinstance(system, sp.Basic):
         try:
             if getattr(system, "ninputs", 1) != 1 or getattr(system, "noutputs", 1) != 1:
                 return None
-            return np.asarray(system.poles(), dtype=complex)
+            coefficients = np.poly(np.asarray(system.A, dtype=float)) if kind == "ss" else \
+                np.asarray(system.den[0][0], dtype=complex)
         except Exception:  # noqa: BLE001
             return None
-    try:
-        den = sp.Poly(system.den, system.var)
-        if den.free_symbols - {system.var}:
+    else:
+        try:
+            num, den = sp.sympify(system.num), sp.sympify(system.den)
+            inner = sp.fraction(sp.together(num))[1]  # a numerator k_p + k_i/s: its s is a pole too
+            den = den * inner if inner.has(system.var) else den
+            named = {x: values[x.name] for x in den.free_symbols if x.name in values}
+            den = sp.Poly(sp.expand(den.subs(named)), system.var)
+            if den.free_symbols - {system.var}:
+                return None
+            coefficients = np.array([complex(c) for c in den.all_coeffs()])
+        except Exception:  # noqa: BLE001
             return None
-        return np.roots([complex(c) for c in den.all_coeffs()])
-    except Exception:  # noqa: BLE001
-        return None
+    coefficients = np.asarray(coefficients, dtype=complex)
+    return coefficients / coefficients[0]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="each system's limit (default 20)")
+    parser.add_argument("--all", action="store_true", help="name every system, the right and rightly refused too")
     args = parser.parse_args()
     signal.signal(signal.SIGALRM, _alarm)
     os.environ.setdefault("MPLBACKEND", "Agg")
@@ -159,7 +177,8 @@ def main() -> None:
         import control
 
         for module in ("control.tests.xferfcn_test", "control.tests.statesp_test", "control.tests.bdalg_test"):
-            for made in _recorded(module, [(control, "tf"), (control, "ss")]):
+            for made in _recorded(module, [(control, "tf"), (control, "ss"), (control, "TransferFunction"),
+                                           (control, "StateSpace")]):
                 kind = "ss" if isinstance(made, control.StateSpace) else "tf"
                 cases.append((module.rsplit(".", 1)[-1], made, kind))
     except ImportError:
@@ -179,7 +198,7 @@ def main() -> None:
         verdict, why = _judge(system, kind, args.seconds)
         tally.setdefault((where, verdict), 0)
         tally[(where, verdict)] += 1
-        if verdict != "right":
+        if verdict not in ("right", "refused rightly") or args.all:
             shown = " ".join(repr(system).split())[:90]
             print(f"{verdict:16s} {where:16s} {shown}  {why}")
     print()

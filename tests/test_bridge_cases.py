@@ -399,3 +399,26 @@ def test_a_pid_without_filter_in_the_feedback_path():
         feedback(G, s ** 2)
     with pytest.raises(InputError, match=r"not proper .*compensator\(C, reference='r'\)"):
         feedback(PIDController(k_p, k_i, k_d), G)
+
+
+def test_a_sympy_numerator_that_is_a_ratio_is_read_as_one_fraction():
+    """SymPy's test_lti builds TransferFunction(k_i/s + k_o s + k_p, s^2 + 2 omega s + omega^2, s):
+    its numerator's 1/s is a pole, so the plant has three states and G is the user's G."""
+    from sympy.physics.control import TransferFunction
+
+    k_i, k_o, k_p, w = sp.symbols("k_i k_o k_p omega_o", positive=True)
+    G = TransferFunction(k_i / s + k_o * s + k_p, s ** 2 + 2 * w * s + w ** 2, s)
+    plant = cp.Plant.from_transfer_function(G)
+    assert len(plant.states) == 3
+    assert sp.cancel(plant.transfer_function().to_expr() - G.to_expr()) == 0
+    assert sp.cancel(plant.transfer_function().to_expr() - (k_o * s + k_p) / (s ** 2 + 2 * w * s + w ** 2)) != 0
+    # a common factor written in both stays a mode (never cancelled)
+    assert len(cp.Plant.from_transfer_function(TransferFunction(s - 1, (s - 1) ** 2, s)).states) == 2
+
+
+def test_a_block_sympy_cannot_form_is_refused_in_one_line():
+    from sympy.physics.control import Series, TransferFunction
+
+    improper = Series(TransferFunction(s + 1, 1, s), TransferFunction(s, 1, s))
+    with pytest.raises(InputError, match="not proper|cannot form"):
+        cp.Plant.from_transfer_function(improper)

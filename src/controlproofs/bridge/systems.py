@@ -112,10 +112,18 @@ def _sympy_function(G):
             n2, d2 = sp.sympify(n2).xreplace({v2: v1}), sp.sympify(d2).xreplace({v2: v1})
             sign = sp.sympify(getattr(G, "sign", -1))
             return sp.expand(n1 * d2), sp.expand(d1 * d2 - sign * n1 * n2), v1
-    tf = G.doit()  # a Series, Parallel, Feedback or PIDController as one TransferFunction
-    if not isinstance(tf, spc.TransferFunction):
-        tf = spc.TransferFunction.from_rational_expression(sp.cancel(G.to_expr()), G.var)
-    return tf.num, tf.den, tf.var
+    try:
+        tf = G.doit()  # a Series, Parallel, Feedback or PIDController as one TransferFunction
+        if not isinstance(tf, spc.TransferFunction):
+            tf = spc.TransferFunction.from_rational_expression(sp.cancel(G.to_expr()), G.var)
+    except (ValueError, TypeError, ZeroDivisionError) as err:  # SymPy's own refusal of the block
+        raise InputError(f"SymPy cannot form the transfer function of this {type(G).__name__} ({err})") from None
+    num, den = sp.sympify(tf.num), sp.sympify(tf.den)
+    (nn, nd), (dn, dd) = sp.fraction(sp.together(num)), sp.fraction(sp.together(den))
+    if nd.has(tf.var) or dd.has(tf.var):  # a numerator or denominator that is itself a ratio
+        # (k_p + k_i/s): one fraction, each factor kept (a common one is a mode, never cancelled)
+        num, den = sp.expand(nn * dd), sp.expand(dn * nd)
+    return num, den, tf.var
 
 
 def read_transfer_function(G, s: sp.Symbol | None = None, proper: bool = True, minimal: bool = False) -> tuple:
