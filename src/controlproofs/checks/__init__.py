@@ -2,13 +2,15 @@
 
 :mod:`.base` states the contract; :mod:`.smooth` holds the checks of smooth loops,
 :mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws,
-:mod:`.frequency` the frequency response of a channel.
+:mod:`.frequency` the frequency response of a channel, :mod:`.response` the figures of a simulated
+step.
 """
 
 from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
 from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
 from .frequency import FrequencyResponse
+from .response import StepFigure
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
@@ -18,5 +20,6 @@ __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentCont
            "LayerInvariance", "ReachTime", "TikhonovSlope", "VanishingAfterLayer", "CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
            "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "FrequencyResponse", "LyapunovRadius", "MatchesTrajectory",
            "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
-           "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "SteadyAmplitude", "SufficientCondition",
+           "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
+           "SufficientCondition",
            "UltimateBound"]

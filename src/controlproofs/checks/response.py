@@ -1,0 +1,153 @@
+"""The numeric half of a step-response claim: the figure measured on the simulated step.
+
+At a parameter draw the loop is simulated from rest (every state 0) with the channel's input held
+at 1 from ``t = 0`` (a reference, or the disturbance), the other inputs at 0, for ``SETTLE`` over
+its slowest decay rate (``exp(-20)`` of the transient left), on a grid of :data:`SAMPLES` points
+(LSODA, rtol 1e-10, atol 1e-12). The figure is read from the output's samples, each crossing
+interpolated linearly and the peak by a parabola through its three samples, so that its error is
+far below the check's tolerance of 1e-4 (relative):
+
+- ``final_value``: the output at the end; ``steady_state_error``: ``1 - final_value``;
+- ``overshoot``: ``(max y - y_inf)/|y_inf|``; ``peak_time``: the time of that maximum;
+- ``rise_time``: from 10 % to 90 % of ``y_inf`` (first crossings);
+- ``settling_time``: the last time the output is outside ``band`` (2 % by default) of ``y_inf``.
+
+With ``bound=True`` the candidate is a bound the figure must not exceed (a settling bound): the
+error is then the relative excess ``max(0, measured - candidate)/candidate``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sp
+
+from ..errors import ModelError
+from ..simulation import compile_expression, simulate
+from .base import SETTLE, Measurement, NumericCheck, candidate_value, slowest_rate
+
+#: Samples of the simulated step.
+SAMPLES = 40001
+FIGURES = ("final_value", "steady_state_error", "overshoot", "peak_time", "rise_time", "settling_time")
+
+
+def step_samples(loop, params, output: str | None, input: str | None) -> tuple:
+    """``(t, y)``: the output ``output`` (the loop's first output, else its first state) of the
+    loop from rest with ``input`` (a reference of the loop, or its disturbance) held at 1."""
+    names = [x.name for x in loop.inputs]
+    chosen = input or (names[0] if names else loop.disturbance.name)
+    if chosen != loop.disturbance.name and chosen not in names:
+        raise ModelError(f"{chosen!r} is not an input of {loop.name} (its inputs: "
+                         f"{', '.join(names + [loop.disturbance.name])})")
+    values = dict(params)
+    for name in names:
+        values[name] = 1.0 if name == chosen else 0.0
+    d = 1.0 if chosen == loop.disturbance.name else 0.0
+    t_end = SETTLE / slowest_rate(loop, dict(values, **{loop.disturbance.name: d}))
+    t = np.linspace(0.0, t_end, SAMPLES)
+    run = simulate(loop, values, {x.name: 0.0 for x in loop.states}, d, t_end, t_eval=t)
+    shown = output or (loop.outputs[0][0].name if loop.outputs else loop.states[0].name)
+    if shown in [x.name for x in loop.states]:
+        return t, np.asarray(run[shown], dtype=float)
+    expr = dict((o.name, h) for o, h in loop.outputs).get(shown)
+    if expr is None:
+        raise ModelError(f"{shown!r} is not a state or output of {loop.name}")
+    f = compile_expression(expr, [*loop.states, loop.disturbance, *loop.parameters], vectorized=True)
+    fixed = [values.get(p.name, 0.0) for p in loop.parameters]
+    y = f(*[np.asarray(run[x.name], dtype=float) for x in loop.states], np.full_like(t, d), *fixed)
+    return t, np.broadcast_to(np.asarray(y, dtype=float), t.shape).copy()
+
+
+def _crossing(t, y, level: float, start: int = 0) -> float:
+    """The first time after sample ``start`` that ``y`` reaches ``level``, interpolated."""
+    above = (y[start:] >= level) if level >= y[start] else (y[start:] <= level)
+    hits = np.nonzero(above)[0]
+    if not len(hits):
+        return math.nan
+    i = start + int(hits[0])
+    if i == 0:
+        return float(t[0])
+    return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
+
+
+def figure_of(t, y, figure: str, band: float = 0.02) -> float:
+    """One figure of the sampled step response ``(t, y)`` (see the module's docstring)."""
+    final = float(y[-1])
+    if figure == "final_value":
+        return final
+    if figure == "steady_state_error":
+        return 1.0 - final
+    sign = 1.0 if final >= 0 else -1.0
+    z = sign * y
+    if figure in ("overshoot", "peak_time"):
+        i = int(np.argmax(z))
+        if 0 < i < len(t) - 1:  # the vertex of the parabola through the three samples
+            a, b, c = z[i - 1], z[i], z[i + 1]
+            h = t[i + 1] - t[i]
+            offset = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+            peak_t, peak = t[i] + offset * h, b - 0.25 * (a - c) * offset
+        else:
+            peak_t, peak = t[i], z[i]
+        return float(peak_t) if figure == "peak_time" else float((peak - abs(final)) / abs(final))
+    if figure == "rise_time":
+        low = _crossing(t, z, 0.1 * abs(final))
+        high = _crossing(t, z, 0.9 * abs(final))
+        return high - low
+    if figure == "settling_time":
+        outside = np.nonzero(np.abs(z - abs(final)) > band * abs(final))[0]
+        if not len(outside):
+            return 0.0
+        i = int(outside[-1])
+        if i + 1 >= len(t):
+            return math.inf
+        level = abs(final) * (1 + band if z[i] > abs(final) else 1 - band)
+        return float(t[i] + (level - z[i]) * (t[i + 1] - t[i]) / (z[i + 1] - z[i]))
+    raise ModelError(f"no step figure {figure!r}: one of {', '.join(FIGURES)}")
+
+
+@dataclass(frozen=True)
+class StepFigure(NumericCheck):
+    """A figure of the unit-step response of the channel ``input -> output``, measured on the
+    simulated step (see :mod:`controlproofs.checks.response`): ``figure`` one of
+    :data:`FIGURES`, ``band`` the settling band, ``bound=True`` for a candidate that bounds it.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d, r = sp.symbols("x1 x2 u d r", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d)
+    >>> loop = cp.close_loop(plant, cp.Law(4 * (r - x1) - 2 * x2, (), inputs=(r,)))
+    >>> check = StepFigure("overshoot", output="x1", input="r")
+    >>> overshoot = sp.exp(-sp.pi / sp.sqrt(3))  # zeta = 1/2
+    >>> check.measure(loop, overshoot, {}, np.random.default_rng(0)).error < 1e-4
+    True
+    >>> check.measure(loop, 2 * overshoot, {}, np.random.default_rng(0)).error > 1e-4
+    True
+    """
+
+    figure: str
+    output: str | None = None
+    input: str | None = None
+    band: float = 0.02
+    bound: bool = False
+    tolerance: float = 1e-4
+
+    def __post_init__(self):
+        if self.figure not in FIGURES:
+            raise ModelError(f"StepFigure: no figure {self.figure!r}; one of {', '.join(FIGURES)}")
+
+    def measure(self, loop, candidate, params, rng):
+        t, y = step_samples(loop, params, self.output, self.input)
+        measured = figure_of(t, y, self.figure, self.band)
+        claimed = candidate_value(sp.sympify(candidate), params).real
+        if not math.isfinite(measured):
+            return Measurement(math.inf, f"the {self.figure.replace('_', ' ')} could not be read from the step "
+                                         f"(t up to {t[-1]:.3g})")
+        shown = f"{self.figure.replace('_', ' ')} {measured:.7g} on the simulated step, candidate {claimed:.7g}"
+        if self.bound:
+            excess = max(0.0, measured - claimed) / max(abs(claimed), 1e-12)
+            return Measurement(excess, shown + (" (a bound)" if excess == 0 else " (exceeded)"))
+        return Measurement(abs(measured - claimed) / max(abs(measured), 1e-9), shown)
