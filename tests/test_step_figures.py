@@ -105,7 +105,7 @@ def test_rise_time_settling_and_final_value_read_from_a_known_response():
 def test_a_channel_that_is_not_the_loops_is_named(pd_loop):
     with pytest.raises(cp.ModelError, match="'w' is not an input"):
         step_samples(pd_loop, {"k_p": 4.0, "k_d": 2.0}, "x1", "w")
-    with pytest.raises(cp.ModelError, match="'q' is not a state or output"):
+    with pytest.raises(cp.ModelError, match="'q' is not a state, an output or the control"):
         step_samples(pd_loop, {"k_p": 4.0, "k_d": 2.0}, "q", "r")
 
 
@@ -135,3 +135,36 @@ def test_a_step_error_is_the_simulated_one_and_a_false_one_fails_both_halves():
 def test_a_polynomial_of_another_degree_is_refused():
     with pytest.raises(cp.DerivationError, match="degree 2"):
         cp.derive_second_order_step(cp.s ** 3 + cp.s + 1)
+
+
+def test_the_control_is_a_channel_too(pd_loop):
+    """r -> u of the PD loop: u(0+) = k_p (the reference's step through k_p), u settles to 0."""
+    t, u_ = step_samples(pd_loop, {"k_p": 4.0, "k_d": 2.0}, "u", "r")
+    assert abs(u_[0] - 4.0) < 1e-9 and abs(figure_of(t, u_, "final_value")) < 1e-6
+    check = cp.StepFigure("final_value", output="u", input="r")
+    params = {"k_p": 4.0, "k_d": 2.0}
+    assert check.measure(pd_loop, sp.Integer(0), params, np.random.default_rng(0)).error <= check.tolerance
+    assert check.measure(pd_loop, sp.Rational(1, 100), params, np.random.default_rng(0)).error > check.tolerance
+
+
+@pytest.mark.parametrize("law", ["proportional", "derivative-on-the-error"])
+def test_a_ramp_error_is_the_final_value_theorems_and_a_false_one_fails(law):
+    """A type-1 loop, k/(s(s + 1)) under unity feedback: the ramp error is 1/k, by the theorem and
+    on the simulated ramp; 1/(2k) fails both halves. With the derivative on the error (pid without a
+    filter) the ramp's rate enters the law, as it must."""
+    k = sp.Symbol("k", positive=True)
+    y, v = sp.symbols("y v", real=True)
+    plant = cp.Plant((y, v), (v, -v + u + d), u, d)
+    if law == "proportional":
+        loop = cp.close_loop(plant, cp.Law(k * (r - y), (k,), inputs=(r,)))
+        derived = cp.derive_steady_state_errors(k / (cp.s * (cp.s + 1)))["ramp_error"]
+        params = {"k": 2.0}
+    else:  # a PD on the error, k_d the rate of r - y: L = (k + s)/(s (s + 1)), K_v = k
+        loop = cp.close_loop(plant, cp.pid(k, 0, 1, reference="r"))
+        derived = cp.derive_steady_state_errors((k + cp.s) / (cp.s * (cp.s + 1)))["ramp_error"]
+        params = {"k": 2.0}
+    assert derived == 1 / k
+    check = cp.StepFigure("ramp_error", output="y", input="r")
+    assert check.measure(loop, derived, params, np.random.default_rng(0)).error <= check.tolerance
+    assert decide(1 / (2 * k), derived, Comparison.EXPRESSION, [{k: 2}]).status is Symbolic.REFUTED
+    assert check.measure(loop, 1 / (2 * k), params, np.random.default_rng(0)).error > check.tolerance

@@ -8,12 +8,15 @@ interpolated linearly and the peak by a parabola through its three samples, so t
 far below the check's tolerance of 1e-4 (relative):
 
 - ``final_value``: the output at the end; ``steady_state_error``: ``1 - final_value``;
+- ``ramp_error``: ``t - y`` at the end, with the input following the ramp ``t`` instead;
 - ``overshoot``: ``(max y - y_inf)/|y_inf|``; ``peak_time``: the time of that maximum;
 - ``rise_time``: from 10 % to 90 % of ``y_inf`` (first crossings);
 - ``settling_time``: the last time the output is outside ``band`` (2 % by default) of ``y_inf``.
 
-With ``bound=True`` the candidate is a bound the figure must not exceed (a settling bound): the
-error is then the relative excess ``max(0, measured - candidate)/candidate``.
+A time's error is relative; a value's (final value, error, overshoot) is relative to ``max(|value|,
+1)``, so that a value of 0 is measured as well. With ``bound=True`` the candidate is a bound the
+figure must not exceed (a settling bound): the error is then the relative excess ``max(0,
+measured - candidate)/candidate``.
 """
 
 from __future__ import annotations
@@ -30,12 +33,33 @@ from .base import SETTLE, Measurement, NumericCheck, candidate_value, slowest_ra
 
 #: Samples of the simulated step.
 SAMPLES = 40001
-FIGURES = ("final_value", "steady_state_error", "overshoot", "peak_time", "rise_time", "settling_time")
+FIGURES = ("final_value", "steady_state_error", "ramp_error", "overshoot", "peak_time", "rise_time", "settling_time")
 
 
-def step_samples(loop, params, output: str | None, input: str | None) -> tuple:
-    """``(t, y)``: the output ``output`` (the loop's first output, else its first state) of the
-    loop from rest with ``input`` (a reference of the loop, or its disturbance) held at 1."""
+def _ramped(loop, r):
+    """The loop with its reference ``r`` following ``r = t`` (its rate 1 where the law uses it)."""
+    import dataclasses
+
+    from ..model import t as time
+
+    rhs, control, outputs = loop.rhs, loop.control, loop.outputs
+    rates = dict(loop.reference_rates[0]) if loop.reference_rates else {}
+    extra = {}
+    if r in rates:  # the law differentiates r: its rate is 1 on a ramp, not the 0 of a step
+        _, rhs, control, outputs = loop.reference_rates
+        extra = {rates[r]: 1}
+    swap = {**extra, r: time}
+    return dataclasses.replace(
+        loop, rhs=tuple(sp.sympify(f).xreplace(swap) for f in rhs), control=sp.sympify(control).xreplace(swap),
+        outputs=tuple((o, sp.sympify(h).xreplace(swap)) for o, h in outputs),
+        parameters=tuple(p for p in loop.parameters if p != r and p not in extra),
+        inputs=tuple(x for x in loop.inputs if x != r), reference_rates=())
+
+
+def step_samples(loop, params, output: str | None, input: str | None, ramp: bool = False) -> tuple:
+    """``(t, y)``: the output ``output`` (the loop's first output, else its first state; a state,
+    an output, or the control ``u``) of the loop from rest with ``input`` (a reference of the loop,
+    or its disturbance) held at 1."""
     names = [x.name for x in loop.inputs]
     chosen = input or (names[0] if names else loop.disturbance.name)
     if chosen != loop.disturbance.name and chosen not in names:
@@ -46,17 +70,28 @@ def step_samples(loop, params, output: str | None, input: str | None) -> tuple:
         values[name] = 1.0 if name == chosen else 0.0
     d = 1.0 if chosen == loop.disturbance.name else 0.0
     t_end = SETTLE / slowest_rate(loop, dict(values, **{loop.disturbance.name: d}))
+    if ramp and chosen == loop.disturbance.name:
+        from ..model import t as time
+
+        d = time  # a ramp disturbance d = t
+    elif ramp:
+        loop = _ramped(loop, next(x for x in loop.inputs if x.name == chosen))
     t = np.linspace(0.0, t_end, SAMPLES)
     run = simulate(loop, values, {x.name: 0.0 for x in loop.states}, d, t_end, t_eval=t)
     shown = output or (loop.outputs[0][0].name if loop.outputs else loop.states[0].name)
     if shown in [x.name for x in loop.states]:
         return t, np.asarray(run[shown], dtype=float)
-    expr = dict((o.name, h) for o, h in loop.outputs).get(shown)
+    outputs = dict((o.name, h) for o, h in loop.outputs)
+    outputs[loop.plant.input.name] = loop.control  # the control u: the channel r -> u
+    expr = outputs.get(shown)
     if expr is None:
-        raise ModelError(f"{shown!r} is not a state or output of {loop.name}")
-    f = compile_expression(expr, [*loop.states, loop.disturbance, *loop.parameters], vectorized=True)
+        raise ModelError(f"{shown!r} is not a state, an output or the control of {loop.name}")
+    from ..model import t as time
+
+    f = compile_expression(expr, [time, *loop.states, loop.disturbance, *loop.parameters], vectorized=True)
     fixed = [values.get(p.name, 0.0) for p in loop.parameters]
-    y = f(*[np.asarray(run[x.name], dtype=float) for x in loop.states], np.full_like(t, d), *fixed)
+    dist = t.copy() if isinstance(d, sp.Basic) else np.full_like(t, d)
+    y = f(t, *[np.asarray(run[x.name], dtype=float) for x in loop.states], dist, *fixed)
     return t, np.broadcast_to(np.asarray(y, dtype=float), t.shape).copy()
 
 
@@ -79,6 +114,8 @@ def figure_of(t, y, figure: str, band: float = 0.02) -> float:
         return final
     if figure == "steady_state_error":
         return 1.0 - final
+    if figure == "ramp_error":
+        return float(t[-1]) - final
     sign = 1.0 if final >= 0 else -1.0
     z = sign * y
     if figure in ("overshoot", "peak_time"):
@@ -140,7 +177,7 @@ class StepFigure(NumericCheck):
             raise ModelError(f"StepFigure: no figure {self.figure!r}; one of {', '.join(FIGURES)}")
 
     def measure(self, loop, candidate, params, rng):
-        t, y = step_samples(loop, params, self.output, self.input)
+        t, y = step_samples(loop, params, self.output, self.input, ramp=self.figure == "ramp_error")
         measured = figure_of(t, y, self.figure, self.band)
         claimed = candidate_value(sp.sympify(candidate), params).real
         if not math.isfinite(measured):
@@ -150,4 +187,5 @@ class StepFigure(NumericCheck):
         if self.bound:
             excess = max(0.0, measured - claimed) / max(abs(claimed), 1e-12)
             return Measurement(excess, shown + (" (a bound)" if excess == 0 else " (exceeded)"))
-        return Measurement(abs(measured - claimed) / max(abs(measured), 1e-9), shown)
+        scale = max(abs(measured), 1e-9) if self.figure.endswith("_time") else max(abs(measured), 1.0)
+        return Measurement(abs(measured - claimed) / scale, shown)
