@@ -175,3 +175,111 @@ def _error(claimed: complex, got: complex) -> float:
 
 def _shown(z: complex) -> str:
     return f"{z.real:.6g}" if abs(z.imag) < 1e-12 * max(1.0, abs(z)) else f"{z.real:.6g}{z.imag:+.6g}j"
+
+
+def open_loop_parts(loop, params) -> tuple:
+    """``(A, B, C, D)`` of the loop broken at the plant's input: ``u_in`` drives the plant, the
+    law's states see the plant, and ``u_out`` is the law's control, so that the loop transfer
+    function is ``L = -(C (sI - A)^{-1} B + D)`` (``u = -L u``: ``C G`` for a law ``C`` on the
+    error), measured by central differences of the compiled model about its operating point."""
+    import dataclasses
+
+    u = loop.plant.input
+    w, out = sp.Symbol(f"{u.name}_in", real=True), sp.Symbol(f"{u.name}_out", real=True)
+    own = {x: i for i, x in enumerate(loop.states)}
+    plant_states = [x for x in loop.plant.states]
+    rhs = list(loop.rhs)
+    for x, f in zip(plant_states, loop.plant.rhs):
+        rhs[own[x]] = sp.sympify(f).xreplace({u: w})
+    broken = dataclasses.replace(loop, rhs=tuple(rhs), outputs=((out, loop.control),),
+                                 parameters=tuple(loop.parameters) + (w,), inputs=tuple(loop.inputs) + (w,),
+                                 reference_rates=())
+    return numeric_response_parts(broken, dict(params, **{w.name: 0.0}), out.name, w.name)
+
+
+def loop_gain(parts, omega: float) -> complex:
+    """``L(j omega)`` of :func:`open_loop_parts`."""
+    return -response(parts, omega)
+
+
+#: Points of the logarithmic frequency grid on which the crossings are bracketed.
+GRID = 4000
+
+
+def numeric_margins(parts) -> dict:
+    """The margins of ``L`` (see :func:`open_loop_parts`) on its frequency response: the first
+    gain crossover and phase crossover on a grid from a thousandth of the slowest pole's
+    frequency to a thousand times the fastest, each refined by bisection to 1e-12 (relative); the
+    phase unwrapped from the lowest frequency."""
+    from scipy.optimize import brentq
+
+    A = parts[0]
+    scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
+    scales = scales or [1.0]
+    grid = np.logspace(np.log10(min(scales) / 1e3), np.log10(max(scales) * 1e3), GRID)
+    L = np.array([loop_gain(parts, w) for w in grid])
+    phase = np.unwrap(np.angle(L))
+    found = {}
+    mag = np.log(np.abs(L))
+    shifted = (phase + math.pi) / (2 * math.pi)  # -180 degrees (mod 360) is an integer here
+
+    def unwrapped(i, x):  # the phase at x, continued from the grid's point i (never across a cut)
+        return phase[i] + float(np.angle(loop_gain(parts, x) / L[i]))
+
+    for i in range(len(grid) - 1):
+        if "gain_crossover" not in found and mag[i] * mag[i + 1] <= 0 and mag[i] != mag[i + 1]:
+            wc = brentq(lambda x: math.log(abs(loop_gain(parts, x))), grid[i], grid[i + 1], xtol=1e-14, rtol=1e-12)
+            found["gain_crossover"] = wc
+            found["phase_margin"] = math.pi + unwrapped(i, wc)
+        if "phase_crossover" not in found and math.floor(shifted[i]) != math.floor(shifted[i + 1]):
+            level = math.floor(max(shifted[i], shifted[i + 1])) * 2 * math.pi - math.pi
+            w180 = brentq(lambda x, i=i: unwrapped(i, x) - level, grid[i], grid[i + 1], xtol=1e-14, rtol=1e-12)
+            found["phase_crossover"] = w180
+            found["gain_margin"] = 1 / abs(loop_gain(parts, w180))
+    found.setdefault("gain_margin", math.inf)
+    return found
+
+
+MARGINS = ("gain_margin", "phase_margin", "gain_crossover", "phase_crossover")
+
+
+@dataclass(frozen=True)
+class Margin(NumericCheck):
+    """A stability margin (``kind``: one of :data:`MARGINS`, the phase margin in radians) of the
+    loop broken at the plant's input, measured on its numeric frequency response (see
+    :func:`open_loop_parts` and :func:`numeric_margins`). Error relative; a candidate ``oo``
+    matches a gain margin with no phase crossover.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
+    >>> plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)  # 1/(s (s + 1) (s + 2))
+    >>> loop = cp.close_loop(plant, cp.Law(-2 * x1))
+    >>> Margin("gain_margin").measure(loop, sp.Integer(3), {}, np.random.default_rng(0)).error < 1e-6
+    True
+    >>> Margin("gain_margin").measure(loop, sp.Integer(6), {}, np.random.default_rng(0)).error > 1e-6
+    True
+    """
+
+    kind: str
+    tolerance: float = 1e-6
+
+    def __post_init__(self):
+        if self.kind not in MARGINS:
+            raise ModelError(f"Margin: no margin {self.kind!r}; one of {', '.join(MARGINS)}")
+
+    def measure(self, loop, candidate, params, rng):
+        found = numeric_margins(open_loop_parts(loop, params))
+        claimed = candidate_value(sp.sympify(candidate), params) if sp.sympify(candidate) is not sp.oo else math.inf
+        got = found.get(self.kind)
+        shown = self.kind.replace("_", " ")
+        if got is None:
+            return Measurement(math.inf, f"the loop's frequency response has no {shown}")
+        if math.isinf(got) or (isinstance(claimed, (int, float)) and math.isinf(claimed)):
+            same = math.isinf(got) and isinstance(claimed, (int, float)) and math.isinf(claimed)
+            return Measurement(0.0 if same else math.inf, f"{shown} {got:g}, candidate {claimed}")
+        claimed = complex(claimed).real
+        return Measurement(abs(got - claimed) / max(abs(got), 1e-12),
+                           f"{shown} {got:.9g} on the loop's frequency response, candidate {claimed:.9g}")

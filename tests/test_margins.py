@@ -1,0 +1,77 @@
+"""Stability margins: derived on the imaginary axis, measured on the loop's numeric frequency
+response, and both against python-control's ``margin``; a false margin is rejected by each half."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import sympy as sp
+
+import controlproofs as cp
+from controlproofs.checks.frequency import numeric_margins, open_loop_parts
+from controlproofs.symbolic import Comparison, Symbolic, decide
+
+x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
+k = sp.Symbol("k", positive=True)
+
+
+@pytest.fixture(scope="module")
+def third_order():
+    """1/(s (s + 1) (s + 2)) under the gain k: L = k/(s (s + 1) (s + 2))."""
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d, name="three lags")
+    return cp.close_loop(plant, cp.Law(-k * x1, (k,), name="P law"))
+
+
+def test_the_gain_margin_is_derived_with_the_parameter_and_matches_python_control(third_order):
+    margins = cp.derive_margins(k / (cp.s * (cp.s + 1) * (cp.s + 2)))
+    assert margins["phase_crossover"] == sp.sqrt(2) and margins["gain_margin"] == 6 / k
+    control = pytest.importorskip("control")
+    for gain in (0.5, 2.0, 4.0):
+        gm, pm, w180, wc = control.margin(control.tf([gain], [1, 3, 2, 0]))
+        assert abs(float(margins["gain_margin"].subs(k, gain)) - gm) < 1e-9
+        found = numeric_margins(open_loop_parts(third_order, {"k": gain}))
+        assert abs(found["gain_margin"] - gm) < 1e-9 and abs(found["phase_crossover"] - w180) < 1e-9
+        assert abs(math.degrees(found["phase_margin"]) - pm) < 1e-7 and abs(found["gain_crossover"] - wc) < 1e-9
+
+
+def test_the_phase_margin_of_a_numeric_loop_is_exact():
+    margins = cp.derive_margins(2 / (cp.s * (cp.s + 1) * (cp.s + 2)))
+    assert abs(float(margins["phase_margin_degrees"]) - 32.6130970477744) < 1e-9
+    assert sp.simplify(margins["gain_crossover"] ** 2 - (sp.sqrt(17) - 3) / 2) == 0
+
+
+@pytest.mark.parametrize("kind,false", [("gain_margin", 3 / k), ("gain_margin", 6 * k),
+                                        ("phase_crossover", sp.Integer(2)), ("phase_crossover", sp.sqrt(3))])
+def test_a_false_margin_is_rejected_by_each_half(third_order, kind, false):
+    derived = cp.derive_margins(k / (cp.s * (cp.s + 1) * (cp.s + 2)))[kind]
+    check = cp.Margin(kind)
+    params = {"k": 2.0}
+    assert check.measure(third_order, derived, params, np.random.default_rng(0)).error <= check.tolerance
+    assert decide(false, derived, Comparison.EXPRESSION, [{k: 2}]).status is Symbolic.REFUTED
+    assert check.measure(third_order, false, params, np.random.default_rng(0)).error > check.tolerance
+
+
+def test_a_false_phase_margin_fails_the_numeric_half():
+    """k = 2: the phase margin 0.5692 rad; in degrees given as radians, or off by 1 %, it fails."""
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    loop = cp.close_loop(plant, cp.Law(-2 * x1))
+    derived = cp.derive_margins(2 / (cp.s * (cp.s + 1) * (cp.s + 2)))["phase_margin"]
+    check = cp.Margin("phase_margin")
+    rng = np.random.default_rng(0)
+    assert check.measure(loop, derived, {}, rng).error <= check.tolerance
+    assert check.measure(loop, derived * 180 / sp.pi, {}, rng).error > check.tolerance
+    assert check.measure(loop, derived * sp.Rational(101, 100), {}, rng).error > check.tolerance
+
+
+def test_a_loop_whose_phase_never_reaches_180_has_an_infinite_gain_margin():
+    y = sp.Symbol("y", real=True)
+    loop = cp.close_loop(cp.Plant((y,), (-y + u + d,), u, d), cp.Law(-k * y, (k,)))
+    derived = cp.derive_margins(k / (cp.s + 1))
+    assert derived["gain_margin"] is sp.oo
+    check = cp.Margin("gain_margin")
+    assert check.measure(loop, sp.oo, {"k": 3.0}, np.random.default_rng(0)).error == 0
+    assert check.measure(loop, sp.Integer(10), {"k": 3.0}, np.random.default_rng(0)).error > check.tolerance
+    with pytest.raises(cp.ModelError, match="no margin 'delay_margin'"):
+        cp.Margin("delay_margin")
