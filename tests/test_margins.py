@@ -75,3 +75,23 @@ def test_a_loop_whose_phase_never_reaches_180_has_an_infinite_gain_margin():
     assert check.measure(loop, sp.Integer(10), {"k": 3.0}, np.random.default_rng(0)).error > check.tolerance
     with pytest.raises(cp.ModelError, match="no margin 'delay_margin'"):
         cp.Margin("delay_margin")
+
+
+def test_a_false_sensitivity_peak_is_rejected_by_each_half():
+    """k = 2: M_s = 2.3123 at omega = 0.9253, as python-control's |S(j omega)| on a fine grid
+    gives; its inverse (the distance to -1) and a 1 % error are refused by both halves."""
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    loop = cp.close_loop(plant, cp.Law(-2 * x1))
+    peak = cp.derive_sensitivity_peak(2 / (cp.s * (cp.s + 1) * (cp.s + 2)))
+    control = pytest.importorskip("control")
+    S = 1 / (1 + control.tf([2], [1, 3, 2, 0]))
+    w = np.linspace(0.9, 0.95, 20001)
+    assert abs(max(abs(S(1j * w))) - float(peak["M_s"])) < 1e-9
+    check = cp.SensitivityPeak()
+    rng = np.random.default_rng(0)
+    assert check.measure(loop, peak["M_s"], {}, rng).error <= check.tolerance
+    for false in (1 / peak["M_s"], peak["M_s"] * sp.Rational(101, 100)):
+        assert decide(false, peak["M_s"], Comparison.EXPRESSION, [{}]).status is Symbolic.REFUTED
+        assert check.measure(loop, false, {}, rng).error > check.tolerance
+    with pytest.raises(cp.DerivationError, match="derived for numbers"):
+        cp.derive_sensitivity_peak(k / (cp.s + 1))

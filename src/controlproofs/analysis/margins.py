@@ -113,3 +113,43 @@ def _negative(value) -> bool:
     if value.free_symbols:
         raise DerivationError(f"the sign of {value} at the phase crossover depends on the parameters: give them numbers")
     return float(sp.N(value)) < 0
+
+
+def derive_sensitivity_peak(open_loop: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The sensitivity peak ``M_s = max |S(j omega)|``, ``S = 1/(1 + L)``, of the loop around
+    ``open_loop`` (numeric coefficients), and the frequency ``omega_s`` where it is reached: the
+    critical points of ``|S(j omega)|^2`` (a ratio of polynomials in ``omega``) solved exactly,
+    with the limits at 0 and infinity. ``1/M_s`` is the shortest distance from the Nyquist curve
+    to -1 (Astrom and Murray, *Feedback Systems*, sec. 12.2).
+
+    Examples
+    --------
+    >>> import controlproofs as cp
+    >>> peak = cp.derive_sensitivity_peak(2 / (cp.s * (cp.s + 1) * (cp.s + 2)))
+    >>> round(float(peak["M_s"]), 6), round(float(peak["omega_s"]), 6)
+    (2.312314, 0.92529)
+    """
+    w = sp.Symbol("omega", positive=True)
+    L = sp.cancel(sp.together(sp.sympify(open_loop)))
+    if L.free_symbols - {var}:
+        raise DerivationError(f"the sensitivity peak is derived for numbers: {L} has the parameters "
+                              f"{', '.join(sorted(str(x) for x in L.free_symbols - {var}))}")
+    num, den = sp.fraction(L)
+    closed = sp.expand(num + den)
+
+    def squared(p):
+        return sp.expand(p.subs(var, sp.I * w) * p.subs(var, -sp.I * w))
+
+    S2 = squared(den) / squared(closed)
+    steps = [Step("With $L = N/D$, the sensitivity is $S = D/(D + N)$; on $s = j omega$ its squared magnitude is",
+                  sp.Eq(sp.Symbol("|S|^2"), S2))]
+    top, bottom = squared(den), squared(closed)
+    critical = sp.Poly(sp.expand(sp.diff(top, w) * bottom - top * sp.diff(bottom, w)), w)
+    candidates = [r for r in critical.real_roots() if r > 0]
+    steps.append(Step("Its rate in $omega$ vanishes where", sp.Eq(critical.as_expr(), 0)))
+    values = [(r, sp.sqrt(S2.subs(w, r))) for r in candidates]
+    ends = [(sp.Integer(0), sp.sqrt(sp.limit(S2, w, 0))), (sp.oo, sp.sqrt(sp.limit(S2, w, sp.oo)))]
+    best = max(values + ends, key=lambda pair: float(sp.N(pair[1], 30)))
+    steps.append(Step("The largest of its values there and at $omega = 0$ and $omega -> oo$ is",
+                      sp.Eq(sp.Symbol("M_s"), best[1])))
+    return Result({"M_s": best[1], "omega_s": best[0]}, tuple(steps))

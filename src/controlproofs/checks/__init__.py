@@ -2,14 +2,14 @@
 
 :mod:`.base` states the contract; :mod:`.smooth` holds the checks of smooth loops,
 :mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws,
-:mod:`.frequency` the frequency response of a channel and the margins of the loop, :mod:`.response` the figures of a simulated
-step.
+:mod:`.frequency` the frequency response of a channel, the margins and the sensitivity peak of
+the loop, :mod:`.response` the figures of a simulated step.
 """
 
 from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
 from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
-from .frequency import FrequencyResponse, Margin
+from .frequency import FrequencyResponse, Margin, SensitivityPeak
 from .response import StepFigure
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
@@ -21,6 +21,6 @@ __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentCont
            "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "FrequencyResponse", "LyapunovRadius", "Margin",
            "MatchesTrajectory",
            "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
-           "SecondOrderParameter", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
+           "SecondOrderParameter", "SensitivityPeak", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
            "SufficientCondition",
            "UltimateBound"]

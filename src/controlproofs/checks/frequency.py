@@ -283,3 +283,50 @@ class Margin(NumericCheck):
         claimed = complex(claimed).real
         return Measurement(abs(got - claimed) / max(abs(got), 1e-12),
                            f"{shown} {got:.9g} on the loop's frequency response, candidate {claimed:.9g}")
+
+
+def numeric_sensitivity_peak(parts) -> tuple:
+    """``(M_s, omega_s)``: the largest ``|1/(1 + L(j omega))|`` on the grid of
+    :func:`numeric_margins`, refined by bounded scalar minimisation about the largest sample."""
+    from scipy.optimize import minimize_scalar
+
+    A = parts[0]
+    scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
+    scales = scales or [1.0]
+    grid = np.logspace(np.log10(min(scales) / 1e3), np.log10(max(scales) * 1e3), GRID)
+    S = np.array([abs(1 / (1 + loop_gain(parts, w))) for w in grid])
+    i = int(np.argmax(S))
+    if i in (0, len(grid) - 1):
+        return float(S[i]), float(grid[i])
+    best = minimize_scalar(lambda x: -abs(1 / (1 + loop_gain(parts, math.exp(x)))),
+                           bounds=(math.log(grid[i - 1]), math.log(grid[i + 1])), method="bounded",
+                           options={"xatol": 1e-12})
+    return float(-best.fun), float(math.exp(best.x))
+
+
+@dataclass(frozen=True)
+class SensitivityPeak(NumericCheck):
+    """The sensitivity peak ``M_s = max |1/(1 + L(j omega))|`` of the loop broken at the plant's
+    input (see :func:`open_loop_parts`), on its numeric frequency response. Error relative.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
+    >>> plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    >>> loop = cp.close_loop(plant, cp.Law(-2 * x1))
+    >>> M_s = cp.derive_sensitivity_peak(2 / (cp.s * (cp.s + 1) * (cp.s + 2)))["M_s"]
+    >>> SensitivityPeak().measure(loop, M_s, {}, np.random.default_rng(0)).error < 1e-6
+    True
+    >>> SensitivityPeak().measure(loop, 1 / M_s, {}, np.random.default_rng(0)).error > 1e-6
+    True
+    """
+
+    tolerance: float = 1e-6
+
+    def measure(self, loop, candidate, params, rng):
+        peak, omega = numeric_sensitivity_peak(open_loop_parts(loop, params))
+        claimed = complex(candidate_value(sp.sympify(candidate), params)).real
+        return Measurement(abs(peak - claimed) / max(peak, 1e-12),
+                           f"M_s {peak:.9g} at w = {omega:.6g} on the loop's frequency response, candidate {claimed:.9g}")
