@@ -147,6 +147,20 @@ def equal_constants(a, b) -> bool:
         return False
 
 
+def numbers_apart(a, b):
+    """``(a, b)`` as complex numbers when both are numbers that differ clearly at 30 digits (a
+    root of a polynomial included), else None."""
+    if isinstance(a, sp.Tuple) or not isinstance(a, sp.Expr) or not isinstance(b, sp.Expr):
+        return None
+    if a.free_symbols or b.free_symbols or a.has(sp.oo, -sp.oo, sp.zoo, sp.nan) or b.has(sp.oo, -sp.oo, sp.zoo, sp.nan):
+        return None
+    try:
+        va, vb = complex(sp.N(a, 30)), complex(sp.N(b, 30))
+    except (TypeError, ValueError, ZeroDivisionError):
+        return None
+    return (va, vb) if abs(va - vb) > 1e-20 * (1 + abs(vb)) else None
+
+
 def _equation_polynomial(c):
     """``p`` with ``c`` the equation ``p = 0``: an equation (``|A| = |B|`` of real ``A``, ``B`` as
     ``A² = B²``), or a union of equations as their product; None for anything else."""

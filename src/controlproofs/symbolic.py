@@ -20,7 +20,7 @@ from .analysis.conditions import (chain_substitution, clauses_imply, condition_c
                                   region_substitution, relational_atoms, simplify_given)
 from .analysis.cases import equivalent_by_cases, same_set
 from .pieces import approximately, resolve_pieces
-from .identities import brief, equal_constants, polynomial_identity, same_zero_set
+from .identities import brief, equal_constants, numbers_apart, polynomial_identity, same_zero_set
 from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
 
@@ -244,6 +244,9 @@ def _decide_expression(a, b, points, positive):
     a, b = resolve_pieces(sp.sympify(a), positive), resolve_pieces(sp.sympify(b), positive)
     if isinstance(a, sp.Tuple) != isinstance(b, sp.Tuple):
         return Decision(Symbolic.REFUTED, f"expected {'a list' if isinstance(b, sp.Tuple) else 'one expression'}")
+    apart = numbers_apart(a, b)
+    if apart is not None:  # two numbers that differ at 30 digits: no identity to look for
+        return Decision(Symbolic.REFUTED, f"differs from {brief(b)}: it is {_show(apart[0])}, not {_show(apart[1])}")
     identity = polynomial_identity(a, b, points)
     if identity is not None and identity[0]:
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)} (as polynomials)")
