@@ -3,7 +3,7 @@
 :mod:`.base` states the contract; :mod:`.smooth` holds the checks of smooth loops,
 :mod:`.orbits` those along planar trajectories, :mod:`.switching` those of sign-based laws,
 :mod:`.frequency` the frequency response of a channel, the margins and the sensitivity peak of
-the loop, :mod:`.response` the figures of a simulated step.
+the loop, :mod:`.response` the figures of a simulated step, :mod:`.tuning` the ultimate gain.
 """
 
 from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInvariance, ReachTime
@@ -14,6 +14,7 @@ from .response import StepFigure
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
+from .tuning import UltimateGain
 from .switching import ConvergenceCondition, ConvergenceTime, CrossingRatio, SlidingLimit, SufficientCondition
 
 __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentControl", "InitialControl",
@@ -23,4 +24,4 @@ __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentCont
            "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
            "SecondOrderParameter", "SensitivityPeak", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
            "SufficientCondition",
-           "UltimateBound"]
+           "UltimateBound", "UltimateGain"]
