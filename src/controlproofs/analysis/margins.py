@@ -153,3 +153,29 @@ def derive_sensitivity_peak(open_loop: sp.Expr, var: sp.Symbol = s) -> Result:
     steps.append(Step("The largest of its values there and at $omega = 0$ and $omega -> oo$ is",
                       sp.Eq(sp.Symbol("M_s"), best[1])))
     return Result({"M_s": best[1], "omega_s": best[0]}, tuple(steps))
+
+
+def derive_gang_of_four(plant: sp.Expr, controller: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The Gang of Four of the loop of ``plant`` ``P(s)`` under ``controller`` ``C(s)`` on the
+    error: ``S = 1/(1 + PC)``, ``T = PC/(1 + PC)``, ``PS = P/(1 + PC)`` and ``CS = C/(1 + PC)``,
+    each cancelled (Astrom and Murray, *Feedback Systems*, sec. 12.1). In a loop built with
+    :func:`~controlproofs.pid` or :func:`~controlproofs.compensator`, ``T`` is the channel ``r -> y``,
+    ``PS`` ``d -> y`` and ``CS`` ``r -> u``: :class:`~controlproofs.FrequencyResponse` checks each.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k = sp.Symbol("k", positive=True)
+    >>> gang = cp.derive_gang_of_four(1 / (cp.s + 1), k)
+    >>> gang["S"], gang["T"]
+    ((s + 1)/(k + s + 1), k/(k + s + 1))
+    """
+    P, C = sp.sympify(plant), sp.sympify(controller)
+    L = sp.cancel(P * C)
+    gang = {"S": sp.cancel(1 / (1 + L)), "T": sp.cancel(L / (1 + L)), "PS": sp.cancel(P / (1 + L)),
+            "CS": sp.cancel(C / (1 + L))}
+    steps = (Step("With the loop transfer function", sp.Eq(sp.Symbol("L"), L)),
+             Step("the sensitivity, the complementary sensitivity, the load sensitivity and the noise sensitivity are",
+                  sp.Tuple(*[sp.Eq(sp.Symbol(k), v) for k, v in gang.items()])))
+    return Result(dict(gang, L=L), steps)

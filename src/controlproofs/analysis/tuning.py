@@ -97,3 +97,69 @@ def ziegler_nichols(K_u: sp.Expr, T_u: sp.Expr, controller: str = "PID") -> Resu
              Step("With $k_i = k_p/T_i$ and $k_d = k_p T_d$, the gains are",
                   sp.Tuple(sp.Eq(sp.Symbol("k_i"), k_i), sp.Eq(sp.Symbol("k_d"), k_d)))]
     return Result({"k_p": k_p, "k_i": k_i, "k_d": k_d, "T_i": T_i, "T_d": T_d}, tuple(steps))
+
+
+def derive_lambda_tuning(K: sp.Expr, tau: sp.Expr, theta: sp.Expr, lam: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The lambda (IMC) tuning of the plant ``K e^{-theta s}/(tau s + 1)`` for the closed loop
+    ``e^{-theta s}/(lam s + 1)``: ``C = T/(P (1 - T))``, the delay in ``1 - T`` taken to first
+    order (``e^{-theta s} = 1 - theta s``), is the PI controller ``k_p = tau/(K (lam + theta))``,
+    ``k_i = k_p/tau`` (Rivera, Morari and Skogestad, 1986; Skogestad, *J. Process Control* 13, 2003).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> K, tau, theta, lam = sp.symbols("K tau theta lambda", positive=True)
+    >>> tuned = cp.derive_lambda_tuning(K, tau, theta, lam)
+    >>> tuned["k_p"], tuned["k_i"]
+    (tau/(K*(lambda + theta)), 1/(K*(lambda + theta)))
+    """
+    K, tau, theta, lam = (sp.sympify(x) for x in (K, tau, theta, lam))
+    delay = sp.exp(-theta * var)
+    P, T = K * delay / (tau * var + 1), delay / (lam * var + 1)
+    C = sp.simplify(T / (P * (1 - T)))
+    steps = [Step("The controller that makes the closed loop $T$ from the plant $P$ is $C = T/(P (1 - T))$:",
+                  sp.Eq(sp.Symbol("C"), C))]
+    first = sp.series(delay, var, 0, 2).removeO()
+    steps.append(Step("To first order in $s$ the delay is", sp.Eq(delay, first)))
+    C1 = sp.factor(sp.cancel((tau * var + 1) / (K * (lam * var + 1 - first))))
+    steps.append(Step("With it the controller is", sp.Eq(sp.Symbol("C"), C1)))
+    poly = sp.Poly(sp.cancel(C1 * var), var)
+    k_i, k_p = (sp.simplify(poly.coeff_monomial(1)), sp.simplify(poly.coeff_monomial(var)))
+    if poly.degree() != 1:
+        raise DerivationError(f"the lambda tuning did not give a PI controller: {C1}")
+    steps.append(Step("This is a PI controller $k_p + k_i/s$ with", sp.Tuple(sp.Eq(sp.Symbol("k_p"), k_p),
+                                                                   sp.Eq(sp.Symbol("k_i"), k_i))))
+    return Result({"k_p": k_p, "k_i": k_i, "T_i": sp.simplify(k_p / k_i)}, tuple(steps))
+
+
+def derive_pole_placement(char_poly: sp.Expr, gains, desired: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The ``gains`` that make the loop's characteristic polynomial ``char_poly`` the ``desired``
+    one (of the same degree, e.g. ``s^2 + 2 zeta omega_n s + omega_n^2``): their coefficients
+    matched after both are made monic, and solved.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> k_p, k_d = sp.symbols("k_p k_d", real=True)
+    >>> zeta, omega = sp.symbols("zeta omega_n", positive=True)
+    >>> placed = cp.derive_pole_placement(cp.s**2 + k_d*cp.s + k_p, [k_p, k_d], cp.s**2 + 2*zeta*omega*cp.s + omega**2)
+    >>> placed["k_p"], placed["k_d"]
+    (omega_n**2, 2*omega_n*zeta)
+    """
+    gains = list(gains)
+    mine, theirs = sp.Poly(sp.expand(char_poly), var), sp.Poly(sp.expand(desired), var)
+    if mine.degree() != theirs.degree():
+        raise DerivationError(f"the desired polynomial has degree {theirs.degree()}, the loop's {mine.degree()}")
+    a = [sp.cancel(c / mine.LC()) for c in mine.all_coeffs()]
+    b = [sp.cancel(c / theirs.LC()) for c in theirs.all_coeffs()]
+    equations = [sp.Eq(x, y) for x, y in zip(a[1:], b[1:])]
+    steps = [Step("Matching the coefficients of the monic characteristic polynomials:", sp.Tuple(*equations))]
+    solutions = sp.solve(equations, gains, dict=True)
+    if len(solutions) != 1 or set(solutions[0]) != set(gains):
+        raise DerivationError(f"the gains {', '.join(map(str, gains))} do not place the poles uniquely "
+                              f"({len(solutions)} solutions)")
+    sol = {g: sp.simplify(solutions[0][g]) for g in gains}
+    steps.append(Step("The gains that solve them are", sp.Tuple(*[sp.Eq(g, v) for g, v in sol.items()])))
+    return Result({g.name: v for g, v in sol.items()}, tuple(steps))
