@@ -95,3 +95,28 @@ def test_a_false_sensitivity_peak_is_rejected_by_each_half():
         assert check.measure(loop, false, {}, rng).error > check.tolerance
     with pytest.raises(cp.DerivationError, match="derived for numbers"):
         cp.derive_sensitivity_peak(k / (cp.s + 1))
+
+
+def test_the_bode_and_nyquist_figures_mark_the_margins_where_they_are(close_figures):
+    from controlproofs.plotting import figure_bytes, plot_figure
+
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    loop = cp.close_loop(plant, cp.Law(-2 * x1))
+    magnitude, phase = cp.bode_figures("mine/bode", "the loop", loop, {})
+    marks = {label: (xs[0], ys[0]) for label, xs, ys, style in magnitude.lines if style == "points"}
+    assert abs(marks["gain crossover"][0] - 0.7493682758222622) < 1e-9 and marks["gain crossover"][1] == 1.0
+    assert abs(marks["phase crossover"][0] - math.sqrt(2)) < 1e-9
+    assert abs(marks["phase crossover"][1] - 1 / 3) < 1e-9  # |L| = 1/GM there
+    phase_marks = {label: ys[0] for label, xs, ys, style in phase.lines if style == "points"}
+    assert abs(phase_marks["gain crossover"] - (32.61309704777443 - 180)) < 1e-7
+    curve = next(line for line in phase.lines if line[3] == "line")
+    assert curve[2][0] > -100 and curve[2][-1] < -250  # unwrapped: -90 at low frequency to -270
+    nyquist = cp.nyquist_figure("mine/nyquist", "the loop", loop, {})
+    assert "M_s = 2.31" in nyquist.caption
+    gang = cp.gang_of_four_figure("mine/gang", "the loop", cp.close_loop(
+        cp.Plant.from_transfer_function(1 / (cp.s ** 2 + cp.s)), cp.pid(2, 1, 0, reference="r")), {})
+    S, T, PS = (np.array(line[2]) for line in gang.lines[:3])
+    assert S[0] < 1e-2 and abs(T[0] - 1) < 1e-2 and abs(S[-1] - 1) < 1e-2 and T[-1] < 1e-2  # a type-2 loop
+    assert PS[0] < 1e-2  # the integral term rejects a load at low frequency
+    for plot in (magnitude, phase, nyquist, gang):
+        assert figure_bytes(plot_figure(plot), "svg").startswith(b"<?xml")

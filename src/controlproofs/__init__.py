@@ -60,6 +60,7 @@ _EXPORTS = {
     ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",
                    "derived_curves", "error_sweep", "figure", "figure_names", "get_figure", "phase_portrait",
                    "pole_locus", "steady_amplitude", "time_responses",),
+    ".frequency_figures": ("bode_figures", "gang_of_four_figure", "nyquist_figure",),
     ".registry": ("add_derivations", "all_claims", "claim", "claim_ids", "find_claims", "get_claim",),
     ".prose": ("ProseError", "maths",),
     ".outline": ("topics",),
