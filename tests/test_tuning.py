@@ -83,3 +83,44 @@ def test_bad_requests_are_named():
         cp.ziegler_nichols(8, 1, "PD")
     with pytest.raises(cp.ModelError, match="kind is 'gain' or 'period'"):
         cp.UltimateGain("K", kind="phase")
+
+
+@pytest.fixture(scope="module")
+def two_lags():
+    """K/(T s + 1)^2 in open loop, driven by r (u = r): its step response has one inflection."""
+    K, T = sp.symbols("K T", positive=True)
+    r = sp.Symbol("r", real=True)
+    plant = cp.Plant.from_transfer_function(K / (T * cp.s + 1) ** 2)
+    return cp.close_loop(plant, cp.Law(r, (), inputs=(r,), name="open loop")), cp.derive_step_tangent(
+        K / (T * cp.s + 1) ** 2), (K, T)
+
+
+def test_the_steepest_tangent_is_derived_at_the_inflection(two_lags):
+    _, tangent, (K, T) = two_lags
+    assert tangent["inflection"] == T
+    assert sp.simplify(tangent["a"] - K * (3 / sp.E - 1)) == 0 and sp.simplify(tangent["L"] - T * (3 - sp.E)) == 0
+
+
+@pytest.mark.parametrize("figure,key,false", [("tangent_a", "a", lambda K, T: K / sp.E), ("dead_time", "L", lambda K, T: T),
+                                              ("dead_time", "L", lambda K, T: T * (3 - sp.E) / 2)])
+def test_a_false_tangent_is_rejected_by_each_half(two_lags, figure, key, false):
+    loop, tangent, (K, T) = two_lags
+    check = cp.StepFigure(figure, output="y", input="r")
+    rng = np.random.default_rng(0)
+    for params in ({"K": 2.0, "T": 0.5}, {"K": 0.5, "T": 3.0}):
+        assert check.measure(loop, tangent[key], params, rng).error <= check.tolerance
+    wrong = false(K, T)
+    assert decide(wrong, tangent[key], Comparison.EXPRESSION, [{K: 2, T: sp.Rational(1, 2)}]).status is Symbolic.REFUTED
+    assert check.measure(loop, wrong, {"K": 2.0, "T": 0.5}, rng).error > check.tolerance
+
+
+@pytest.mark.parametrize("controller,k_p,T_i,T_d", [("P", 1, None, None), ("PI", sp.Rational(9, 10), 3, None),
+                                                    ("PID", sp.Rational(6, 5), 2, sp.Rational(1, 2))])
+def test_the_step_response_rule_follows_its_table(controller, k_p, T_i, T_d):
+    a_, L_ = sp.symbols("a L", positive=True)
+    gains = cp.ziegler_nichols_step(a_, L_, controller)
+    assert sp.simplify(gains["k_p"] - k_p / a_) == 0
+    assert sp.simplify(gains["k_i"] - (k_p / a_ / (T_i * L_) if T_i else 0)) == 0
+    assert sp.simplify(gains["k_d"] - (k_p / a_ * T_d * L_ if T_d else 0)) == 0
+    with pytest.raises(cp.InputError, match="one of P, PI, PID"):
+        cp.ziegler_nichols_step(a_, L_, "PD")

@@ -163,3 +163,81 @@ def derive_pole_placement(char_poly: sp.Expr, gains, desired: sp.Expr, var: sp.S
     sol = {g: sp.simplify(solutions[0][g]) for g in gains}
     steps.append(Step("The gains that solve them are", sp.Tuple(*[sp.Eq(g, v) for g, v in sol.items()])))
     return Result({g.name: v for g, v in sol.items()}, tuple(steps))
+
+
+#: The step-response (open-loop) Ziegler-Nichols rule: (k_p a, T_i/L, T_d/L) of each controller.
+ZIEGLER_NICHOLS_STEP = {"P": (sp.Integer(1), None, None),
+                        "PI": (sp.Rational(9, 10), sp.Integer(3), None),
+                        "PID": (sp.Rational(6, 5), sp.Integer(2), sp.Rational(1, 2))}
+
+
+def derive_step_tangent(plant: sp.Expr, var: sp.Symbol = s) -> Result:
+    """The steepest tangent of the unit-step response of ``plant`` ``G(s)`` (which must rise with
+    an inflection, as a lag of order two or more does): the response ``y = L^{-1}{G/s}``, its
+    inflection ``t_i`` (``y'' = 0``), the slope ``m = y'(t_i)``, and where the tangent meets the
+    axes: ``L`` (the apparent dead time, on the time axis) and ``-a`` (on the vertical axis),
+    ``a = m L``. These are the inputs of the step-response Ziegler-Nichols rule
+    (:func:`ziegler_nichols_step`).
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> K, T = sp.symbols("K T", positive=True)
+    >>> tangent = cp.derive_step_tangent(K / (T * cp.s + 1)**2)
+    >>> tangent["a"], tangent["L"]
+    (-K + 3*K*exp(-1), T*(3 - E))
+    """
+    t = sp.Symbol("t", positive=True)
+    G = sp.sympify(plant)
+    y = sp.simplify(sp.inverse_laplace_transform(sp.cancel(G / var), var, t))
+    steps = [Step("The unit-step response is the inverse Laplace transform of $G(s)/s$:", sp.Eq(sp.Function("y")(t), y))]
+    curvature = sp.simplify(sp.diff(y, t, 2))
+    inflections = sorted((r for r in sp.solve(curvature, t) if r.is_positive),
+                         key=lambda r: float(sp.N(r)) if not r.free_symbols else 0.0)
+    if not inflections:
+        raise DerivationError(f"the step response {y} has no inflection at a positive time: the tangent rule needs one "
+                              "(a lag of order two or more)")
+    t_i = inflections[0]
+    steps.append(Step("Its curvature $y''$ first vanishes at the inflection", sp.Eq(sp.Symbol("t_i"), t_i)))
+    slope = sp.simplify(sp.diff(y, t).subs(t, t_i))
+    at = sp.simplify(y.subs(t, t_i))
+    steps.append(Step("There the response and its slope are", sp.Tuple(sp.Eq(sp.Symbol("y_i"), at),
+                                                                        sp.Eq(sp.Symbol("m"), slope))))
+    a = sp.simplify(slope * t_i - at)
+    L = sp.simplify(a / slope)
+    steps.append(Step("The tangent $y_i + m (t - t_i)$ meets the vertical axis at $-a$ and the time axis at $L$:",
+                      sp.Tuple(sp.Eq(sp.Symbol("a"), a), sp.Eq(sp.Symbol("L"), L))))
+    return Result({"a": a, "L": L, "inflection": t_i, "slope": slope}, tuple(steps))
+
+
+def ziegler_nichols_step(a: sp.Expr, L: sp.Expr, controller: str = "PID") -> Result:
+    """The step-response Ziegler-Nichols gains from the steepest tangent's ``a`` and ``L``
+    (:func:`derive_step_tangent`): P ``k_p = 1/a``; PI ``k_p = 0.9/a``, ``T_i = 3 L``; PID ``k_p =
+    1.2/a``, ``T_i = 2 L``, ``T_d = L/2``; with ``k_i = k_p/T_i`` and ``k_d = k_p T_d``.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> gains = cp.ziegler_nichols_step(sp.Rational(1, 10), sp.Rational(1, 4))
+    >>> gains["k_p"], gains["k_i"], gains["k_d"]
+    (12, 24, 3/2)
+    """
+    if controller not in ZIEGLER_NICHOLS_STEP:
+        raise InputError(f"ziegler_nichols_step: the controller is one of {', '.join(ZIEGLER_NICHOLS_STEP)}, not "
+                         f"{controller!r}")
+    kp_a, ti_L, td_L = ZIEGLER_NICHOLS_STEP[controller]
+    a, L = sp.sympify(a), sp.sympify(L)
+    k_p = kp_a / a
+    T_i = ti_L * L if ti_L is not None else sp.oo
+    T_d = td_L * L if td_L is not None else sp.Integer(0)
+    k_i = sp.simplify(k_p / T_i) if ti_L is not None else sp.Integer(0)
+    k_d = sp.simplify(k_p * T_d)
+    steps = [Step(f"The step-response Ziegler-Nichols rule for a {controller} controller sets $k_p = {kp_a}/a$" +
+                  (f", $T_i = {ti_L} L$" if ti_L is not None else "") +
+                  (f", $T_d = {td_L} L$" if td_L is not None else "") + ":",
+                  sp.Tuple(sp.Eq(sp.Symbol("k_p"), k_p), sp.Eq(sp.Symbol("T_i"), T_i), sp.Eq(sp.Symbol("T_d"), T_d))),
+             Step("With $k_i = k_p/T_i$ and $k_d = k_p T_d$, the gains are",
+                  sp.Tuple(sp.Eq(sp.Symbol("k_i"), k_i), sp.Eq(sp.Symbol("k_d"), k_d)))]
+    return Result({"k_p": k_p, "k_i": k_i, "k_d": k_d, "T_i": T_i, "T_d": T_d}, tuple(steps))

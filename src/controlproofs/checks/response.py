@@ -11,7 +11,10 @@ far below the check's tolerance of 1e-4 (relative):
 - ``ramp_error``: ``t - y`` at the end, with the input following the ramp ``t`` instead;
 - ``overshoot``: ``(max y - y_inf)/|y_inf|``; ``peak_time``: the time of that maximum;
 - ``rise_time``: from 10 % to 90 % of ``y_inf`` (first crossings);
-- ``settling_time``: the last time the output is outside ``band`` (2 % by default) of ``y_inf``.
+- ``settling_time``: the last time the output is outside ``band`` (2 % by default) of ``y_inf``;
+- ``tangent_a``, ``dead_time``: where the steepest tangent meets the axes, ``-a`` and ``L`` (the
+  inputs of the step-response Ziegler-Nichols rule), its point the largest sampled rate refined by
+  a parabola.
 
 A time's error is relative; a value's (final value, error, overshoot) is relative to ``max(|value|,
 1)``, so that a value of 0 is measured as well. With ``bound=True`` the candidate is a bound the
@@ -33,7 +36,8 @@ from .base import SETTLE, Measurement, NumericCheck, candidate_value, slowest_ra
 
 #: Samples of the simulated step.
 SAMPLES = 40001
-FIGURES = ("final_value", "steady_state_error", "ramp_error", "overshoot", "peak_time", "rise_time", "settling_time")
+FIGURES = ("final_value", "steady_state_error", "ramp_error", "overshoot", "peak_time", "rise_time", "settling_time",
+           "tangent_a", "dead_time")
 
 
 def _ramped(loop, r):
@@ -141,6 +145,19 @@ def figure_of(t, y, figure: str, band: float = 0.02) -> float:
             return math.inf
         level = abs(final) * (1 + band if z[i] > abs(final) else 1 - band)
         return float(t[i] + (level - z[i]) * (t[i + 1] - t[i]) / (z[i + 1] - z[i]))
+    if figure in ("tangent_a", "dead_time"):  # the steepest tangent: its intercepts -a and L
+        rate = np.gradient(y, t, edge_order=2)
+        i = int(np.argmax(rate))
+        if 0 < i < len(t) - 1:  # the vertex of the parabola through the rate's three samples
+            a0, b0, c0 = rate[i - 1], rate[i], rate[i + 1]
+            offset = 0.5 * (a0 - c0) / (a0 - 2 * b0 + c0) if (a0 - 2 * b0 + c0) != 0 else 0.0
+            t_i = t[i] + offset * (t[i + 1] - t[i])
+            slope = b0 - 0.25 * (a0 - c0) * offset
+        else:
+            t_i, slope = t[i], rate[i]
+        y_i = float(np.interp(t_i, t, y))
+        a = slope * t_i - y_i
+        return float(a) if figure == "tangent_a" else float(a / slope)
     raise ModelError(f"no step figure {figure!r}: one of {', '.join(FIGURES)}")
 
 
