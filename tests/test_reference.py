@@ -113,3 +113,18 @@ print(q.symbolic.status.value, q.numeric.status.value)
 """
     proc = _run("-c", script)
     assert proc.stdout.split() == ["refuted", "failed"], proc.stdout + proc.stderr
+
+
+def test_every_example_of_the_guide_runs_as_it_shows():
+    """The guide's doctest blocks (the PID design against Ziegler-Nichols, a check of one's own),
+    run as sphinx's doctest runs them, with ``sp`` and ``cp`` set up."""
+    import doctest
+
+    import sympy as sp
+
+    text = (REFERENCE / "guide.rst").read_text()
+    test = doctest.DocTestParser().get_doctest(text, {"sp": sp, "cp": cp}, "guide.rst", str(REFERENCE / "guide.rst"), 0)
+    assert len(test.examples) > 20
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+    runner.run(test)
+    assert runner.summarize(verbose=False).failed == 0

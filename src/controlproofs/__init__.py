@@ -52,6 +52,8 @@ _EXPORTS = {
                 "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter", "SensitivityPeak",
                 "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude", "SufficientCondition",
                 "TikhonovSlope", "UltimateBound", "UltimateGain", "VanishingAfterLayer",),
+    ".checks.frequency": ("loop_margins",),
+    ".checks.response": ("step_figures",),
     ".claims": ("Claim", "Parameter", "Verdict", "check_claim", "make_claim", "quantity",),
     ".answers": ("AnswerVerdict", "Grade", "Kind", "Numeric", "check_answer",),
     ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),

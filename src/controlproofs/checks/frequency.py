@@ -330,3 +330,27 @@ class SensitivityPeak(NumericCheck):
         claimed = complex(candidate_value(sp.sympify(candidate), params)).real
         return Measurement(abs(peak - claimed) / max(peak, 1e-12),
                            f"M_s {peak:.9g} at w = {omega:.6g} on the loop's frequency response, candidate {claimed:.9g}")
+
+
+def loop_margins(loop, params) -> dict:
+    """The margins and the sensitivity peak of the loop broken at the plant's input, measured on
+    its numeric frequency response: ``gain_margin``, ``phase_margin_degrees``, ``gain_crossover``,
+    ``phase_crossover`` and ``M_s``, to compare designs.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
+    >>> plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    >>> margins = cp.loop_margins(cp.close_loop(plant, cp.Law(-2 * x1)), {})
+    >>> round(margins["gain_margin"], 6), round(margins["phase_margin_degrees"], 4), round(margins["M_s"], 4)
+    (3.0, 32.6131, 2.3123)
+    """
+    parts = open_loop_parts(loop, params)
+    found = numeric_margins(parts)
+    out = {"gain_margin": found.get("gain_margin", math.inf), "gain_crossover": found.get("gain_crossover", math.nan),
+           "phase_crossover": found.get("phase_crossover", math.nan),
+           "phase_margin_degrees": math.degrees(found["phase_margin"]) if "phase_margin" in found else math.nan}
+    out["M_s"] = numeric_sensitivity_peak(parts)[0]
+    return out

@@ -206,3 +206,23 @@ class StepFigure(NumericCheck):
             return Measurement(excess, shown + (" (a bound)" if excess == 0 else " (exceeded)"))
         scale = max(abs(measured), 1e-9) if self.figure.endswith("_time") else max(abs(measured), 1.0)
         return Measurement(abs(measured - claimed) / scale, shown)
+
+
+def step_figures(loop, params, output: str | None = None, input: str | None = None, band: float = 0.02) -> dict:
+    """Every figure of the simulated unit step of the channel ``input -> output`` (see the
+    module's docstring for how each is read): ``{"final_value", "steady_state_error", "overshoot",
+    "peak_time", "rise_time", "settling_time"}``, to compare designs.
+
+    Examples
+    --------
+    >>> import sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d, r = sp.symbols("x1 x2 u d r", real=True)
+    >>> loop = cp.close_loop(cp.Plant((x1, x2), (x2, u + d), u, d), cp.Law(4 * (r - x1) - 2 * x2, (), inputs=(r,)))
+    >>> figures = cp.step_figures(loop, {}, "x1", "r")
+    >>> round(figures["overshoot"], 4), round(figures["peak_time"], 4)
+    (0.163, 1.8138)
+    """
+    t, y = step_samples(loop, params, output, input)
+    return {f: figure_of(t, y, f, band) for f in ("final_value", "steady_state_error", "overshoot", "peak_time",
+                                                 "rise_time", "settling_time")}
