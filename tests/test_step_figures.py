@@ -168,3 +168,45 @@ def test_a_ramp_error_is_the_final_value_theorems_and_a_false_one_fails(law):
     assert check.measure(loop, derived, params, np.random.default_rng(0)).error <= check.tolerance
     assert decide(1 / (2 * k), derived, Comparison.EXPRESSION, [{k: 2}]).status is Symbolic.REFUTED
     assert check.measure(loop, 1 / (2 * k), params, np.random.default_rng(0)).error > check.tolerance
+
+
+def _design(zeta):
+    """PD on the double integrator with k_p = omega^2 and k_d = 2 zeta omega (omega a parameter)."""
+    omega = sp.Symbol("omega", positive=True)
+    plant = cp.Plant((x1, x2), (x2, u + d), u, d, name="double integrator")
+    return cp.close_loop(plant, cp.Law(omega ** 2 * (r - x1) - 2 * zeta * omega * x2, (omega,), inputs=(r,),
+                                       name=f"PD with zeta = {zeta}")), omega
+
+
+def test_a_claim_that_one_design_overshoots_less_is_checked_both_ways():
+    calm, omega = _design(sp.Rational(7, 10))
+    lively, _ = _design(sp.Rational(3, 10))
+    overshoots = [cp.derive_second_order_step(cp.derive_characteristic_polynomial(loop)["char_poly"])["overshoot"]
+                  for loop in (calm, lively)]
+    less = sp.simplify(sp.Lt(overshoots[0], overshoots[1]))
+    assert less is sp.true
+
+    def claim(claimed):
+        return cp.make_claim("mine/designs", "the design with $zeta = 0.7$ overshoots less than that with $zeta = 0.3$",
+                             calm, parameters=[cp.Parameter(omega, 0.5, 3)],
+                             quantities=[("less_overshoot", less, claimed,
+                                          cp.Outperforms("overshoot", lively, output="x1", input="r"),
+                                          Comparison.CONDITION)])
+
+    verdict = cp.check_claim(claim(sp.true), draws=3)
+    assert verdict.outcome == "passed", verdict
+    wrong = cp.check_claim(claim(sp.false), draws=3).quantities[0]
+    assert wrong.symbolic.status is Symbolic.REFUTED and wrong.numeric.status.value == "failed"
+
+
+def test_the_comparison_measures_margins_and_the_other_way_round():
+    calm, _ = _design(sp.Rational(7, 10))
+    lively, _ = _design(sp.Rational(3, 10))
+    rng = np.random.default_rng(0)
+    faster = cp.Outperforms("rise_time", calm, output="x1", input="r")  # the lively design rises sooner
+    assert faster.measure(lively, sp.true, {"omega": 2.0}, rng).error == 0
+    assert faster.measure(lively, sp.false, {"omega": 2.0}, rng).error == math.inf
+    calmer = cp.Outperforms("overshoot", lively, output="x1", input="r", better="more")
+    assert calmer.measure(calm, sp.false, {"omega": 2.0}, rng).error == 0
+    with pytest.raises(cp.ModelError, match="better is 'less' or 'more'"):
+        cp.Outperforms("overshoot", lively, better="sooner")

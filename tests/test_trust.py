@@ -252,7 +252,8 @@ OWN_CONTRACT = {"FrequencyResponse": "test_symbolic_only.py::test_a_false_transf
                 "StepFigure": "test_step_figures.py::test_a_false_figure_is_rejected_by_each_half",
                 "Margin": "test_margins.py::test_a_false_margin_is_rejected_by_each_half",
                 "SensitivityPeak": "test_margins.py::test_a_false_sensitivity_peak_is_rejected_by_each_half",
-                "UltimateGain": "test_tuning.py::test_a_false_ultimate_gain_or_period_is_rejected_by_each_half"}
+                "UltimateGain": "test_tuning.py::test_a_false_ultimate_gain_or_period_is_rejected_by_each_half",
+                "Outperforms": "test_step_figures.py::test_a_claim_that_one_design_overshoots_less_is_checked_both_ways"}
 
 
 def test_every_check_class_is_under_contract():

@@ -10,7 +10,7 @@ from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInv
 from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
 from .frequency import FrequencyResponse, Margin, SensitivityPeak
-from .response import StepFigure
+from .response import Outperforms, StepFigure
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
@@ -21,7 +21,7 @@ __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentCont
            "LayerInvariance", "ReachTime", "TikhonovSlope", "VanishingAfterLayer", "CharacteristicPolynomial", "Conserved", "ConvergenceCondition", "ConvergenceTime", "CrossingRatio",
            "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "FrequencyResponse", "LyapunovRadius", "Margin",
            "MatchesTrajectory",
-           "Measurement", "ModalCoordinate", "NumericCheck", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
+           "Measurement", "ModalCoordinate", "NumericCheck", "Outperforms", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
            "SecondOrderParameter", "SensitivityPeak", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
            "SufficientCondition",
            "UltimateBound", "UltimateGain"]

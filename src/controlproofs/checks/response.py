@@ -226,3 +226,65 @@ def step_figures(loop, params, output: str | None = None, input: str | None = No
     t, y = step_samples(loop, params, output, input)
     return {f: figure_of(t, y, f, band) for f in ("final_value", "steady_state_error", "overshoot", "peak_time",
                                                  "rise_time", "settling_time")}
+
+
+@dataclass(frozen=True)
+class Outperforms(NumericCheck):
+    """A comparison of two designs: the candidate (a condition, ``True`` when the claim states it)
+    says whether the claim's loop has a smaller (``better="less"``) or larger (``"more"``)
+    ``figure`` than the loop ``other`` at each draw; the figure is a step figure
+    (:data:`FIGURES`, of the channel ``input -> output``), a margin (``gain_margin``,
+    ``phase_margin_degrees``) or ``M_s``, measured on both loops (see :func:`step_figures` and
+    :func:`~controlproofs.loop_margins`). A yes-or-no check: each draw agrees or not.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> x1, x2, u, d, r = sp.symbols("x1 x2 u d r", real=True)
+    >>> plant = cp.Plant((x1, x2), (x2, u + d), u, d)
+    >>> calm = cp.close_loop(plant, cp.Law(4 * (r - x1) - 4 * x2, (), inputs=(r,)))
+    >>> lively = cp.close_loop(plant, cp.Law(4 * (r - x1) - 1 * x2, (), inputs=(r,)))
+    >>> check = Outperforms("overshoot", lively, output="x1", input="r")
+    >>> check.measure(calm, sp.true, {}, np.random.default_rng(0)).error
+    0.0
+    >>> check.measure(calm, sp.false, {}, np.random.default_rng(0)).error
+    inf
+    """
+
+    figure: str
+    other: object
+    output: str | None = None
+    input: str | None = None
+    better: str = "less"
+    tolerance: float = 0.0
+
+    witness = "the two simulated designs"
+
+    def __post_init__(self):
+        if self.better not in ("less", "more"):
+            raise ModelError(f"Outperforms: better is 'less' or 'more', not {self.better!r}")
+        if self.figure not in FIGURES + ("gain_margin", "phase_margin_degrees", "M_s"):
+            raise ModelError(f"Outperforms: no figure {self.figure!r}")
+
+    def _figure(self, loop, params) -> float:
+        if self.figure in FIGURES:
+            t, y = step_samples(loop, params, self.output, self.input, ramp=self.figure == "ramp_error")
+            return figure_of(t, y, self.figure)
+        from .frequency import loop_margins
+
+        return loop_margins(loop, params)[self.figure]
+
+    def measure(self, loop, candidate, params, rng):
+        mine, theirs = self._figure(loop, params), self._figure(self.other, params)
+        holds = mine < theirs if self.better == "less" else mine > theirs
+        claimed = sp.sympify(candidate)
+        if claimed not in (sp.true, sp.false):
+            claimed = claimed.subs({sp.Symbol(k): v for k, v in params.items()})
+        if claimed not in (sp.true, sp.false):
+            return Measurement(math.inf, f"the candidate {candidate} is not true or false at this draw")
+        agrees = bool(claimed) == holds
+        word = self.figure.replace("_", " ")
+        return Measurement(0.0 if agrees else math.inf,
+                           f"{word} {mine:.6g} against the other design's {theirs:.6g}: "
+                           f"{'less' if mine < theirs else 'more'}, the candidate says {'so' if claimed else 'not'}")
