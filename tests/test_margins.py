@@ -112,7 +112,7 @@ def test_the_bode_and_nyquist_figures_mark_the_margins_where_they_are(close_figu
     curve = next(line for line in phase.lines if line[3] == "line")
     assert curve[2][0] > -100 and curve[2][-1] < -250  # unwrapped: -90 at low frequency to -270
     nyquist = cp.nyquist_figure("mine/nyquist", "the loop", loop, {})
-    assert "M_s = 2.31" in nyquist.caption
+    assert "$M_s = 2.31$" in nyquist.caption
     gang = cp.gang_of_four_figure("mine/gang", "the loop", cp.close_loop(
         cp.Plant.from_transfer_function(1 / (cp.s ** 2 + cp.s)), cp.pid(2, 1, 0, reference="r")), {})
     S, T, PS = (np.array(line[2]) for line in gang.lines[:3])
@@ -120,3 +120,55 @@ def test_the_bode_and_nyquist_figures_mark_the_margins_where_they_are(close_figu
     assert PS[0] < 1e-2  # the integral term rejects a load at low frequency
     for plot in (magnitude, phase, nyquist, gang):
         assert figure_bytes(plot_figure(plot), "svg").startswith(b"<?xml")
+
+
+def test_a_nyquist_figure_of_ones_own_is_drawn_by_figures_and_the_notes(tmp_path):
+    """A pack's topic with a claim (its gain margin) and a figure (its Nyquist curve): `figures`
+    writes the SVG, and the notes page shows the figure with its caption."""
+    import os
+    import subprocess
+    import sys
+    import textwrap
+
+    pack = tmp_path / "mine"
+    pack.mkdir()
+    (pack / "lags.py").write_text(textwrap.dedent('''
+        """Three lags: the margins of a loop of three lags under a gain."""
+        import sympy as sp
+        import controlproofs as cp
+
+        x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
+        k = sp.Symbol("k", positive=True)
+
+
+        def loop():
+            plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d, name="three lags")
+            return cp.close_loop(plant, cp.Law(-k * x1, (k,), name="P law"))
+
+
+        @cp.claim("mine/lags")
+        def margin():
+            found = cp.derive_margins(k / (cp.s * (cp.s + 1) * (cp.s + 2)))
+            return cp.make_claim("mine/lags", "the gain margin is $6/k$", loop(), results=[found],
+                                 parameters=[cp.Parameter(k, 0.5, 4)],
+                                 quantities=[("gain_margin", found["gain_margin"], "6/k", cp.Margin("gain_margin"))])
+
+
+        @cp.figure("mine/lags")
+        def nyquist():
+            return cp.nyquist_figure("mine/lags", "the loop of three lags under $k = 2$", loop(), {"k": 2.0})
+        '''))
+    env = dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "cache"))
+    run = [sys.executable, "-m", "controlproofs.cli"]
+    own = ["--derivations", str(pack), "--no-lecture"]
+    proc = subprocess.run(run + ["check", *own], capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0 and "1 of 1 claims passed" in proc.stdout, proc.stdout + proc.stderr
+    proc = subprocess.run(run + ["figures", *own, "--out", str(tmp_path / "figs")], capture_output=True, text=True,
+                          env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "figs" / "mine--lags.svg").read_bytes().startswith(b"<?xml")
+    proc = subprocess.run(run + ["notes", *own, "--out", str(tmp_path / "notes"), "--format", "md"],
+                          capture_output=True, text=True, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    page = (tmp_path / "notes" / "mine--lags.md").read_text()
+    assert "figures/mine--lags.svg" in page and "$M_{s} = 2.31$ at $\\omega = 0.9253$" in page, page

@@ -48,7 +48,7 @@ def bode_figures(name: str, title: str, loop, params: Mapping[str, float], omega
     >>> plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
     >>> magnitude, phase = bode_figures("mine/bode", "the loop $2/(s (s + 1) (s + 2))$", cp.close_loop(plant, cp.Law(-2 * x1)), {})
     >>> magnitude.caption
-    'Gain margin 3 (9.54 dB) at omega = 1.414; phase margin 32.6 degrees at omega = 0.7494.'
+    'Gain margin $3$ ($9.54$ dB) at $omega = 1.414$; phase margin $32.6$ degrees at $omega = 0.7494$.'
     """
     parts = open_loop_parts(loop, params)
     w = _grid(parts, omega_range)
@@ -65,14 +65,14 @@ def bode_figures(name: str, title: str, loop, params: Mapping[str, float], omega
         mag_lines.append(("phase crossover", (w180,), (abs(loop_gain(parts, w180)),), "points"))
         phase_lines.append(("phase crossover", (w180,), (-180.0,), "points"))
         gm = found["gain_margin"]
-        words.append(f"Gain margin {gm:.3g} ({20 * math.log10(gm):.3g} dB) at omega = {w180:.4g}")
+        words.append(f"Gain margin ${gm:.3g}$ (${20 * math.log10(gm):.3g}$ dB) at $omega = {w180:.4g}$")
     else:
         words.append("Gain margin infinite (the phase never reaches -180 degrees)")
     if "gain_crossover" in found:
         wc = found["gain_crossover"]
         mag_lines.append(("gain crossover", (wc,), (1.0,), "points"))
         phase_lines.append(("gain crossover", (wc,), (math.degrees(found["phase_margin"]) - 180.0,), "points"))
-        words.append(f"phase margin {math.degrees(found['phase_margin']):.3g} degrees at omega = {wc:.4g}")
+        words.append(f"phase margin ${math.degrees(found['phase_margin']):.3g}$ degrees at $omega = {wc:.4g}$")
     caption = "; ".join(words) + "."
     magnitude = LinePlot(f"{name}-magnitude", f"Bode magnitude of {title}", "frequency $omega$", "$|L(j omega)|$",
                          tuple(mag_lines), logx=True, logy=True, caption=caption)
@@ -93,7 +93,7 @@ def nyquist_figure(name: str, title: str, loop, params: Mapping[str, float], ome
     >>> plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
     >>> plot = nyquist_figure("mine/nyquist", "$2/(s (s + 1) (s + 2))$", cp.close_loop(plant, cp.Law(-2 * x1)), {})
     >>> plot.caption
-    'M_s = 2.31 at omega = 0.9253: the curve passes 1/M_s = 0.432 from -1.'
+    '$M_s = 2.31$ at $omega = 0.9253$: the curve passes within $1/M_s = 0.432$ of $-1$.'
     """
     parts = open_loop_parts(loop, params)
     w = _grid(parts, omega_range)
@@ -104,7 +104,7 @@ def nyquist_figure(name: str, title: str, loop, params: Mapping[str, float], ome
              ("$omega < 0$", tuple(L.real), tuple(-L.imag), "dashed"),
              ("$|1 + L| = 1/M_s$", tuple(-1 + np.cos(theta) / peak), tuple(np.sin(theta) / peak), "dashed"),
              ("$-1$", (-1.0,), (0.0,), "points")]
-    caption = f"M_s = {peak:.3g} at omega = {at:.4g}: the curve passes 1/M_s = {1 / peak:.3g} from -1."
+    caption = f"$M_s = {peak:.3g}$ at $omega = {at:.4g}$: the curve passes within $1/M_s = {1 / peak:.3g}$ of $-1$."
     return LinePlot(name, f"Nyquist curve of {title}", "$Re L$", "$Im L$", tuple(lines), caption=caption)
 
 
