@@ -80,3 +80,20 @@ def test_pole_placement_gives_the_loop_the_poles_asked_for():
         assert (check.measure(designed, desired, params, np.random.default_rng(0)).error <= check.tolerance) is passes
     with pytest.raises(cp.DerivationError, match="degree 3, the loop's 2"):
         cp.derive_pole_placement(s ** 2 + k_d * s + k_p, [k_p, k_d], (s + 1) ** 3)
+
+
+@pytest.mark.parametrize("name,output,input,derivative", [("T", "y", "r", 0), ("PS", "y", "d", 0), ("CS", "u", "r", 0),
+                                                          ("T", "y", "r", 1), ("CS", "u", "r", 1)])
+def test_the_gang_of_four_is_the_simulated_steady_state_too(name, output, input, derivative):
+    """Without python-control, by simulation alone: the loop driven by sin(omega t) settles to
+    G(j omega) of each channel, a derivative on the error (its r' in the law) included; another
+    member of the gang fails."""
+    plant = cp.Plant.from_transfer_function(1 / (s ** 2 + s))
+    loop = cp.close_loop(plant, cp.pid(k_p, k_i, derivative, reference="r"))  # unfiltered: k_d (r' - y')
+    C = k_p + k_i / s + derivative * s
+    gang = cp.derive_gang_of_four(1 / (s ** 2 + s), C)
+    check = cp.SinusoidalResponse(output=output, input=input)
+    params = {"k_p": 2.0, "k_i": 1.0}
+    assert check.measure(loop, gang[name], params, np.random.default_rng(0)).error <= check.tolerance
+    other = gang["S"] if name != "PS" else gang["T"]
+    assert check.measure(loop, other, params, np.random.default_rng(0)).error > check.tolerance

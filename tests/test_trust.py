@@ -253,7 +253,8 @@ OWN_CONTRACT = {"FrequencyResponse": "test_symbolic_only.py::test_a_false_transf
                 "Margin": "test_margins.py::test_a_false_margin_is_rejected_by_each_half",
                 "SensitivityPeak": "test_margins.py::test_a_false_sensitivity_peak_is_rejected_by_each_half",
                 "UltimateGain": "test_tuning.py::test_a_false_ultimate_gain_or_period_is_rejected_by_each_half",
-                "Outperforms": "test_step_figures.py::test_a_claim_that_one_design_overshoots_less_is_checked_both_ways"}
+                "Outperforms": "test_step_figures.py::test_a_claim_that_one_design_overshoots_less_is_checked_both_ways",
+                "SinusoidalResponse": "test_design_rules.py::test_the_gang_of_four_is_the_simulated_steady_state_too"}
 
 
 def test_every_check_class_is_under_contract():

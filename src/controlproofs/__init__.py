@@ -49,7 +49,7 @@ _EXPORTS = {
                 "ConvergenceTime", "CrossingRatio", "DecayRate", "DelayStability", "DifferentiatedNoise",
                 "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "FrequencyResponse", "InitialControl",
                 "LayerInvariance", "LyapunovRadius", "Margin", "MatchesTrajectory", "Measurement", "ModalCoordinate", "NumericCheck", "Outperforms",
-                "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter", "SensitivityPeak",
+                "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter", "SensitivityPeak", "SinusoidalResponse",
                 "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude", "SufficientCondition",
                 "TikhonovSlope", "UltimateBound", "UltimateGain", "VanishingAfterLayer",),
     ".checks.frequency": ("loop_margins",),

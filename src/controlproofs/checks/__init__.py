@@ -10,7 +10,7 @@ from .actuators import ControlBound, DelayStability, EquivalentControl, LayerInv
 from .asymptotic import EigenvalueSeries, InitialControl, ReducedSolution, TikhonovSlope, VanishingAfterLayer
 from .base import Measurement, NumericCheck
 from .frequency import FrequencyResponse, Margin, SensitivityPeak
-from .response import Outperforms, StepFigure
+from .response import Outperforms, SinusoidalResponse, StepFigure
 from .orbits import Conserved, DifferentiatedNoise, ModalCoordinate, Period, RateAlongFlow, SecondOrderParameter
 from .smooth import (CharacteristicPolynomial, DecayRate, Eigenvalues, FinalValue, LyapunovRadius, MatchesTrajectory,
                      Peak, StabilityCondition, SteadyAmplitude, UltimateBound)
@@ -22,6 +22,6 @@ __all__ = ["ControlBound", "DelayStability", "EigenvalueSeries", "EquivalentCont
            "DecayRate", "DifferentiatedNoise", "Eigenvalues", "FinalValue", "FrequencyResponse", "LyapunovRadius", "Margin",
            "MatchesTrajectory",
            "Measurement", "ModalCoordinate", "NumericCheck", "Outperforms", "Peak", "Period", "RateAlongFlow", "ReducedSolution",
-           "SecondOrderParameter", "SensitivityPeak", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
+           "SecondOrderParameter", "SensitivityPeak", "SinusoidalResponse", "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude",
            "SufficientCondition",
            "UltimateBound", "UltimateGain"]

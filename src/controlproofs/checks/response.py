@@ -40,8 +40,9 @@ FIGURES = ("final_value", "steady_state_error", "ramp_error", "overshoot", "peak
            "tangent_a", "dead_time")
 
 
-def _ramped(loop, r):
-    """The loop with its reference ``r`` following ``r = t`` (its rate 1 where the law uses it)."""
+def driven(loop, r, signal):
+    """The loop with its reference ``r`` following ``signal`` (an expression in ``t``), its rate
+    ``signal'`` where the law differentiates ``r``."""
     import dataclasses
 
     from ..model import t as time
@@ -49,10 +50,10 @@ def _ramped(loop, r):
     rhs, control, outputs = loop.rhs, loop.control, loop.outputs
     rates = dict(loop.reference_rates[0]) if loop.reference_rates else {}
     extra = {}
-    if r in rates:  # the law differentiates r: its rate is 1 on a ramp, not the 0 of a step
+    if r in rates:  # the law differentiates r: its rate is the signal's, not the 0 of a step
         _, rhs, control, outputs = loop.reference_rates
-        extra = {rates[r]: 1}
-    swap = {**extra, r: time}
+        extra = {rates[r]: sp.diff(signal, time)}
+    swap = {**extra, r: signal}
     return dataclasses.replace(
         loop, rhs=tuple(sp.sympify(f).xreplace(swap) for f in rhs), control=sp.sympify(control).xreplace(swap),
         outputs=tuple((o, sp.sympify(h).xreplace(swap)) for o, h in outputs),
@@ -79,12 +80,20 @@ def step_samples(loop, params, output: str | None, input: str | None, ramp: bool
 
         d = time  # a ramp disturbance d = t
     elif ramp:
-        loop = _ramped(loop, next(x for x in loop.inputs if x.name == chosen))
+        from ..model import t as time
+
+        loop = driven(loop, next(x for x in loop.inputs if x.name == chosen), time)
     t = np.linspace(0.0, t_end, SAMPLES)
     run = simulate(loop, values, {x.name: 0.0 for x in loop.states}, d, t_end, t_eval=t)
+    return t, _channel(loop, run, values, d, output, t)
+
+
+def _channel(loop, run, values, d, output, t) -> np.ndarray:
+    """The samples of ``output`` (a state, an output or the control ``u``; the loop's first output,
+    else its first state, when None) along the run, ``d`` the disturbance (a number or a signal)."""
     shown = output or (loop.outputs[0][0].name if loop.outputs else loop.states[0].name)
     if shown in [x.name for x in loop.states]:
-        return t, np.asarray(run[shown], dtype=float)
+        return np.asarray(run[shown], dtype=float)
     outputs = dict((o.name, h) for o, h in loop.outputs)
     outputs[loop.plant.input.name] = loop.control  # the control u: the channel r -> u
     expr = outputs.get(shown)
@@ -94,9 +103,12 @@ def step_samples(loop, params, output: str | None, input: str | None, ramp: bool
 
     f = compile_expression(expr, [time, *loop.states, loop.disturbance, *loop.parameters], vectorized=True)
     fixed = [values.get(p.name, 0.0) for p in loop.parameters]
-    dist = t.copy() if isinstance(d, sp.Basic) else np.full_like(t, d)
+    if isinstance(d, sp.Basic):
+        dist = compile_expression(d, [time], vectorized=True)(t) * np.ones_like(t)
+    else:
+        dist = np.full_like(t, d)
     y = f(t, *[np.asarray(run[x.name], dtype=float) for x in loop.states], dist, *fixed)
-    return t, np.broadcast_to(np.asarray(y, dtype=float), t.shape).copy()
+    return np.broadcast_to(np.asarray(y, dtype=float), t.shape).copy()
 
 
 def _crossing(t, y, level: float, start: int = 0) -> float:
@@ -288,3 +300,77 @@ class Outperforms(NumericCheck):
         return Measurement(0.0 if agrees else math.inf,
                            f"{word} {mine:.6g} against the other design's {theirs:.6g}: "
                            f"{'less' if mine < theirs else 'more'}, the candidate says {'so' if claimed else 'not'}")
+
+
+#: Periods over which a sinusoidal steady state is fitted.
+FIT_PERIODS = 5
+
+
+def sinusoidal_response(loop, params, omega: float, output: str | None = None, input: str | None = None) -> complex:
+    """``G(j omega)`` of the channel ``input -> output`` from the simulated sinusoidal steady
+    state: the loop from rest driven by ``sin(omega t)`` (a reference, or the disturbance) for
+    ``SETTLE`` over its slowest decay rate, then :data:`FIT_PERIODS` periods over which the output
+    is fitted by least squares as ``A sin(omega t) + B cos(omega t)``: ``G = A + j B``."""
+    from ..model import t as time
+
+    names = [x.name for x in loop.inputs]
+    chosen = input or (names[0] if names else loop.disturbance.name)
+    if chosen != loop.disturbance.name and chosen not in names:
+        raise ModelError(f"{chosen!r} is not an input of {loop.name}")
+    values = {**params, **{name: 0.0 for name in names}}
+    settle = SETTLE / slowest_rate(loop, dict(values, **{loop.disturbance.name: 0.0}))
+    period = 2 * math.pi / omega
+    t_end = settle + FIT_PERIODS * period
+    wave = sp.sin(sp.Float(omega, 17) * time)
+    if chosen == loop.disturbance.name:
+        run_loop, d = loop, wave
+    else:
+        run_loop, d = driven(loop, next(x for x in loop.inputs if x.name == chosen), wave), 0.0
+    t = np.linspace(settle, t_end, 40 * FIT_PERIODS + 1)
+    run = simulate(run_loop, values, {x.name: 0.0 for x in run_loop.states}, d, t_end, t_eval=np.concatenate(([0.0], t)))
+    y = _channel(run_loop, run, values, d, output, np.concatenate(([0.0], t)))[1:]
+    basis = np.column_stack([np.sin(omega * t), np.cos(omega * t)])
+    (A, B), *_ = np.linalg.lstsq(basis, y, rcond=None)
+    return complex(A, B)
+
+
+@dataclass(frozen=True)
+class SinusoidalResponse(NumericCheck):
+    """A transfer function (an expression in ``var``) of the channel ``input -> output`` against
+    the simulated sinusoidal steady state (:func:`sinusoidal_response`) at two frequencies, a
+    decade apart about the loop's slowest rate: the check of a frequency claim by simulation
+    alone, beside :class:`~controlproofs.FrequencyResponse` (the compiled model's response) and
+    python-control. Error ``|G_candidate - G| / max(|G|, 1)``.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sp
+    >>> import controlproofs as cp
+    >>> s = sp.Symbol("s")
+    >>> x, u, d = sp.symbols("x u d", real=True)
+    >>> k = sp.Symbol("k", positive=True)
+    >>> loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d), cp.Law(-k * x, (k,)))
+    >>> check = SinusoidalResponse(output="x", input="d")
+    >>> check.measure(loop, 1 / (s + k), {"k": 2.0}, np.random.default_rng(0)).error < 1e-4
+    True
+    >>> check.measure(loop, 1 / (s + 2 * k), {"k": 2.0}, np.random.default_rng(0)).error > 1e-4
+    True
+    """
+
+    output: str | None = None
+    input: str | None = None
+    var: sp.Symbol = sp.Symbol("s")
+    tolerance: float = 1e-4
+
+    def measure(self, loop, candidate, params, rng):
+        rate = slowest_rate(loop, {**params, **{x.name: 0.0 for x in loop.inputs}, loop.disturbance.name: 0.0})
+        candidate = sp.sympify(candidate)
+        named = [x for x in candidate.free_symbols if x.name == self.var.name]
+        worst, shown = 0.0, ""
+        for omega in (rate / 3, rate * 3):
+            got = sinusoidal_response(loop, params, omega, self.output, self.input)
+            claimed = complex(candidate_value(candidate.xreplace({x: sp.I * sp.Float(omega, 17) for x in named}), params))
+            err = abs(claimed - got) / max(abs(got), 1.0)
+            if err >= worst:
+                worst, shown = err, f"at w = {omega:.4g}: {got:.6g} on the simulated steady state, candidate {claimed:.6g}"
+        return Measurement(worst, shown)
