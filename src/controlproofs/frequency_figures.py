@@ -16,7 +16,7 @@ from typing import Mapping
 
 import numpy as np
 
-from .checks.frequency import (_rated, loop_gain, numeric_margins, numeric_response_parts, numeric_sensitivity_peak,
+from .checks.frequency import (_rated, log_grid, loop_gain, numeric_margins, numeric_response_parts, numeric_sensitivity_peak,
                                open_loop_parts, response)
 from .portraits import LinePlot
 
@@ -25,13 +25,9 @@ POINTS = 600
 
 
 def _grid(parts, omega_range) -> np.ndarray:
-    if omega_range is not None:
-        low, high = omega_range
-    else:
-        A = parts[0]
-        scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
-        scales = scales or [1.0]
-        low, high = min(scales) / 100, max(scales) * 100
+    if omega_range is None:
+        return log_grid(parts, 100, POINTS)
+    low, high = omega_range
     return np.logspace(math.log10(low), math.log10(high), POINTS)
 
 

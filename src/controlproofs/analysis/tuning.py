@@ -82,17 +82,22 @@ def ziegler_nichols(K_u: sp.Expr, T_u: sp.Expr, controller: str = "PID") -> Resu
     """
     if controller not in ZIEGLER_NICHOLS:
         raise InputError(f"ziegler_nichols: the controller is one of {', '.join(ZIEGLER_NICHOLS)}, not {controller!r}")
-    kp_ratio, ti_ratio, td_ratio = ZIEGLER_NICHOLS[controller]
-    K_u, T_u = sp.sympify(K_u), sp.sympify(T_u)
-    k_p = kp_ratio * K_u
-    T_i = ti_ratio * T_u if ti_ratio is not None else sp.oo
-    T_d = td_ratio * T_u if td_ratio is not None else sp.Integer(0)
+    return _from_table(ZIEGLER_NICHOLS[controller], sp.sympify(K_u), "K_u", sp.sympify(T_u), "T_u",
+                       f"The closed-loop Ziegler-Nichols rule for a {controller} controller (Ziegler and Nichols, 1942)")
+
+
+def _from_table(row, gain, gain_name: str, time, time_name: str, rule: str) -> Result:
+    """A rule's row ``(k_p per gain, T_i per time, T_d per time)`` (None: no such term) applied to
+    its gain and time: ``k_p``, ``k_i = k_p/T_i``, ``k_d = k_p T_d``, with the steps."""
+    kp_ratio, ti_ratio, td_ratio = row
+    k_p = kp_ratio * gain
+    T_i = ti_ratio * time if ti_ratio is not None else sp.oo
+    T_d = td_ratio * time if td_ratio is not None else sp.Integer(0)
     k_i = sp.simplify(k_p / T_i) if ti_ratio is not None else sp.Integer(0)
     k_d = sp.simplify(k_p * T_d)
-    steps = [Step(f"The closed-loop Ziegler-Nichols rule for a {controller} controller (Ziegler and Nichols, 1942) "
-                  f"sets $k_p = {kp_ratio} K_u$" +
-                  (f", $T_i = {ti_ratio} T_u$" if ti_ratio is not None else "") +
-                  (f", $T_d = {td_ratio} T_u$" if td_ratio is not None else "") + ":",
+    steps = [Step(f"{rule} sets $k_p = {kp_ratio} {gain_name}$" +
+                  (f", $T_i = {ti_ratio} {time_name}$" if ti_ratio is not None else "") +
+                  (f", $T_d = {td_ratio} {time_name}$" if td_ratio is not None else "") + ":",
                   sp.Tuple(sp.Eq(sp.Symbol("k_p"), k_p), sp.Eq(sp.Symbol("T_i"), T_i), sp.Eq(sp.Symbol("T_d"), T_d))),
              Step("With $k_i = k_p/T_i$ and $k_d = k_p T_d$, the gains are",
                   sp.Tuple(sp.Eq(sp.Symbol("k_i"), k_i), sp.Eq(sp.Symbol("k_d"), k_d)))]
@@ -227,17 +232,5 @@ def ziegler_nichols_step(a: sp.Expr, L: sp.Expr, controller: str = "PID") -> Res
     if controller not in ZIEGLER_NICHOLS_STEP:
         raise InputError(f"ziegler_nichols_step: the controller is one of {', '.join(ZIEGLER_NICHOLS_STEP)}, not "
                          f"{controller!r}")
-    kp_a, ti_L, td_L = ZIEGLER_NICHOLS_STEP[controller]
-    a, L = sp.sympify(a), sp.sympify(L)
-    k_p = kp_a / a
-    T_i = ti_L * L if ti_L is not None else sp.oo
-    T_d = td_L * L if td_L is not None else sp.Integer(0)
-    k_i = sp.simplify(k_p / T_i) if ti_L is not None else sp.Integer(0)
-    k_d = sp.simplify(k_p * T_d)
-    steps = [Step(f"The step-response Ziegler-Nichols rule for a {controller} controller sets $k_p = {kp_a}/a$" +
-                  (f", $T_i = {ti_L} L$" if ti_L is not None else "") +
-                  (f", $T_d = {td_L} L$" if td_L is not None else "") + ":",
-                  sp.Tuple(sp.Eq(sp.Symbol("k_p"), k_p), sp.Eq(sp.Symbol("T_i"), T_i), sp.Eq(sp.Symbol("T_d"), T_d))),
-             Step("With $k_i = k_p/T_i$ and $k_d = k_p T_d$, the gains are",
-                  sp.Tuple(sp.Eq(sp.Symbol("k_i"), k_i), sp.Eq(sp.Symbol("k_d"), k_d)))]
-    return Result({"k_p": k_p, "k_i": k_i, "k_d": k_d, "T_i": T_i, "T_d": T_d}, tuple(steps))
+    return _from_table(ZIEGLER_NICHOLS_STEP[controller], 1 / sp.sympify(a), "(1/a)", sp.sympify(L), "L",
+                       f"The step-response Ziegler-Nichols rule for a {controller} controller")

@@ -96,6 +96,21 @@ def _rated(loop, params, output, input):
     return numeric_response_parts(kept, dict(params, **{r_dot.name: 0.0}), output, r_dot.name)
 
 
+def frequency_span(parts, widen: float) -> tuple:
+    """``(low, high)``: from the slowest mode's frequency over ``widen`` to the fastest's times
+    ``widen`` (the eigenvalues' magnitudes of ``A``; 1 when it has none)."""
+    A = parts[0]
+    scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
+    scales = scales or [1.0]
+    return min(scales) / widen, max(scales) * widen
+
+
+def log_grid(parts, widen: float, points: int) -> np.ndarray:
+    """``points`` frequencies spaced logarithmically over :func:`frequency_span`."""
+    low, high = frequency_span(parts, widen)
+    return np.logspace(np.log10(low), np.log10(high), points)
+
+
 def response(parts, omega: float, rated=None) -> complex:
     """``C (j omega I - A)^{-1} B + D``, plus ``j omega`` times the channel ``rated`` (from a
     reference's rate) when given."""
@@ -153,8 +168,7 @@ class FrequencyResponse(NumericCheck):
             omega = float(self.at)
             got, claimed = response(parts, omega, rated), candidate_value(candidate, params)
             return Measurement(_error(claimed, got), f"at w = {omega:g}: {_shown(got)}, candidate {_shown(claimed)}")
-        scales = [abs(e) for e in np.linalg.eigvals(parts[0]) if abs(e) > 1e-9] or [1.0]
-        low, high = min(scales) / 10, max(scales) * 10
+        low, high = frequency_span(parts, 10)
         omegas = sorted({low, math.sqrt(low * high), high, float(np.exp(rng.uniform(np.log(low), np.log(high))))})
         named = [x for x in candidate.free_symbols if x.name == self.var.name]
         worst, shown = 0.0, ""
@@ -213,10 +227,7 @@ def numeric_margins(parts) -> dict:
     phase unwrapped from the lowest frequency."""
     from scipy.optimize import brentq
 
-    A = parts[0]
-    scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
-    scales = scales or [1.0]
-    grid = np.logspace(np.log10(min(scales) / 1e3), np.log10(max(scales) * 1e3), GRID)
+    grid = log_grid(parts, 1e3, GRID)
     L = np.array([loop_gain(parts, w) for w in grid])
     phase = np.unwrap(np.angle(L))
     found = {}
@@ -290,10 +301,7 @@ def numeric_sensitivity_peak(parts) -> tuple:
     :func:`numeric_margins`, refined by bounded scalar minimisation about the largest sample."""
     from scipy.optimize import minimize_scalar
 
-    A = parts[0]
-    scales = [abs(e) for e in np.linalg.eigvals(A) if abs(e) > 1e-9] if A.size else []
-    scales = scales or [1.0]
-    grid = np.logspace(np.log10(min(scales) / 1e3), np.log10(max(scales) * 1e3), GRID)
+    grid = log_grid(parts, 1e3, GRID)
     S = np.array([abs(1 / (1 + loop_gain(parts, w))) for w in grid])
     i = int(np.argmax(S))
     if i in (0, len(grid) - 1):

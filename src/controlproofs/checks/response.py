@@ -123,6 +123,17 @@ def _crossing(t, y, level: float, start: int = 0) -> float:
     return float(t[i - 1] + (level - y[i - 1]) * (t[i] - t[i - 1]) / (y[i] - y[i - 1]))
 
 
+def _vertex(t, z) -> tuple:
+    """``(time, value)`` of the largest sample of ``z``, refined to the vertex of the parabola
+    through it and its two neighbours (an even grid)."""
+    i = int(np.argmax(z))
+    if not 0 < i < len(t) - 1:
+        return float(t[i]), float(z[i])
+    a, b, c = z[i - 1], z[i], z[i + 1]
+    offset = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
+    return float(t[i] + offset * (t[i + 1] - t[i])), float(b - 0.25 * (a - c) * offset)
+
+
 def figure_of(t, y, figure: str, band: float = 0.02) -> float:
     """One figure of the sampled step response ``(t, y)`` (see the module's docstring)."""
     final = float(y[-1])
@@ -135,14 +146,7 @@ def figure_of(t, y, figure: str, band: float = 0.02) -> float:
     sign = 1.0 if final >= 0 else -1.0
     z = sign * y
     if figure in ("overshoot", "peak_time"):
-        i = int(np.argmax(z))
-        if 0 < i < len(t) - 1:  # the vertex of the parabola through the three samples
-            a, b, c = z[i - 1], z[i], z[i + 1]
-            h = t[i + 1] - t[i]
-            offset = 0.5 * (a - c) / (a - 2 * b + c) if (a - 2 * b + c) != 0 else 0.0
-            peak_t, peak = t[i] + offset * h, b - 0.25 * (a - c) * offset
-        else:
-            peak_t, peak = t[i], z[i]
+        peak_t, peak = _vertex(t, z)
         return float(peak_t) if figure == "peak_time" else float((peak - abs(final)) / abs(final))
     if figure == "rise_time":
         low = _crossing(t, z, 0.1 * abs(final))
@@ -158,15 +162,7 @@ def figure_of(t, y, figure: str, band: float = 0.02) -> float:
         level = abs(final) * (1 + band if z[i] > abs(final) else 1 - band)
         return float(t[i] + (level - z[i]) * (t[i + 1] - t[i]) / (z[i + 1] - z[i]))
     if figure in ("tangent_a", "dead_time"):  # the steepest tangent: its intercepts -a and L
-        rate = np.gradient(y, t, edge_order=2)
-        i = int(np.argmax(rate))
-        if 0 < i < len(t) - 1:  # the vertex of the parabola through the rate's three samples
-            a0, b0, c0 = rate[i - 1], rate[i], rate[i + 1]
-            offset = 0.5 * (a0 - c0) / (a0 - 2 * b0 + c0) if (a0 - 2 * b0 + c0) != 0 else 0.0
-            t_i = t[i] + offset * (t[i + 1] - t[i])
-            slope = b0 - 0.25 * (a0 - c0) * offset
-        else:
-            t_i, slope = t[i], rate[i]
+        t_i, slope = _vertex(t, np.gradient(y, t, edge_order=2))
         y_i = float(np.interp(t_i, t, y))
         a = slope * t_i - y_i
         return float(a) if figure == "tangent_a" else float(a / slope)
