@@ -14,6 +14,7 @@ from controlproofs.bridge import linear_parts
 from controlproofs.claims import claim_rng, draw_parameters
 from controlproofs.errors import InputError, ModelError
 from controlproofs.registry import find_claims
+from interpreters import python
 
 
 def _linear_claims():
@@ -198,15 +199,11 @@ def test_a_trajectory_converts_to_a_dataframe():
 
 
 def test_the_python_control_example_checks_and_draws_its_bode_plot(tmp_path):
-    import subprocess
-    import sys
     from pathlib import Path
 
     pytest.importorskip("control")
     example = Path(__file__).resolve().parent.parent / "examples" / "bridge"
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "check", "--derivations", str(example),
-                           "--no-lecture"], capture_output=True, text=True, timeout=600)
+    proc = python("-m", "controlproofs.cli", "check", "--derivations", example, "--no-lecture", timeout=600)
     assert proc.returncode == 0 and proc.stdout.strip().endswith("2 of 2 claims passed"), proc.stdout + proc.stderr
-    proc = subprocess.run([sys.executable, str(example / "pid_from_python_control.py"), str(tmp_path / "bode.svg")],
-                          capture_output=True, text=True, timeout=600)
+    proc = python(example / "pid_from_python_control.py", tmp_path / "bode.svg", timeout=600)
     assert proc.returncode == 0 and (tmp_path / "bode.svg").read_bytes().startswith(b"<?xml"), proc.stderr

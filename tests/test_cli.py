@@ -4,13 +4,12 @@ import csv
 import io
 import json
 import math
-import subprocess
-import sys
 
 import pytest
 import sympy as sp
 
 from controlproofs.cli import main
+from interpreters import python
 
 
 def run(capsys, *argv):
@@ -161,6 +160,5 @@ def test_bad_input_is_one_line_and_exit_2(capsys, argv, message):
 
 
 def test_console_script_bad_input_has_no_traceback():
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "check", "first-order/pd/closed-loop",
-                           "--param", "k_d=-1"], capture_output=True, text=True)
+    proc = python("-m", "controlproofs.cli", "check", "first-order/pd/closed-loop", "--param", "k_d=-1")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr and proc.stdout == ""

@@ -12,6 +12,7 @@ import sympy as sp
 import controlproofs as cp
 from controlproofs.checks.frequency import numeric_margins, open_loop_parts
 from controlproofs.symbolic import Comparison, Symbolic, decide
+from interpreters import python
 
 x1, x2, x3, u, d = sp.symbols("x1 x2 x3 u d", real=True)
 k = sp.Symbol("k", positive=True)
@@ -126,8 +127,6 @@ def test_a_nyquist_figure_of_ones_own_is_drawn_by_figures_and_the_notes(tmp_path
     """A pack's topic with a claim (its gain margin) and a figure (its Nyquist curve): `figures`
     writes the SVG, and the notes page shows the figure with its caption."""
     import os
-    import subprocess
-    import sys
     import textwrap
 
     pack = tmp_path / "mine"
@@ -159,16 +158,14 @@ def test_a_nyquist_figure_of_ones_own_is_drawn_by_figures_and_the_notes(tmp_path
             return cp.nyquist_figure("mine/lags", "the loop of three lags under $k = 2$", loop(), {"k": 2.0})
         '''))
     env = dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "cache"))
-    run = [sys.executable, "-m", "controlproofs.cli"]
+    run = ["-m", "controlproofs.cli"]
     own = ["--derivations", str(pack), "--no-lecture"]
-    proc = subprocess.run(run + ["check", *own], capture_output=True, text=True, env=env, timeout=600)
+    proc = python(*run, "check", *own, env=env, timeout=600)
     assert proc.returncode == 0 and "1 of 1 claims passed" in proc.stdout, proc.stdout + proc.stderr
-    proc = subprocess.run(run + ["figures", *own, "--out", str(tmp_path / "figs")], capture_output=True, text=True,
-                          env=env, timeout=600)
+    proc = python(*run, "figures", *own, "--out", tmp_path / "figs", env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     assert (tmp_path / "figs" / "mine--lags.svg").read_bytes().startswith(b"<?xml")
-    proc = subprocess.run(run + ["notes", *own, "--out", str(tmp_path / "notes"), "--format", "md"],
-                          capture_output=True, text=True, env=env, timeout=600)
+    proc = python(*run, "notes", *own, "--out", tmp_path / "notes", "--format", "md", env=env, timeout=600)
     assert proc.returncode == 0, proc.stderr
     page = (tmp_path / "notes" / "mine--lags.md").read_text()
     assert "figures/mine--lags.svg" in page and "$M_{s} = 2.31$ at $\\omega = 0.9253$" in page, page

@@ -4,11 +4,10 @@ candidate on its own."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import textwrap
 
 import controlproofs as cp
+from interpreters import python
 
 PACK = '''
 from dataclasses import dataclass
@@ -60,9 +59,8 @@ def test_a_check_of_ones_own_runs_from_a_pack_and_fails_a_false_candidate(tmp_pa
     folder = tmp_path / "mine"
     folder.mkdir()
     (folder / "settling.py").write_text(textwrap.dedent(PACK))
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "check", "--derivations", str(folder),
-                           "--no-lecture", "--draws", "4"], capture_output=True, text=True, timeout=600,
-                          env={**__import__("os").environ, "CONTROLPROOFS_CACHE": str(tmp_path / "cache")})
+    proc = python("-m", "controlproofs.cli", "check", "--derivations", folder, "--no-lecture", "--draws", "4", timeout=600,
+                  env={**__import__("os").environ, "CONTROLPROOFS_CACHE": str(tmp_path / "cache")})
     lines = proc.stdout.splitlines()
     assert proc.returncode == 1, proc.stderr
     assert lines[0].startswith("passed  mine/settling:"), proc.stdout

@@ -17,11 +17,11 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 sys.path.insert(0, str(ROOT / "benchmarks"))
 from class_file import write_class  # noqa: E402
+from interpreters import python  # noqa: E402
 
 
 def cli(*args, cwd=None, env=None, timeout=600):
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, env=dict(os.environ, **(env or {})), timeout=timeout)
+    proc = python("-m", "controlproofs.cli", *args, cwd=cwd, env=dict(os.environ, **(env or {})), timeout=timeout)
     return proc.returncode, proc.stdout, proc.stderr
 
 
@@ -201,8 +201,7 @@ def test_list_needs_no_sympy_once_the_cache_is_warm():
 
 
 def _pytest(tmp_path, *args):
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "--rootdir", str(tmp_path), *args],
-                          capture_output=True, text=True, cwd=tmp_path, timeout=900)
+    proc = python("-m", "pytest", "-p", "no:cacheprovider", "--rootdir", str(tmp_path), *args, cwd=tmp_path, timeout=900)
     return proc.returncode, proc.stdout
 
 

@@ -5,7 +5,6 @@ lecture's. The pytest plugin and the testing API name what is wrong with their a
 from __future__ import annotations
 
 import os
-import subprocess
 import sys
 import textwrap
 import time
@@ -13,6 +12,7 @@ from pathlib import Path
 
 import pytest
 import sympy as sp
+from interpreters import python
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -33,7 +33,7 @@ GOOD = textwrap.dedent('''
 
 
 def cli(*args, env=None, timeout=600, cwd=None):
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", *args], capture_output=True, text=True,
+    proc = python("-m", "controlproofs.cli", *args,
                           env=dict(os.environ, **(env or {})), timeout=timeout, cwd=cwd)
     return proc.returncode, proc.stdout, proc.stderr
 
@@ -196,8 +196,7 @@ def test_the_reduction_layer_variable_avoids_a_plants_g():
 
 
 def _pytest(tmp_path, *args):
-    proc = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", *args], capture_output=True,
-                          text=True, cwd=tmp_path, timeout=600, env=dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "c")))
+    proc = python("-m", "pytest", "-p", "no:cacheprovider", *args, cwd=tmp_path, timeout=600, env=dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "c")))
     return proc.returncode, proc.stdout + proc.stderr
 
 

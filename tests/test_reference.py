@@ -6,13 +6,13 @@ from __future__ import annotations
 import inspect
 import os
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 
 import controlproofs as cp
+from interpreters import python
 
 ROOT = Path(__file__).resolve().parent.parent
 REFERENCE = ROOT / "docs" / "reference"
@@ -52,7 +52,7 @@ def test_every_command_has_a_page_made_from_its_parser():
 
 
 def _run(*args, cwd=ROOT, timeout=600):
-    return subprocess.run([sys.executable, *args], cwd=cwd, capture_output=True, text=True, timeout=timeout)
+    return python(*args, cwd=cwd, timeout=timeout)
 
 
 def test_the_guides_derivations_check_as_the_guide_shows():

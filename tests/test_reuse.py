@@ -5,11 +5,11 @@ from __future__ import annotations
 
 import json
 import os
-import subprocess
-import sys
 import textwrap
 
 import pytest
+
+from interpreters import python
 
 CLAIM = '''
 import sympy as sp
@@ -44,8 +44,8 @@ def pack(tmp_path, monkeypatch):
 
 def check(pack, *args, env=None):
     env = dict(os.environ, CONTROLPROOFS_CACHE=str(pack.parent / "cache"), **(env or {}))
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "check", "--derivations", str(pack),
-                           "--no-lecture", "--json", *args], capture_output=True, text=True, env=env, timeout=600)
+    proc = python("-m", "controlproofs.cli", "check", "--derivations", pack, "--no-lecture", "--json", *args, env=env,
+                  timeout=600)
     assert proc.returncode in (0, 1), proc.stderr
     report = json.loads(proc.stdout)
     return proc.returncode, {c["id"]: c for c in report["claims"]}, report["summary"]
@@ -67,8 +67,7 @@ def test_an_identical_check_gives_the_verdict_again_and_fresh_checks_anew(pack):
 def test_the_text_summary_says_how_many_were_reused(pack):
     check(pack)
     env = dict(os.environ, CONTROLPROOFS_CACHE=str(pack.parent / "cache"))
-    out = subprocess.run([sys.executable, "-m", "controlproofs.cli", "check", "--derivations", str(pack), "--no-lecture"],
-                         capture_output=True, text=True, env=env, timeout=600).stdout
+    out = python("-m", "controlproofs.cli", "check", "--derivations", pack, "--no-lecture", env=env, timeout=600).stdout
     assert out.splitlines()[-1] == ("2 of 2 claims passed (2 verdicts reused from an identical check of the same "
                                     "sources; --fresh checks again)")
 

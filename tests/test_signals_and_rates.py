@@ -3,8 +3,6 @@ control carried by every simulated trajectory."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -12,6 +10,7 @@ import sympy as sp
 
 import controlproofs as cp
 from controlproofs.simulation.smooth import with_control
+from interpreters import python
 
 y, v, u, d, y_d = sp.symbols("y v u d y_d", real=True)
 k_p, k_d = sp.symbols("k_p k_d", positive=True)
@@ -53,8 +52,8 @@ def test_a_trajectory_carries_the_control_and_it_is_the_law_along_the_states():
 
 
 def test_the_simulate_command_prints_the_control_column():
-    proc = subprocess.run([sys.executable, "-m", "controlproofs.cli", "simulate", "double-integrator/pd/decoupling",
-                           "--t-end", "1", "--samples", "3"], capture_output=True, text=True, timeout=600)
+    proc = python("-m", "controlproofs.cli", "simulate", "double-integrator/pd/decoupling", "--t-end", "1", "--samples",
+                  "3", timeout=600)
     assert proc.returncode == 0, proc.stderr
     header, *rows = proc.stdout.splitlines()
     assert header.split(",")[-1] == "u" and len(rows) == 3
