@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import functools
 import hashlib
-import io
 import os
 import pickle
 import re
@@ -37,6 +36,7 @@ from pathlib import Path
 from typing import Callable
 
 from . import discovery
+from .pickling import dumps
 
 #: How many versions of the library's sources keep their folders (the newest ones).
 KEEP_VERSIONS = 3
@@ -243,32 +243,6 @@ def _made(folder: Path) -> None:
         _prune(folder.parent, KEEP_RUNS, _KEY, folder)
     elif _KEY.fullmatch(folder.name):
         _prune(folder.parent, KEEP_VERSIONS, _KEY, folder)
-
-
-# --- pickling ------------------------------------------------------------------------------------
-
-
-def _relational(cls, lhs, rhs):
-    """A relation rebuilt as it was stored, without deciding it again (which is slow for ``Eq``)."""
-    return cls(lhs, rhs, evaluate=False)
-
-
-class _Pickler(pickle.Pickler):
-    """Pickles SymPy relations so that loading them does not re-run their evaluation: that was
-    most of the time of reading a claim back."""
-
-    def reducer_override(self, obj):
-        import sympy as sp
-
-        if isinstance(obj, sp.core.relational.Relational) and type(obj).__new__ is not object.__new__:
-            return _relational, (type(obj), obj.lhs, obj.rhs)
-        return NotImplemented
-
-
-def dumps(obj) -> bytes:
-    buffer = io.BytesIO()
-    _Pickler(buffer, protocol=pickle.HIGHEST_PROTOCOL).dump(obj)
-    return buffer.getvalue()
 
 
 def write(path: Path, obj) -> None:

@@ -361,7 +361,7 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     does not answer within ``seconds + grace`` is killed, and :class:`LimitError` names where its
     stack stood. Inside a bounded child, work runs there under its alarm (the child's own kill
     backs it). A value that cannot be pickled back (with ``dumps``, by default
-    :func:`pickle.dumps`) is computed again in this process under :func:`time_limit`, having been
+    :func:`controlproofs.pickling.dumps`, which keeps SymPy's relations as they are) is computed again in this process under :func:`time_limit`, having been
     shown to end in time, unless ``in_process_fallback`` is False.
 
     Raises
@@ -379,7 +379,9 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
             return fn(*args, **kwargs)
     import tempfile
 
-    dumps = dumps or (lambda obj: pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL))
+    from .pickling import dumps as pickling_dumps
+
+    dumps = dumps or pickling_dumps
     read_fd, write_fd = os.pipe()
     with tempfile.TemporaryFile() as dump:
         sys.stdout.flush()

@@ -179,7 +179,7 @@ def _build(cid: str):
     from .limits import LimitError, run_bounded
 
     try:
-        return run_bounded(_run_builder, cid, seconds=DERIVE_SECONDS, what=f"deriving {cid}", dumps=cache.dumps)
+        return run_bounded(_run_builder, cid, seconds=DERIVE_SECONDS, what=f"deriving {cid}")
     except LimitError as err:
         if is_own(cid):
             raise DerivationError(f"{cid}: its derivation at {_place(_BUILDERS[cid])}: {err}") from None
