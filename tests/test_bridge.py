@@ -37,6 +37,33 @@ def test_the_linear_loops_are_found():
     assert len(LINEAR) >= 10
 
 
+def test_the_coefficients_read_off_are_the_jacobians_and_a_nonlinear_loop_is_read_by_jacobians():
+    """``linear_parts`` reads the matrices off as coefficients where that is plain, and by jacobians
+    where it is not: on every loop of the lecture, both give the same matrices."""
+    from controlproofs.bridge.export import _linear_by_jacobians, _linear_coefficients, inputs_of, outputs_of
+
+    read = 0
+    for claim in find_claims():
+        loop = claim.loop
+        states, ins, outs = list(loop.states), list(inputs_of(loop)), [h for _, h in outputs_of(loop)]
+        try:
+            slow = tuple(M.applyfunc(sp.cancel) for M in _linear_by_jacobians(loop, states, ins, outs))
+        except ModelError:
+            assert _linear_coefficients(loop, states, ins, outs) is None, claim.id
+            continue
+        fast = _linear_coefficients(loop, states, ins, outs)
+        if fast is not None:
+            read += 1
+            assert tuple(M.applyfunc(sp.cancel) for M in fast) == slow, claim.id
+    assert read >= 10
+    v, u, d, k = sp.symbols("v u d k", real=True)
+    product = Plant((v,), (v * (1 + v) - v ** 2 + u + d,), u, d)  # linear, once expanded: the jacobians see it
+    assert _linear_coefficients(product, [v], [u, d], [v]) is None
+    assert linear_parts(product)[0] == sp.Matrix([[1]])
+    with pytest.raises(ModelError, match="not linear"):
+        linear_parts(Plant((v,), (sp.sin(v) + u + d,), u, d))
+
+
 def _law_operator(loop):
     """The law as a row of operators on the plant's states: U(s) = K(s) X(s) (rates are s, an
     integral state z with z' = e(x) is e(X)/s)."""

@@ -94,6 +94,37 @@ def linear_parts(system, inputs: Sequence | None = None, outputs: Sequence | Non
     ins = [_input(system, w) for w in (inputs if inputs is not None else inputs_of(system))]
     outs = [_output(system, y)[1] for y in (outputs if outputs is not None else [n for n, _ in outputs_of(system)])]
     states = list(system.states)
+    parts = _linear_coefficients(system, states, ins, outs)
+    if parts is None:
+        parts = _linear_by_jacobians(system, states, ins, outs)
+    return tuple(M.applyfunc(sp.cancel) for M in parts)
+
+
+def _linear_coefficients(system, states: list, ins: list, outs: list) -> tuple | None:
+    """``(A, B, C, D)`` read off as the coefficients of the states and inputs (SymPy's
+    ``linear_eq_to_matrix``), or None where that reading is not plain: a product it would have
+    to expand, or a constant term (then the jacobians decide)."""
+    from sympy.solvers.solveset import NonlinearError, linear_eq_to_matrix
+
+    moving = states + [w for w in inputs_of(system) if w not in states]
+    rows = [sp.sympify(e) for e in list(system.rhs) + list(outs)]
+    if not rows or any(w not in moving for w in ins):
+        return None
+    try:
+        M, b = linear_eq_to_matrix(rows, moving)
+    except (NonlinearError, ValueError):
+        return None
+    if any(e != 0 for e in b):
+        return None
+    n, cols = len(states), [moving.index(w) for w in ins]
+    A, B = M[:n, :n], M[:n, cols] if cols else sp.zeros(n, 0)
+    C, D = M[n:, :n], M[n:, cols] if cols else sp.zeros(len(outs), 0)
+    return A, B, C, D
+
+
+def _linear_by_jacobians(system, states: list, ins: list, outs: list) -> tuple:
+    """``(A, B, C, D)`` as jacobians at the origin, after checking that they are constant and the
+    origin an equilibrium; :class:`ModelError` otherwise."""
     rhs = sp.Matrix(list(system.rhs)) if states else sp.zeros(0, 1)
     A = rhs.jacobian(states) if states else sp.zeros(0, 0)
     B = rhs.jacobian(ins) if states else sp.zeros(0, len(ins))
@@ -106,7 +137,7 @@ def linear_parts(system, inputs: Sequence | None = None, outputs: Sequence | Non
     if nonlinear or any(sp.sympify(e).subs(origin) != 0 for e in list(rhs) + list(Y)):
         raise ModelError(f"{system.name} is not linear in its states and {', '.join(map(str, ins))}: use to_control, "
                          "which exports it as a nonlinear system")
-    return A.applyfunc(sp.cancel), B.applyfunc(sp.cancel), C.applyfunc(sp.cancel), D.applyfunc(sp.cancel)
+    return A, B, C, D
 
 
 def _laplace(system) -> sp.Symbol:
