@@ -145,14 +145,14 @@ def test_a_file_whose_import_never_ends_is_stopped_and_named(tmp_path, sources, 
 def test_three_derivation_folders_keep_the_lectures_cache(tmp_path):
     cache = tmp_path / "cache"
     env = {"CONTROLPROOFS_CACHE": str(cache)}
-    assert cli("list", env=env)[0] == 0
+    assert cli("derive", "first-order/p/closed-loop", env=env)[0] == 0  # the lecture's cache, begun
     lecture = [p for p in cache.iterdir() if len(p.name) == 20]
     assert len(lecture) == 1 and (lecture[0] / "first-order--p--closed-loop.pickle").is_file()
     for i in range(4):
         folder = tmp_path / f"course{i}"
         folder.mkdir()
         (folder / "good.py").write_text(GOOD.replace("mine/good", f"course{i}/good"))
-        assert cli("list", "--derivations", str(folder), env=env)[0] == 0
+        assert cli("list", "--derivations", str(folder), "--no-lecture", env=env)[0] == 0
     assert (lecture[0] / "first-order--p--closed-loop.pickle").is_file()  # not evicted
     assert len([p for p in cache.iterdir() if p.name.startswith("own-")]) == 4
 
