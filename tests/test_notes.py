@@ -112,22 +112,6 @@ def test_notebooks_are_nbformat_4_and_call_the_public_api(built):
 # --- reproducible, checked, incremental -----------------------------------------------------------
 
 
-def test_two_builds_are_byte_identical_cached_or_not(built, tmp_path, monkeypatch):
-    """A fresh build (empty cache, every claim checked and figure drawn) and a cached one give
-    the same bytes as the module's build."""
-    monkeypatch.setenv("CONTROLPROOFS_CACHE", str(tmp_path / "cache"))
-    from controlproofs import cache
-
-    cache.clear()
-    try:
-        fresh = notes.render(*notes.collect(jobs=2), notes.parse_formats(TEXT_FORMATS))
-        again = notes.render(*notes.collect(jobs=2), notes.parse_formats(TEXT_FORMATS))
-    finally:
-        cache.clear()
-    assert fresh == again
-    assert notes_folder.differences(fresh, built) == []
-
-
 def test_check_passes_on_the_build_and_names_what_differs(built, tmp_path, capsys):
     assert cli.main(["notes", "--check", "--out", str(built)]) == 0
     assert "is up to date" in capsys.readouterr().out
@@ -178,9 +162,11 @@ def _edit(path: Path, old: str, new: str) -> None:
 
 def test_check_fails_on_a_changed_statement_step_or_figure_and_on_nothing_else(built, tmp_path):
     """End to end, as a contributor meets it, on what stands for another machine (another hash
-    seed, BLAS thread count and cache folder): in a copy of the sources, change a statement, a
-    step of a derivation and a figure's content, all in ``first-order/p``, and ``notes --check``
-    against the notes built from the unedited ones exits 1 naming exactly those files."""
+    seed, BLAS thread count and an empty cache folder): in a copy of the sources, change a
+    statement, a step of a derivation and a figure's content, all in ``first-order/p``, and
+    ``notes --check`` against the notes built from the unedited ones exits 1 naming exactly those
+    files: every other file of the fresh build is the module's. Run again, from the cache it
+    filled, it gives the same answer: a cached build is the fresh one."""
     package = tmp_path / "site" / "controlproofs"
     shutil.copytree(ROOT / "src" / "controlproofs", package, ignore=shutil.ignore_patterns("__pycache__"))
     shutil.copytree(ROOT / "derivations", package / "derivations", ignore=shutil.ignore_patterns("__pycache__"))
@@ -201,6 +187,8 @@ def test_check_fails_on_a_changed_statement_step_or_figure_and_on_nothing_else(b
     # nothing else: the machine's hash seed, BLAS and cache do not decide
     assert not [path for path in changed if "first-order--p" not in path and path not in
                 ("index.md", "index.html", "notes.tex", notes.MANIFEST)], proc.stdout
+    again = subprocess.run(proc.args, capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600)
+    assert (again.returncode, again.stdout) == (proc.returncode, proc.stdout), again.stdout + again.stderr
 
 
 def test_a_figure_is_the_same_under_rounding_noise_and_differs_when_a_curve_moves(built):
