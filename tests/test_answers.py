@@ -294,3 +294,13 @@ def test_right_answers_in_new_forms_are_right(cid, name, text):
 def test_wrong_answers_in_new_forms_are_wrong(cid, name, text):
     verdict = answer(cid, name, text, draws=1)
     assert verdict.grade is cp.Grade.WRONG, verdict.reason
+
+
+def test_a_mistake_made_by_hand_is_named_and_one_of_thousands_of_terms_is_not_looked_for():
+    from controlproofs.answers.diagnosis import LARGE, _larger_than, diagnosis_of_expression
+
+    x, y = sp.symbols("x y", real=True)
+    assert diagnosis_of_expression(sp.expand((x + 1) ** 5) + 1, (x + 1) ** 5).kind == "constant"
+    huge = sp.expand((x + y + 1) ** 40)
+    assert _larger_than(huge, LARGE) and not _larger_than((x + y + 1) ** 40, LARGE)
+    assert diagnosis_of_expression(huge + 1, (x + y + 1) ** 40) is None

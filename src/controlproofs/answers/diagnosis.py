@@ -22,6 +22,18 @@ from ..expressions import is_condition
 #: Expressions larger than this (in operations) are not diagnosed term by term.
 SMALL = 80
 
+#: Expressions of more nodes than this are not diagnosed at all: a diagnosis names a mistake made
+#: by hand, and the cancellations that look for one take seconds on thousands of terms.
+LARGE = 2000
+
+
+def _larger_than(expr, nodes: int) -> bool:
+    """``expr`` has more than ``nodes`` nodes (counted no further than that)."""
+    for seen, _ in enumerate(sp.preorder_traversal(expr)):
+        if seen >= nodes:
+            return True
+    return False
+
 
 @dataclass(frozen=True)
 class Diagnosis:
@@ -109,6 +121,8 @@ def diagnosis_of_expression(answer: sp.Expr, derived: sp.Expr, positive=(), poin
     if derived == 0 or answer == 0:
         words = "zero where the right value is not" if answer == 0 else "not zero, where the right value is 0"
         return Diagnosis("zero", words, (words,))
+    if _larger_than(answer, LARGE) or _larger_than(derived, LARGE):
+        return None
     positive = tuple(positive)
     points = [p for p in points if all(not isinstance(v, float) for v in p.values())]
 
