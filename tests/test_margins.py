@@ -54,6 +54,37 @@ def test_a_false_margin_is_rejected_by_each_half(third_order, kind, false):
     assert check.measure(third_order, false, params, np.random.default_rng(0)).error > check.tolerance
 
 
+@pytest.mark.parametrize("kind", ["gain_margin", "phase_margin", "gain_crossover", "phase_crossover", "M_s"])
+def test_python_control_confirms_each_margin_and_catches_a_wrong_reckoning_of_ours(third_order, kind, monkeypatch):
+    """With python-control installed, a margin and M_s are confirmed by its stability_margins on
+    the same loop; were our own search to find a wrong value (patched here), equal to a candidate
+    made to match it, python-control's disagreement alone fails the check."""
+    pytest.importorskip("control")
+    from controlproofs.checks import frequency
+
+    params = {"k": 2.0}
+    check = cp.SensitivityPeak() if kind == "M_s" else cp.Margin(kind)
+    parts = open_loop_parts(third_order, params)
+    right = (frequency.numeric_sensitivity_peak(parts)[0] if kind == "M_s" else numeric_margins(parts)[kind])
+    good = check.measure(third_order, sp.Float(right, 15), params, np.random.default_rng(0))
+    assert good.error <= check.tolerance and "python-control" in good.detail and "agrees" in good.detail
+    wrong = right * 1.01
+    if kind == "M_s":
+        monkeypatch.setattr(frequency, "numeric_sensitivity_peak", lambda p: (wrong, 1.0))
+    else:
+        monkeypatch.setattr(frequency, "numeric_margins", lambda p: dict(numeric_margins(p), **{kind: wrong}))
+    bad = check.measure(third_order, sp.Float(wrong, 15), params, np.random.default_rng(0))
+    assert bad.error > check.tolerance and "python-control's stability_margins finds" in bad.detail
+
+
+def test_without_python_control_a_margin_is_measured_on_our_frequency_response_alone(third_order, monkeypatch):
+    from controlproofs.checks import frequency
+
+    monkeypatch.setattr(frequency, "control_margins", lambda parts: None)
+    got = cp.Margin("gain_margin").measure(third_order, sp.Integer(3), {"k": 2.0}, np.random.default_rng(0))
+    assert got.error <= 1e-6 and "python-control" not in got.detail
+
+
 def test_a_false_phase_margin_fails_the_numeric_half():
     """k = 2: the phase margin 0.5692 rad; in degrees given as radians, or off by 1 %, it fails."""
     plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)

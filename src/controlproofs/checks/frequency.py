@@ -254,12 +254,55 @@ def numeric_margins(parts) -> dict:
 MARGINS = ("gain_margin", "phase_margin", "gain_crossover", "phase_crossover")
 
 
+def control_margins(parts) -> dict | None:
+    """Every crossing python-control's ``stability_margins`` finds on ``L`` of the same parts
+    (:data:`MARGINS` as lists, the phase margins in radians) and its ``M_s``, an independent
+    reckoning of :func:`numeric_margins` and :func:`numeric_sensitivity_peak`; None without
+    python-control (an extra)."""
+    try:
+        import control
+    except ImportError:
+        return None
+    A, B, C, D = parts
+    system = control.ss(A, B, C, D) if A.size else control.ss([], [], [], D)
+    gm, pm, sm, wpc, wgc, _ = control.stability_margins(-system, returnall=True)
+    smallest = float(np.min(sm)) if np.size(sm) else math.nan
+    return {"gain_margin": list(np.atleast_1d(gm)), "phase_margin": [math.radians(p) for p in np.atleast_1d(pm)],
+            "phase_crossover": list(np.atleast_1d(wpc)), "gain_crossover": list(np.atleast_1d(wgc)),
+            "M_s": 1 / smallest if smallest > 0 else math.inf}
+
+
+def _apart(kind: str, ours: float, theirs: float) -> float:
+    """How far python-control's value is from ours: relative, a phase modulo a turn."""
+    if kind == "phase_margin":
+        return abs((ours - theirs + math.pi) % (2 * math.pi) - math.pi) / max(abs(ours), 1e-12)
+    return abs(ours - theirs) / max(abs(ours), 1e-12)
+
+
+def _confirmed(kind: str, ours: float, parts, tolerance: float) -> tuple:
+    """``(disagreement, words)``: 0 and a note when python-control finds ``ours`` among its
+    crossings (or, for an infinite gain margin, none), its distance otherwise; ``(0, "")`` without
+    python-control."""
+    theirs = control_margins(parts)
+    if theirs is None:
+        return 0.0, ""
+    found = theirs[kind] if kind in MARGINS else [theirs[kind]]
+    if math.isinf(ours):
+        return (0.0, "; python-control finds none either") if not found or all(math.isinf(v) for v in found) else (
+            math.inf, f"; python-control finds {', '.join(f'{v:.9g}' for v in found)}")
+    apart = min((_apart(kind, ours, v) for v in found if math.isfinite(v)), default=math.inf)
+    if apart <= tolerance:
+        return 0.0, "; python-control's stability_margins agrees"
+    return apart, f"; python-control's stability_margins finds {', '.join(f'{v:.9g}' for v in found) or 'none'}"
+
+
 @dataclass(frozen=True)
 class Margin(NumericCheck):
     """A stability margin (``kind``: one of :data:`MARGINS`, the phase margin in radians) of the
     loop broken at the plant's input, measured on its numeric frequency response (see
-    :func:`open_loop_parts` and :func:`numeric_margins`). Error relative; a candidate ``oo``
-    matches a gain margin with no phase crossover.
+    :func:`open_loop_parts` and :func:`numeric_margins`) and, where python-control is installed,
+    confirmed by its ``stability_margins`` on the same loop (a disagreement is the error). Error
+    relative; a candidate ``oo`` matches a gain margin with no phase crossover.
 
     Examples
     --------
@@ -282,18 +325,20 @@ class Margin(NumericCheck):
             raise ModelError(f"Margin: no margin {self.kind!r}; one of {', '.join(MARGINS)}")
 
     def measure(self, loop, candidate, params, rng):
-        found = numeric_margins(open_loop_parts(loop, params))
+        parts = open_loop_parts(loop, params)
+        found = numeric_margins(parts)
         claimed = candidate_value(sp.sympify(candidate), params) if sp.sympify(candidate) is not sp.oo else math.inf
         got = found.get(self.kind)
         shown = self.kind.replace("_", " ")
         if got is None:
             return Measurement(math.inf, f"the loop's frequency response has no {shown}")
+        apart, confirmed = _confirmed(self.kind, got, parts, self.tolerance)
         if math.isinf(got) or (isinstance(claimed, (int, float)) and math.isinf(claimed)):
             same = math.isinf(got) and isinstance(claimed, (int, float)) and math.isinf(claimed)
-            return Measurement(0.0 if same else math.inf, f"{shown} {got:g}, candidate {claimed}")
+            return Measurement(max(0.0 if same else math.inf, apart), f"{shown} {got:g}, candidate {claimed}{confirmed}")
         claimed = complex(claimed).real
-        return Measurement(abs(got - claimed) / max(abs(got), 1e-12),
-                           f"{shown} {got:.9g} on the loop's frequency response, candidate {claimed:.9g}")
+        return Measurement(max(abs(got - claimed) / max(abs(got), 1e-12), apart),
+                           f"{shown} {got:.9g} on the loop's frequency response, candidate {claimed:.9g}{confirmed}")
 
 
 def numeric_sensitivity_peak(parts) -> tuple:
@@ -315,7 +360,8 @@ def numeric_sensitivity_peak(parts) -> tuple:
 @dataclass(frozen=True)
 class SensitivityPeak(NumericCheck):
     """The sensitivity peak ``M_s = max |1/(1 + L(j omega))|`` of the loop broken at the plant's
-    input (see :func:`open_loop_parts`), on its numeric frequency response. Error relative.
+    input (see :func:`open_loop_parts`), on its numeric frequency response and, where
+    python-control is installed, confirmed by its stability margin ``1/M_s``. Error relative.
 
     Examples
     --------
@@ -334,10 +380,13 @@ class SensitivityPeak(NumericCheck):
     tolerance: float = 1e-6
 
     def measure(self, loop, candidate, params, rng):
-        peak, omega = numeric_sensitivity_peak(open_loop_parts(loop, params))
+        parts = open_loop_parts(loop, params)
+        peak, omega = numeric_sensitivity_peak(parts)
         claimed = complex(candidate_value(sp.sympify(candidate), params)).real
-        return Measurement(abs(peak - claimed) / max(peak, 1e-12),
-                           f"M_s {peak:.9g} at w = {omega:.6g} on the loop's frequency response, candidate {claimed:.9g}")
+        apart, confirmed = _confirmed("M_s", peak, parts, self.tolerance)
+        return Measurement(max(abs(peak - claimed) / max(peak, 1e-12), apart),
+                           f"M_s {peak:.9g} at w = {omega:.6g} on the loop's frequency response, candidate "
+                           f"{claimed:.9g}{confirmed}")
 
 
 def loop_margins(loop, params) -> dict:
