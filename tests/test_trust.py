@@ -57,19 +57,22 @@ CONDITION_QUANTITIES = [(c, q.name) for c in cp.claim_ids() for q in cp.get_clai
 
 @pytest.mark.parametrize("cid,name", CONDITION_QUANTITIES)
 def test_every_condition_is_false_somewhere_in_its_drawing_box(cid, name):
-    """A region that assumed the condition would make it vacuous."""
+    """A region that assumed the condition would make it vacuous: among 400 admissible draws (seed
+    0), the condition holds at one and fails at another (drawing stops once both are seen)."""
     claim = cp.get_claim(cid)
     q = claim.quantity(name)
     rng = np.random.default_rng(0)
-    values = []
+    values = set()
     for _ in range(400):
         point = {p.symbol: rng.uniform(p.low, p.high) for p in claim.parameters}
         point.update({x: rng.uniform(-2, 2) for x in claim.loop.states})
         region = claim.region.subs(point)
         if region is sp.false:
             continue
-        values.append(bool(q.derived.subs(point)))
-    assert True in values and False in values
+        values.add(bool(q.derived.subs(point)))
+        if len(values) == 2:
+            break
+    assert values == {True, False}
 
 
 def test_no_claim_region_assumes_a_stability_condition():
