@@ -123,8 +123,20 @@ def derive_eigenvalues(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     values = tuple(r for r, m in roots.items() for _ in range(m))
     steps = [Step("The eigenvalues are the roots of the characteristic polynomial:", sp.Tuple(*values))]
     if any(isinstance(r, sp.CRootOf) for r in values):  # roots without radicals: their values beside them
-        steps.append(Step("They have no radicals; numerically, they are", sp.Tuple(*(sp.N(r, 6) for r in values))))
+        steps.append(Step("They have no radicals; numerically, they are", sp.Tuple(*(_approximately(r) for r in values))))
     return Result({"eigenvalues": sp.Tuple(*values)}, tuple(steps))
+
+
+def _approximately(root, digits: int = 6):
+    """A root to ``digits`` figures: a ``CRootOf`` by the secant method inside its isolating
+    interval (SymPy's ``eval_approx``, which keeps it there; a third of the time of refining the
+    interval with rationals, as ``N`` does), anything else by ``N``."""
+    if isinstance(root, sp.CRootOf):
+        try:
+            return sp.N(root.eval_approx(digits + 2), digits)
+        except (ValueError, ArithmeticError, TypeError):
+            pass
+    return sp.N(root, digits)
 
 
 #: The small positive symbol that stands in for a zero in the first column (the epsilon method).
