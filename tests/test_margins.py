@@ -200,3 +200,19 @@ def test_a_nyquist_figure_of_ones_own_is_drawn_by_figures_and_the_notes(tmp_path
     assert proc.returncode == 0, proc.stderr
     page = (tmp_path / "notes" / "mine--lags.md").read_text()
     assert "figures/mine--lags.svg" in page and "$M_{s} = 2.31$ at $\\omega = 0.9253$" in page, page
+
+
+def test_a_nyquist_curve_with_an_integrator_is_drawn_near_minus_one_with_its_labels_typeset():
+    """Under PI the loop transfer function runs off to infinity as omega -> 0: the figure keeps the
+    part near -1 (|L| within the window, the rest left out as gaps), and its labels are mathtext."""
+    from controlproofs.frequency_figures import NYQUIST_WINDOW
+
+    loop = cp.close_loop(cp.Plant.from_transfer_function(1 / ((cp.s + 1) ** 2)), cp.pid(2, 1, 0, reference="r"))
+    plot = cp.nyquist_figure("mine/pi", "the PI loop", loop, {})
+    label, xs, ys, _ = plot.lines[0]
+    points = np.array(xs) + 1j * np.array(ys)
+    finite = points[np.isfinite(points)]
+    peak = float(plot.caption.split("$M_s = ")[1].split("$")[0])
+    assert len(finite) > 100 and np.isnan(points).any()  # the far part is cut, the near part kept
+    assert np.max(np.abs(finite)) <= NYQUIST_WINDOW * (1 + 1 / peak) * (1 + 1e-9)
+    assert "\\omega" in label and plot.xlabel == "$\\mathrm{Re}\\,L$"

@@ -128,3 +128,25 @@ def test_every_example_of_the_guide_runs_as_it_shows():
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
     runner.run(test)
     assert runner.summarize(verbose=False).failed == 0
+
+
+def test_the_guides_pid_figures_are_drawn_from_the_derivation_and_shown_on_its_page(tmp_path, close_figures):
+    """The reference's build draws the guide's figures (conf.py runs guide/pid/figures.py): both
+    steps on one plot, captioned with what step_figures measures, and a Nyquist curve per design
+    with M_s; the guide shows each file it draws."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("guide_pid_figures", GUIDE / "pid" / "figures.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    written = module.draw(tmp_path)
+    assert sorted(p.name for p in written) == ["pid-nyquist-designed.svg", "pid-nyquist-zn.svg", "pid-steps.svg"]
+    assert all(p.read_bytes().startswith(b"<?xml") for p in written)
+    data = module.figures()
+    loops = module.designs()
+    measured = cp.step_figures(loops["designed"], {}, "y", "r")
+    assert f"overshoot ${100 * measured['overshoot']:.0f}$ %" in data["pid-steps"].caption
+    assert [line[0] for line in data["pid-steps"].lines][:2] == ["Ziegler-Nichols", "designed"]
+    assert "M_{s}" in data["pid-nyquist-zn"].caption or "M_s" in data["pid-nyquist-zn"].caption
+    page = (REFERENCE / "guide.rst").read_text()
+    assert all(f"_generated/{p.name}" in page for p in written)

@@ -44,3 +44,20 @@ html_theme_options = {"description": "Derive a control lecture's proofs with Sym
                       "fixed_sidebar": True, "page_width": "1100px", "sidebar_width": "230px"}
 html_title = f"controlproofs {release}"
 html_static_path = []
+
+#: Where the guide's figures are drawn at each build, from their derivation (never committed).
+GENERATED = HERE / "_generated"
+
+
+def _draw_guide_figures(app) -> None:
+    """The guide's PID figures (``guide/pid/figures.py``), drawn before the pages are read."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("guide_pid_figures", HERE / "guide" / "pid" / "figures.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    module.draw(GENERATED)
+
+
+def setup(app):
+    app.connect("builder-inited", _draw_guide_figures)

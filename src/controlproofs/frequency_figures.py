@@ -51,9 +51,9 @@ def bode_figures(name: str, title: str, loop, params: Mapping[str, float], omega
     L = np.array([loop_gain(parts, x) for x in w])
     phase = np.degrees(np.unwrap(np.angle(L)))
     found = numeric_margins(parts)
-    mag_lines = [("$|L(j omega)|$", tuple(w), tuple(np.abs(L)), "line"),
+    mag_lines = [(r"$|L(j\omega)|$", tuple(w), tuple(np.abs(L)), "line"),
                  ("$|L| = 1$", (float(w[0]), float(w[-1])), (1.0, 1.0), "dashed")]
-    phase_lines = [("$arg L(j omega)$ (degrees)", tuple(w), tuple(phase), "line"),
+    phase_lines = [(r"$\arg L(j\omega)$ (degrees)", tuple(w), tuple(phase), "line"),
                    ("-180 degrees", (float(w[0]), float(w[-1])), (-180.0, -180.0), "dashed")]
     words = []
     if "phase_crossover" in found:
@@ -70,16 +70,23 @@ def bode_figures(name: str, title: str, loop, params: Mapping[str, float], omega
         phase_lines.append(("gain crossover", (wc,), (math.degrees(found["phase_margin"]) - 180.0,), "points"))
         words.append(f"phase margin ${math.degrees(found['phase_margin']):.3g}$ degrees at $omega = {wc:.4g}$")
     caption = "; ".join(words) + "."
-    magnitude = LinePlot(f"{name}-magnitude", f"Bode magnitude of {title}", "frequency $omega$", "$|L(j omega)|$",
+    magnitude = LinePlot(f"{name}-magnitude", f"Bode magnitude of {title}", r"frequency $\omega$", r"$|L(j\omega)|$",
                          tuple(mag_lines), logx=True, logy=True, caption=caption)
-    phase_plot = LinePlot(f"{name}-phase", f"Bode phase of {title}", "frequency $omega$", "phase (degrees)",
+    phase_plot = LinePlot(f"{name}-phase", f"Bode phase of {title}", r"frequency $\omega$", "phase (degrees)",
                           tuple(phase_lines), logx=True, caption=caption)
     return magnitude, phase_plot
 
 
+#: The Nyquist curve is drawn where ``|L|`` is at most this many times ``1 + 1/M_s`` (what shows -1
+#: and the circle about it): a loop with an integrator runs off to infinity at low frequency, and
+#: drawn whole its curve would squash the part near -1 to a dot.
+NYQUIST_WINDOW = 2.5
+
+
 def nyquist_figure(name: str, title: str, loop, params: Mapping[str, float], omega_range=None) -> LinePlot:
-    """The Nyquist curve of ``L(j omega)`` (``omega > 0``, and its mirror image dashed), the point
-    -1, and the circle of radius ``1/M_s`` about it that the curve touches.
+    """The Nyquist curve of ``L(j omega)`` (``omega > 0``, and its mirror image dashed) where it
+    is near -1 (:data:`NYQUIST_WINDOW`), the point -1, and the circle of radius ``1/M_s`` about
+    it that the curve touches.
 
     Examples
     --------
@@ -96,12 +103,14 @@ def nyquist_figure(name: str, title: str, loop, params: Mapping[str, float], ome
     L = np.array([loop_gain(parts, x) for x in w])
     peak, at = numeric_sensitivity_peak(parts)
     theta = np.linspace(0, 2 * math.pi, 200)
-    lines = [("$L(j omega)$, $omega > 0$", tuple(L.real), tuple(L.imag), "line"),
-             ("$omega < 0$", tuple(L.real), tuple(-L.imag), "dashed"),
-             ("$|1 + L| = 1/M_s$", tuple(-1 + np.cos(theta) / peak), tuple(np.sin(theta) / peak), "dashed"),
+    shown = np.where(np.abs(L) <= NYQUIST_WINDOW * (1 + 1 / peak), L, complex(np.nan, np.nan))
+    lines = [(r"$L(j\omega)$, $\omega > 0$", tuple(shown.real), tuple(shown.imag), "line"),
+             (r"$\omega < 0$", tuple(shown.real), tuple(-shown.imag), "dashed"),
+             (r"$|1 + L| = 1/M_s$", tuple(-1 + np.cos(theta) / peak), tuple(np.sin(theta) / peak), "dashed"),
              ("$-1$", (-1.0,), (0.0,), "points")]
     caption = f"$M_s = {peak:.3g}$ at $omega = {at:.4g}$: the curve passes within $1/M_s = {1 / peak:.3g}$ of $-1$."
-    return LinePlot(name, f"Nyquist curve of {title}", "$Re L$", "$Im L$", tuple(lines), caption=caption)
+    return LinePlot(name, f"Nyquist curve of {title}", r"$\mathrm{Re}\,L$", r"$\mathrm{Im}\,L$", tuple(lines),
+                    caption=caption)
 
 
 def gang_of_four_figure(name: str, title: str, loop, params: Mapping[str, float], reference: str = "r",
@@ -130,5 +139,5 @@ def gang_of_four_figure(name: str, title: str, loop, params: Mapping[str, float]
              ("$|T|$", tuple(w), tuple(np.abs(L / (1 + L))), "line"),
              ("$|PS|$", tuple(w), tuple(abs(response(load, x)) for x in w), "dashed"),
              ("$|CS|$", tuple(w), tuple(abs(response(noise, x, rated)) for x in w), "dashed")]
-    return LinePlot(name, f"The Gang of Four of {title}", "frequency $omega$", "magnitude", tuple(lines),
+    return LinePlot(name, f"The Gang of Four of {title}", r"frequency $\omega$", "magnitude", tuple(lines),
                     logx=True, logy=True)
