@@ -77,12 +77,42 @@ def test_python_control_confirms_each_margin_and_catches_a_wrong_reckoning_of_ou
     assert bad.error > check.tolerance and "python-control's stability_margins finds" in bad.detail
 
 
-def test_without_python_control_a_margin_is_measured_on_our_frequency_response_alone(third_order, monkeypatch):
+@pytest.mark.parametrize("kind", ["gain_margin", "phase_margin", "gain_crossover", "phase_crossover", "M_s"])
+def test_without_python_control_the_simulated_steady_state_confirms_each_margin_and_catches_ours(
+        third_order, kind, monkeypatch):
+    """Without python-control, each margin and M_s is confirmed by the simulated sinusoidal steady
+    state of the closed loop with a sinusoid added to its control (S = 1/(1 + L) at the frequency
+    it was measured at); were our own search wrong (patched), the simulation alone fails it."""
     from controlproofs.checks import frequency
 
     monkeypatch.setattr(frequency, "control_margins", lambda parts: None)
-    got = cp.Margin("gain_margin").measure(third_order, sp.Integer(3), {"k": 2.0}, np.random.default_rng(0))
-    assert got.error <= 1e-6 and "python-control" not in got.detail
+    params = {"k": 2.0}
+    check = cp.SensitivityPeak() if kind == "M_s" else cp.Margin(kind)
+    parts = open_loop_parts(third_order, params)
+    peak, at = frequency.numeric_sensitivity_peak(parts)
+    right = peak if kind == "M_s" else numeric_margins(parts)[kind]
+    good = check.measure(third_order, sp.Float(right, 15), params, np.random.default_rng(0))
+    assert good.error <= check.tolerance and "python-control" not in good.detail
+    assert "simulated sinusoidal steady state" in good.detail and "agrees" in good.detail
+    wrong = right * 1.01
+    if kind == "M_s":
+        monkeypatch.setattr(frequency, "numeric_sensitivity_peak", lambda p: (wrong, at))
+    else:
+        monkeypatch.setattr(frequency, "numeric_margins", lambda p: dict(numeric_margins(p), **{kind: wrong}))
+    bad = check.measure(third_order, sp.Float(wrong, 15), params, np.random.default_rng(0))
+    assert bad.error > check.tolerance and "differs" in bad.detail, bad.detail
+
+
+def test_an_unstable_loop_has_no_steady_state_to_confirm_a_margin_by(monkeypatch):
+    """k = 8 > 6: the loop of three lags is unstable; its margin (0.75) is measured on the frequency
+    response, and the check says the simulation had nothing to confirm it by."""
+    from controlproofs.checks import frequency
+
+    monkeypatch.setattr(frequency, "control_margins", lambda parts: None)
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d)
+    got = cp.Margin("gain_margin").measure(cp.close_loop(plant, cp.Law(-8 * x1)), sp.Rational(3, 4), {},
+                                           np.random.default_rng(0))
+    assert got.error <= 1e-6 and "no sinusoidal steady state" in got.detail
 
 
 def test_a_false_phase_margin_fails_the_numeric_half():

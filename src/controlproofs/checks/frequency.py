@@ -279,13 +279,73 @@ def _apart(kind: str, ours: float, theirs: float) -> float:
     return abs(ours - theirs) / max(abs(ours), 1e-12)
 
 
-def _confirmed(kind: str, ours: float, parts, tolerance: float) -> tuple:
+#: How far the simulated sinusoidal steady state may be from the frequency response (relative): a
+#: least-squares fit over a few periods, not an evaluation of the model's matrices.
+SIMULATED_TOLERANCE = 1e-4
+
+
+def sensitivity_by_simulation(loop, params, omega: float) -> complex | None:
+    """``S(j omega) = 1/(1 + L(j omega))`` at the plant's input from the simulated sinusoidal
+    steady state: the closed loop with ``sin(omega t)`` added to its control, and the plant's
+    input fitted over the last periods (:func:`~controlproofs.checks.driving.sinusoidal_response`).
+    None where that loop has no such steady state (not stable) or the plant's output depends on
+    its input directly."""
+    import dataclasses
+
+    from .base import loop_jacobian
+    from .driving import sinusoidal_response
+
+    u = loop.plant.input
+    if any(sp.sympify(h).has(u) for _, h in loop.plant.outputs):
+        return None
+    at_rest = {**params, **{x.name: 0.0 for x in loop.inputs}, loop.disturbance.name: 0.0}
+    if any(e.real >= -1e-9 for e in np.linalg.eigvals(loop_jacobian(loop, at_rest))):
+        return None
+    v, total = sp.Symbol(f"{u.name}_added", real=True), sp.Symbol(f"{u.name}_plant", real=True)
+    own = {x: i for i, x in enumerate(loop.states)}
+    rhs = list(loop.rhs)
+    for x, f in zip(loop.plant.states, loop.plant.rhs):
+        rhs[own[x]] = sp.sympify(f).xreplace({u: loop.control + v})
+    added = dataclasses.replace(loop, rhs=tuple(rhs), outputs=((total, loop.control + v),),
+                                parameters=tuple(loop.parameters) + (v,), inputs=tuple(loop.inputs) + (v,),
+                                reference_rates=())
+    return sinusoidal_response(added, dict(params), omega, total.name, v.name)
+
+
+def _simulated(kind: str, ours: float, found: dict, loop, params) -> tuple:
+    """``(disagreement, words)`` of the simulated sinusoidal steady state at the frequency where
+    ``ours`` was measured: ``|L| = 1`` at the gain crossover, ``arg L`` the phase margin there,
+    ``L = -1/GM`` at the phase crossover, ``|S| = M_s`` at the sensitivity peak."""
+    at = {"gain_crossover": "gain_crossover", "phase_margin": "gain_crossover", "gain_margin": "phase_crossover",
+          "phase_crossover": "phase_crossover", "M_s": "M_s_omega"}[kind]
+    omega = found.get(at)
+    if omega is None or not math.isfinite(ours):
+        return 0.0, ""
+    S = sensitivity_by_simulation(loop, params, omega)
+    if S is None:
+        return 0.0, "; the closed loop has no sinusoidal steady state to confirm it by"
+    L = 1 / S - 1
+    if kind == "M_s":
+        apart, seen = abs(abs(S) - ours) / ours, f"|S| {abs(S):.6g}"
+    elif kind in ("gain_crossover", "phase_margin"):
+        margin = math.pi + math.atan2(L.imag, L.real) % (2 * math.pi) - 2 * math.pi
+        apart = max(abs(abs(L) - 1), _apart("phase_margin", found["phase_margin"], margin))
+        seen = f"|L| {abs(L):.6g}, phase margin {margin:.6g}"
+    else:
+        apart = max(abs(1 / abs(L) - found["gain_margin"]) / found["gain_margin"], abs(L.imag) / abs(L))
+        seen = f"gain margin {1 / abs(L):.6g}, Im L / |L| {L.imag / abs(L):.2g}"
+    if apart <= SIMULATED_TOLERANCE:
+        return 0.0, f"; the simulated sinusoidal steady state at w = {omega:.6g} agrees ({seen})"
+    return apart, f"; the simulated sinusoidal steady state at w = {omega:.6g} differs ({seen})"
+
+
+def _confirmed(kind: str, ours: float, parts, tolerance: float, found=None, loop=None, params=None) -> tuple:
     """``(disagreement, words)``: 0 and a note when python-control finds ``ours`` among its
-    crossings (or, for an infinite gain margin, none), its distance otherwise; ``(0, "")`` without
-    python-control."""
+    crossings (or, for an infinite gain margin, none), its distance otherwise; without
+    python-control, the simulated sinusoidal steady state's (:func:`_simulated`)."""
     theirs = control_margins(parts)
     if theirs is None:
-        return 0.0, ""
+        return _simulated(kind, ours, found, loop, params) if loop is not None else (0.0, "")
     found = theirs[kind] if kind in MARGINS else [theirs[kind]]
     if math.isinf(ours):
         return (0.0, "; python-control finds none either") if not found or all(math.isinf(v) for v in found) else (
@@ -332,7 +392,7 @@ class Margin(NumericCheck):
         shown = self.kind.replace("_", " ")
         if got is None:
             return Measurement(math.inf, f"the loop's frequency response has no {shown}")
-        apart, confirmed = _confirmed(self.kind, got, parts, self.tolerance)
+        apart, confirmed = _confirmed(self.kind, got, parts, self.tolerance, found, loop, params)
         if math.isinf(got) or (isinstance(claimed, (int, float)) and math.isinf(claimed)):
             same = math.isinf(got) and isinstance(claimed, (int, float)) and math.isinf(claimed)
             return Measurement(max(0.0 if same else math.inf, apart), f"{shown} {got:g}, candidate {claimed}{confirmed}")
@@ -383,7 +443,7 @@ class SensitivityPeak(NumericCheck):
         parts = open_loop_parts(loop, params)
         peak, omega = numeric_sensitivity_peak(parts)
         claimed = complex(candidate_value(sp.sympify(candidate), params)).real
-        apart, confirmed = _confirmed("M_s", peak, parts, self.tolerance)
+        apart, confirmed = _confirmed("M_s", peak, parts, self.tolerance, {"M_s_omega": omega}, loop, params)
         return Measurement(max(abs(peak - claimed) / max(peak, 1e-12), apart),
                            f"M_s {peak:.9g} at w = {omega:.6g} on the loop's frequency response, candidate "
                            f"{claimed:.9g}{confirmed}")
