@@ -246,3 +246,38 @@ def test_a_nyquist_curve_with_an_integrator_is_drawn_near_minus_one_with_its_lab
     assert len(finite) > 100 and np.isnan(points).any()  # the far part is cut, the near part kept
     assert np.max(np.abs(finite)) <= NYQUIST_WINDOW * (1 + 1 / peak) * (1 + 1e-9)
     assert "\\omega" in label and plot.xlabel == "$\\mathrm{Re}\\,L$"
+
+
+def test_a_requirement_on_a_margin_is_a_condition_refused_by_each_half_when_false():
+    """"The margins are acceptable": a gain margin of at least 2 is 6/k >= 2, so k <= 3; stated as
+    a claim it is proved and passes on the measured margins; k <= 6 (a requirement of 1) is refuted
+    by the symbolic half and fails the numeric half, and so does a strict k < 2."""
+    plant = cp.Plant((x1, x2, x3), (x2, x3, -2 * x2 - 3 * x3 + u + d), u, d, name="three lags")
+    loop = cp.close_loop(plant, cp.Law(-k * x1, (k,)))
+    margins = cp.derive_margins(k / (cp.s * (cp.s + 1) * (cp.s + 2)))
+    required = margins["gain_margin"] >= 2
+
+    def claim(form):
+        return cp.make_claim("mine/acceptable", "a gain margin of at least 2", loop, results=[margins],
+                             parameters=[cp.Parameter(k, 1, 4)],
+                             quantities=[("acceptable", required, form, cp.MarginRequirement("gain_margin", 2),
+                                          Comparison.CONDITION)])
+
+    right = cp.check_claim(claim("k <= 3"), draws=3).quantities[0]
+    assert (right.symbolic.status.value, right.numeric.status.value) == ("proved", "passed")
+    for false in ("k <= 6", "k < 2"):
+        q = cp.check_claim(claim(false), draws=3).quantities[0]
+        assert (q.symbolic.status.value, q.numeric.status.value) == ("refuted", "failed"), (false, q)
+
+
+@pytest.mark.parametrize("kind,limit,at,meets", [("phase_margin", math.pi / 4, 0.5, True),
+                                                 ("phase_margin", math.pi / 4, 2.0, False),
+                                                 ("M_s", 2.0, 0.5, True), ("M_s", 2.0, 2.0, False)])
+def test_a_margin_requirement_is_measured_on_the_loop_and_a_bad_one_is_refused(third_order, kind, limit, at, meets):
+    check = cp.MarginRequirement(kind, limit)
+    says = check.measure(third_order, sp.true, {"k": at}, np.random.default_rng(0))
+    assert (says.error == 0.0) is meets, says.detail
+    with pytest.raises(cp.ModelError, match="no margin"):
+        cp.MarginRequirement("bandwidth", 1)
+    with pytest.raises(cp.ModelError, match="not a positive number"):
+        cp.MarginRequirement("gain_margin", -1)

@@ -254,6 +254,8 @@ CONTRACT = [(c, q.name, type(q.check).__name__) for c in cp.claim_ids() for q in
 OWN_CONTRACT = {"FrequencyResponse": "test_symbolic_only.py::test_a_false_transfer_function_is_rejected_by_each_half",
                 "StepFigure": "test_step_figures.py::test_a_false_figure_is_rejected_by_each_half",
                 "Margin": "test_margins.py::test_a_false_margin_is_rejected_by_each_half",
+                "MarginRequirement": "test_margins.py::test_a_requirement_on_a_margin_is_a_condition_refused_by_each_half_"
+                                     "when_false",
                 "SensitivityPeak": "test_margins.py::test_a_false_sensitivity_peak_is_rejected_by_each_half",
                 "UltimateGain": "test_tuning.py::test_a_false_ultimate_gain_or_period_is_rejected_by_each_half",
                 "Outperforms": "test_step_figures.py::test_a_claim_that_one_design_overshoots_less_is_checked_both_ways",

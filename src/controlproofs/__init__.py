@@ -48,7 +48,7 @@ _EXPORTS = {
     ".checks": ("CharacteristicPolynomial", "Conserved", "ControlBound", "ConvergenceCondition",
                 "ConvergenceTime", "CrossingRatio", "DecayRate", "DelayStability", "DifferentiatedNoise",
                 "EigenvalueSeries", "Eigenvalues", "EquivalentControl", "FinalValue", "FrequencyResponse", "InitialControl",
-                "LayerInvariance", "LyapunovRadius", "Margin", "MatchesTrajectory", "Measurement", "ModalCoordinate", "NumericCheck", "Outperforms",
+                "LayerInvariance", "LyapunovRadius", "Margin", "MarginRequirement", "MatchesTrajectory", "Measurement", "ModalCoordinate", "NumericCheck", "Outperforms",
                 "Peak", "Period", "RateAlongFlow", "ReachTime", "ReducedSolution", "SecondOrderParameter", "SensitivityPeak", "SinusoidalResponse",
                 "SlidingLimit", "StabilityCondition", "StepFigure", "SteadyAmplitude", "SufficientCondition",
                 "TikhonovSlope", "UltimateBound", "UltimateGain", "VanishingAfterLayer",),
