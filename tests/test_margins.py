@@ -10,7 +10,7 @@ import pytest
 import sympy as sp
 
 import controlproofs as cp
-from controlproofs.checks.frequency import numeric_margins, open_loop_parts
+from controlproofs.checks.frequency import numeric_margins, numeric_sensitivity_peak, open_loop_parts
 from controlproofs.symbolic import Comparison, Symbolic, decide
 from interpreters import python
 
@@ -242,7 +242,7 @@ def test_a_nyquist_curve_with_an_integrator_is_drawn_near_minus_one_with_its_lab
     label, xs, ys, _ = plot.lines[0]
     points = np.array(xs) + 1j * np.array(ys)
     finite = points[np.isfinite(points)]
-    peak = float(plot.caption.split("$M_s = ")[1].split("$")[0])
+    peak = numeric_sensitivity_peak(open_loop_parts(loop, {}))[0]
     assert len(finite) > 100 and np.isnan(points).any()  # the far part is cut, the near part kept
     assert np.max(np.abs(finite)) <= NYQUIST_WINDOW * (1 + 1 / peak) * (1 + 1e-9)
     assert "\\omega" in label and plot.xlabel == "$\\mathrm{Re}\\,L$"
