@@ -18,12 +18,10 @@ from .linear import s
 from .result import Result
 
 
-class _NotClosed(Exception):
-    """A crossing whose sign or order depends on the parameters in a way SymPy does not decide."""
-
-
-def _positive_roots(poly: sp.Expr, w: sp.Symbol) -> list:
-    """The positive real roots of a polynomial in ``w``, exact, smallest first."""
+def _positive_roots(poly: sp.Expr, w: sp.Symbol) -> list | None:
+    """The positive real roots of a polynomial in ``w``, exact, smallest first; None when a
+    root's sign or the roots' order depends on the parameters in a way SymPy does not decide
+    (the crossing has no closed form)."""
     found = sp.solve(sp.expand(poly), w)
     roots = []
     for r in found:
@@ -31,13 +29,13 @@ def _positive_roots(poly: sp.Expr, w: sp.Symbol) -> list:
             if r.is_positive:
                 roots.append(r)
             elif r.is_positive is None and not (r.is_real is False or r.is_nonpositive):
-                raise _NotClosed(r)
+                return None
             continue
         value = sp.N(r, 30)
         if abs(sp.im(value)) < 1e-25 and sp.re(value) > 0:
             roots.append(sp.re(sp.simplify(r)) if sp.im(r) != 0 else sp.simplify(r))
     if len(roots) > 1 and any(r.free_symbols for r in roots):
-        raise _NotClosed(roots)
+        return None
     return sorted(roots, key=lambda r: float(sp.N(r)) if not r.free_symbols else 0.0)
 
 
@@ -67,10 +65,8 @@ def derive_margins(open_loop: sp.Expr, var: sp.Symbol = s) -> Result:
     steps = [Step("On the imaginary axis $s = j omega$, $L(j omega) |D(j omega)|^2 = N(j omega) D(-j omega)$, whose "
                   "real and imaginary parts are", sp.Tuple(re, im))]
     figures = {}
-    try:
-        phase = [r for r in _positive_roots(im, w) if _negative(re.subs(w, r))]
-    except _NotClosed:
-        phase = None
+    phase = _positive_roots(im, w)
+    phase = None if phase is None else [r for r in phase if _negative(re.subs(w, r))]
     if phase is None:
         steps.append(Step("The phase crossover has no closed form in the parameters: give them numbers."))
     elif phase:
@@ -85,10 +81,7 @@ def derive_margins(open_loop: sp.Expr, var: sp.Symbol = s) -> Result:
         steps.append(Step("The phase never reaches -180 degrees at a positive frequency: the gain margin is infinite."))
         figures.update(phase_crossover=sp.nan, gain_margin=sp.oo)
     magnitude = sp.expand(N * Nc - D * Dc)
-    try:
-        gain = _positive_roots(magnitude, w)
-    except _NotClosed:
-        gain = None
+    gain = _positive_roots(magnitude, w)
     if gain is None:
         steps.append(Step("The gain crossover has no closed form in the parameters: give them numbers."))
     elif gain:
