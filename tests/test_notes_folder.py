@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import shutil
 import stat
 import subprocess
 import sys
@@ -210,14 +211,148 @@ def test_notes_left_in_a_hidden_folder_are_restored_by_the_next_build(tmp_path):
     notes_folder.write(notes_files({"index.md": "old"}), out)
     hidden = tmp_path / ".notes.old-abc123"
     hidden.mkdir()
+    (hidden / notes_folder.OLD_MARK).write_bytes(b"")  # made by the swap, before it moves the notes
     os.replace(out, hidden / "notes")  # what a kill between the two renames leaves
     (tmp_path / ".notes.partial-xyz").mkdir()
     (tmp_path / ".notes.partial-xyz" / notes_folder.PARTIAL_MARK).write_text("")
     (tmp_path / ".notes.old-users").mkdir()  # not ours: left alone
     (tmp_path / ".notes.old-users" / "x").write_text("x")
-    notes_folder.validate_out(out)  # before any work
+    said = []
+    notes_folder.validate_out(out, report=said.append)  # before any work
     assert (out / "index.md").read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == [".notes.old-users", "notes"]
+    assert len(said) == 2 and "put back the previous notes" in said[0] and "half-written" in said[1]
+
+
+def test_a_users_own_backup_of_the_notes_beside_them_is_never_recovered(tmp_path, capsys):
+    """A hidden folder named as the swap names its own, holding notes of ours, but made by the
+    user (no mark of ours inside): the next build neither deletes it nor moves it back."""
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "old"}), out)
+    backup = tmp_path / ".notes.old-mybackup"
+    backup.mkdir()
+    shutil.copytree(out, backup / "notes")
+    partial = tmp_path / ".notes.partial-mine"
+    shutil.copytree(out, partial)  # notes of ours, but no build is writing them
+    before = {p.name: tree(p) for p in (backup, partial)}
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    assert code == 0, err
+    assert {p.name: tree(p) for p in (backup, partial)} == before
+    assert "notice" not in err  # nothing was recovered, so nothing is said
+    shutil.rmtree(out)  # and with the notes gone, the backup is still not taken for them
+    notes_folder.validate_out(out)
+    assert not out.exists() and tree(backup) == before[backup.name]
+
+
+def test_the_command_says_what_it_recovered(tmp_path, capsys):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "old"}), out)
+    hidden = tmp_path / ".notes.old-k1ll3d"
+    hidden.mkdir()
+    (hidden / notes_folder.OLD_MARK).write_bytes(b"")
+    os.replace(out, hidden / "notes")
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    assert code == 0, err
+    assert err.count("controlproofs: notice:") == 1 and "put back the previous notes notes/" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes"]
+
+
+# --- what a build writes and what it keeps ------------------------------------------------------------
+
+
+def test_a_users_own_pdf_is_kept_by_a_build_that_writes_no_pdf(tmp_path, capsys):
+    out = tmp_path / "notes"
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    assert code == 0, err
+    (out / "notes.pdf").write_bytes(b"%PDF-1.5 the user's own")
+    code, _, err = run(capsys, "notes", "--format", "md,html", "--out", str(out))
+    assert code == 0, err
+    assert (out / "notes.pdf").read_bytes() == b"%PDF-1.5 the user's own"
+    assert json.loads((out / "manifest.json").read_text())["unlisted"] == []
+
+
+def test_a_pdf_the_build_wrote_is_its_own_and_goes_when_no_longer_built(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"notes.tex": "tex"}), out, pdf=b"%PDF ours")
+    assert json.loads((out / "manifest.json").read_text())["unlisted"] == ["notes.pdf"]
+    assert "notes.pdf" in notes_folder.owned(out) and notes_folder.user_files(out) == []
+    notes_folder.write(notes_files({"index.md": "md only"}), out)
+    assert not (out / "notes.pdf").exists()  # stale, and ours
+    (out / "notes.pdf").write_bytes(b"%PDF theirs")
+    with pytest.raises(InputError, match="would replace your file 'notes.pdf'"):
+        notes_folder.write(notes_files({"notes.tex": "tex"}), out, pdf=b"%PDF ours")
+    assert (out / "notes.pdf").read_bytes() == b"%PDF theirs"
+
+
+def test_a_manifest_from_before_unlisted_was_recorded_owns_its_pdf(tmp_path):
+    out = tmp_path / "notes"
+    out.mkdir()
+    for rel, body in {**notes_files({"index.md": "old"}), "notes.pdf": b"%PDF"}.items():
+        (out / rel).write_bytes(body)
+    assert "unlisted" not in json.loads((out / "manifest.json").read_text())
+    assert notes_folder.user_files(out) == []
+
+
+def test_a_users_private_subfolder_keeps_its_mode(tmp_path):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one", "figures/a.svg": "x"}), out)
+    (out / "private" / "deeper").mkdir(parents=True)
+    (out / "private" / "deeper" / "answers.txt").write_text("key")
+    (out / "figures" / "mine").mkdir()
+    (out / "figures" / "mine" / "sketch.png").write_bytes(b"png")
+    os.chmod(out / "private" / "deeper", 0o700)
+    os.chmod(out / "private", 0o700)
+    os.chmod(out / "figures" / "mine", 0o750)
+    os.chmod(out / "private" / "deeper" / "answers.txt", 0o600)
+    notes_folder.write(notes_files({"index.md": "two", "figures/a.svg": "y"}), out)
+    assert mode(out / "private") == 0o700 and mode(out / "private" / "deeper") == 0o700
+    assert mode(out / "figures" / "mine") == 0o750
+    assert mode(out / "private" / "deeper" / "answers.txt") == 0o600
+    assert (out / "private" / "deeper" / "answers.txt").read_text() == "key"
+
+
+def test_a_symlinked_out_builds_into_its_target_and_stays_a_link(tmp_path, capsys):
+    target = tmp_path / "site" / "notes"
+    target.mkdir(parents=True)
+    link = tmp_path / "notes"
+    link.symlink_to(target)
+    for _ in range(2):  # new, then notes built before
+        code, _, err = run(capsys, "notes", "--format", "md", "--out", str(link))
+        assert code == 0, err
+        assert link.is_symlink() and os.readlink(link) == str(target)
+        assert (target / "index.md").is_file() and notes_folder.read_manifest(target) is not None
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes", "site"]
+    assert sorted(p.name for p in (tmp_path / "site").iterdir()) == ["notes"]
+    code, out, err = run(capsys, "notes", "--check", "--format", "md", "--out", str(link))
+    assert code == 0 and "up to date" in out, err
+
+
+@pytest.mark.parametrize("name", notes_folder.FOLDERS)
+def test_a_subfolder_of_the_notes_that_is_a_users_link_is_refused_first(tmp_path, capsys, name):
+    out = tmp_path / "notes"
+    notes_folder.write(notes_files({"index.md": "one", f"{name}/a.txt": "x"}), out)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "keep.txt").write_text("mine")
+    shutil.rmtree(out / name)
+    (out / name).symlink_to(elsewhere)
+    before = tree(out), tree(elsewhere)
+    monkey = pytest.MonkeyPatch()
+    monkey.setattr(notes, "collect", lambda *a, **k: pytest.fail("the build started work before refusing"))
+    try:
+        code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    finally:
+        monkey.undo()
+    assert code == 2 and len(err.strip().splitlines()) == 1
+    assert f"{name}/ is a symbolic link" in err
+    assert (tree(out), tree(elsewhere)) == before
+
+
+def test_notes_whose_parent_cannot_be_written_are_refused_first(read_only_parent, capsys, no_work):
+    out = read_only_parent / "notes"
+    code, _, err = run(capsys, "notes", "--format", "md", "--out", str(out))
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "cannot be written" in err
+    assert str(read_only_parent) in err
 
 
 def test_the_cli_build_keeps_a_folders_mode(tmp_path, capsys):
@@ -243,6 +378,24 @@ def read_only(tmp_path):
     """A folder nothing can be written in, even by root (an immutable one), else a skip."""
     folder = tmp_path / "ro"
     folder.mkdir()
+    if os.geteuid() != 0:
+        os.chmod(folder, 0o555)
+        yield folder
+        os.chmod(folder, 0o755)
+        return
+    if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
+        pytest.skip("running as root without chattr: no folder is read-only")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+
+
+@pytest.fixture
+def read_only_parent(tmp_path):
+    """A read-only folder that holds a writable notes folder built before, else a skip."""
+    folder = tmp_path / "ro"
+    notes_folder.write(notes_files({"index.md": "one"}), folder / "notes")
     if os.geteuid() != 0:
         os.chmod(folder, 0o555)
         yield folder

@@ -1,16 +1,21 @@
 """The notes folder: what a build owns, replacing it without losing anything, comparing it.
 
 A build owns exactly the files its manifest (``manifest.json``, written by controlproofs, with
-``"generator": "controlproofs notes"``) lists, the manifest itself and the PDF. A folder is
-replaced only when it is new, empty, or such notes; any other file in it is the user's and is
-carried into the new notes untouched (a ``CNAME`` or ``.nojekyll`` beside published notes).
-A folder with files and no manifest of ours is refused, as are ``/``, the home folder, the
-current folder and the folders that hold it.
+``"generator": "controlproofs notes"``) lists, the manifest itself, and the PDF when the
+manifest says the build wrote it. A folder is replaced only when it is new, empty, or such
+notes; any other file in it is the user's and is carried into the new notes untouched (a
+``CNAME`` or ``.nojekyll`` beside published notes, a ``notes.pdf`` of their own beside an
+HTML build), with its mode and the modes of the folders that hold it. A folder with files and
+no manifest of ours is refused, as are ``/``, the home folder, the current folder and the
+folders that hold it. A ``--out`` that is a symbolic link is followed: the notes are built in
+its target, and the link stays.
 
 The new notes are written into a hidden folder beside the target and swapped in: atomically
 where the system can exchange two folders (``renameat2``), else by two renames whose
-interruption the same build undoes, and the next one repairs (:func:`recover`). A replaced
-folder, and every replaced file, keeps its mode; new ones follow the umask.
+interruption the same build undoes, and the next one repairs (:func:`recover`). Recovery
+touches only the hidden folders this program made, each marked by a file inside it; a user's
+own ``.notes.old-backup`` is never one of them. A replaced folder, and every replaced file,
+keeps its mode; new ones follow the umask.
 """
 
 from __future__ import annotations
@@ -25,15 +30,19 @@ import zlib
 from pathlib import Path, PurePosixPath
 
 from .errors import InputError
-from .files import mode_of, new_file_mode, new_folder_mode, output_folder
+from .files import mode_of, new_file_mode, new_folder_mode, output_folder, probe_folder
 
 MANIFEST = "manifest.json"
 GENERATOR = "controlproofs notes"
 #: Files a build may write that its manifest does not list with a digest (the PDF depends on the
-#: TeX installation, so it is not compared).
+#: TeX installation, so it is not compared); the manifest's ``"unlisted"`` names those it wrote.
 UNLISTED = ("notes.pdf",)
 #: The file that marks a folder being written by a build (and so safe to remove if left behind).
 PARTIAL_MARK = ".controlproofs-partial"
+#: The file that marks the hidden folder the previous notes are moved into during a swap.
+OLD_MARK = ".controlproofs-old"
+#: The subfolders a build writes into; each must be a real folder of the notes, not a link.
+FOLDERS = ("figures", "notebooks")
 
 
 def _relative(path: str) -> bool:
@@ -58,10 +67,25 @@ def read_manifest(folder: Path) -> dict | None:
     return data
 
 
+def _unlisted(manifest: dict) -> set:
+    """The files outside the digests that the manifest's build wrote. A manifest from before
+    ``"unlisted"`` was recorded owns the PDF, as those builds did."""
+    named = manifest.get("unlisted", list(UNLISTED))
+    return {name for name in named if name in UNLISTED} if isinstance(named, list) else set()
+
+
 def owned(folder: Path) -> set:
-    """The relative paths in ``folder`` that its build wrote (its manifest, what it lists, the PDF)."""
+    """The relative paths in ``folder`` that its build wrote (its manifest, what it lists, and
+    the PDF when it says it wrote one)."""
     manifest = read_manifest(folder)
-    return set() if manifest is None else set(manifest["files"]) | {MANIFEST, *UNLISTED}
+    return set() if manifest is None else set(manifest["files"]) | {MANIFEST} | _unlisted(manifest)
+
+
+def with_unlisted(manifest_body: bytes, names) -> bytes:
+    """The manifest ``manifest_body`` recording that the build also wrote ``names`` (the PDF)."""
+    manifest = json.loads(manifest_body)
+    manifest["unlisted"] = sorted(names)
+    return (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode("utf-8")
 
 
 def _walk(folder: Path):
@@ -75,11 +99,12 @@ def _walk(folder: Path):
 
 
 def user_files(folder: Path) -> list:
-    """The files of ``folder`` that no build wrote: kept when the notes are replaced."""
+    """The files of ``folder`` that no build wrote (a link where the build wrote a file is the
+    user's): kept when the notes are replaced."""
     if not folder.is_dir():
         return []
     mine = owned(folder)
-    return sorted(p for p in _walk(folder) if p not in mine)
+    return sorted(p for p in _walk(folder) if p not in mine or (folder / p).is_symlink())
 
 
 def _dangerous(path: Path) -> str | None:
@@ -99,36 +124,58 @@ def _dangerous(path: Path) -> str | None:
     return None
 
 
-def recover(out: Path) -> None:
-    """Repair what an interrupted swap left beside ``out``: the previous notes moved back when
-    ``out`` is missing, and the hidden folders of a build (marked, or holding only notes of ours)
-    removed otherwise."""
+def recover(out: Path) -> list:
+    """Repair what an interrupted swap left beside ``out``, touching only the hidden folders this
+    program made (each holds :data:`OLD_MARK` or :data:`PARTIAL_MARK`): the previous notes moved
+    back when ``out`` is missing, and the rest of a build removed. What was done, one sentence
+    each (empty when nothing was left behind)."""
     parent = out.parent
+    done = []
     if not parent.is_dir():
-        return
+        return done
     try:
         siblings = sorted(parent.iterdir())
     except OSError:
-        return
+        return done
     for hidden in siblings:
         if not hidden.is_dir() or hidden.is_symlink():
             continue
         if hidden.name.startswith(f".{out.name}.old-"):
             kept = hidden / "notes"
-            mine = kept.is_dir() and read_manifest(kept) is not None and set(os.listdir(hidden)) == {"notes"}
+            mine = ((hidden / OLD_MARK).is_file() and set(os.listdir(hidden)) <= {"notes", OLD_MARK}
+                    and (not kept.exists() or (kept.is_dir() and read_manifest(kept) is not None)))
             if not mine:
                 continue
-            if not out.exists():
+            if kept.is_dir() and not out.exists():
                 os.replace(kept, out)
+                done.append(f"put back the previous notes {out.name}/ that an interrupted build had left in {hidden.name}/")
+            else:
+                done.append(f"removed {hidden.name}/, the previous notes an interrupted build left behind")
             shutil.rmtree(hidden, ignore_errors=True)
-        elif hidden.name.startswith(f".{out.name}.partial-") and (
-                (hidden / PARTIAL_MARK).is_file() or read_manifest(hidden) is not None):
+        elif hidden.name.startswith(f".{out.name}.partial-") and (hidden / PARTIAL_MARK).is_file():
             shutil.rmtree(hidden, ignore_errors=True)
+            done.append(f"removed {hidden.name}/, the half-written notes of an interrupted build")
+    return done
 
 
-def validate_out(out, check: bool = False) -> Path:
-    """The folder the notes go to, checked before any work: writable, not a place no build may
-    replace, and new, empty or notes built before (for ``check``, notes built before).
+def _folders_of_the_notes(path: Path, text: str) -> None:
+    """Refuse a notes folder whose subfolders the build writes into are links or files."""
+    for name in FOLDERS:
+        sub = path / name
+        if sub.is_symlink():
+            raise InputError(f"--out {text!r}: {name}/ is a symbolic link, and a build writes its own {name}/ there; "
+                             f"remove the link, or give another folder")
+        if sub.exists() and not sub.is_dir():
+            raise InputError(f"--out {text!r}: {name} is a file, and a build writes its own {name}/ there; "
+                             "move it away, or give another folder")
+
+
+def validate_out(out, check: bool = False, report=None) -> Path:
+    """The folder the notes go to, checked before any work: writable, and so is the folder
+    beside which it is swapped in; not a place no build may replace; new, empty or notes built
+    before (for ``check``, notes built before), whose subfolders are real folders. A symbolic
+    link is followed to its target. What :func:`recover` repaired is passed to ``report``, one
+    sentence at a time.
 
     Raises
     ------
@@ -140,8 +187,12 @@ def validate_out(out, check: bool = False) -> Path:
     danger = _dangerous(path) if text.strip() else None
     if danger:
         raise InputError(f"--out {text!r}: is {danger}; give a folder of its own for the notes (docs/notes)")
-    path = Path(os.path.abspath(path))
-    recover(path)
+    path = Path(os.path.realpath(path))
+    if not check:
+        probe_folder(path.parent, "--out", text)  # the new notes are made beside it, then swapped in
+    for sentence in recover(path):
+        if report is not None:
+            report(sentence)
     exists = path.is_dir()
     ours = exists and read_manifest(path) is not None
     if check:
@@ -157,6 +208,8 @@ def validate_out(out, check: bool = False) -> Path:
         if not empty:
             raise InputError(f"--out {text!r}: holds files but no manifest.json written by controlproofs, so it is not "
                              "a notes folder; give a new or empty folder (a build replaces the notes it wrote)")
+    if exists:
+        _folders_of_the_notes(path, text)
     return path
 
 
@@ -173,14 +226,24 @@ def _exchange(a: Path, b: Path) -> bool:
     return renameat2(AT_FDCWD, os.fsencode(a), AT_FDCWD, os.fsencode(b), RENAME_EXCHANGE) == 0
 
 
+def _folders_to(rel: str, old: Path, new: Path) -> None:
+    """Make the folders of ``new`` that hold ``rel``, each with the mode of the folder of ``old``
+    it stands for (a new one follows the umask)."""
+    for folder in reversed(PurePosixPath(rel).parents[:-1]):
+        made = new / folder
+        if not made.is_dir():
+            made.mkdir()
+            os.chmod(made, mode_of(old / folder, new_folder_mode()))
+
+
 def _carry(user: list, old: Path, new: Path, written: set) -> None:
     """The user's files of ``old`` into ``new``, as hard links (the originals stay until the swap)."""
     for rel in user:
-        if rel in written:
+        if rel in written or any(str(parent) in written for parent in PurePosixPath(rel).parents):
             raise InputError(f"--out {str(old)!r}: the new notes would replace your file {rel!r}, which no build "
                              "wrote; move it away first")
         source, target = old / rel, new / rel
-        target.parent.mkdir(parents=True, exist_ok=True)
+        _folders_to(rel, old, new)
         if source.is_dir() and not source.is_symlink():
             target.mkdir(exist_ok=True)
             os.chmod(target, mode_of(source, new_folder_mode()))
@@ -197,7 +260,7 @@ def _carry(user: list, old: Path, new: Path, written: set) -> None:
 def write(files: dict, out: Path, pdf: bytes | None = None) -> None:
     """Write ``files`` (``{relative path: bytes}``, with the manifest) as the folder ``out``,
     keeping the user's files in it; see the module's description."""
-    out = Path(os.path.abspath(out))
+    out = Path(os.path.realpath(out))
     recover(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     user = user_files(out) if out.is_dir() else []
@@ -209,13 +272,11 @@ def write(files: dict, out: Path, pdf: bytes | None = None) -> None:
         os.chmod(partial, mode_of(out, new_folder_mode()))
         written = set()
         for rel, body in list(files.items()) + ([(UNLISTED[0], pdf)] if pdf is not None else []):
+            if rel == MANIFEST:  # it says whether this build wrote the PDF
+                body = with_unlisted(body, [UNLISTED[0]] if pdf is not None else [])
             written.add(rel)
             target = partial / rel
-            for folder in reversed(target.relative_to(partial).parents[:-1]):
-                made = partial / folder
-                if not made.is_dir():
-                    made.mkdir()
-                    os.chmod(made, mode_of(out / folder, new_folder_mode()))
+            _folders_to(rel, out, partial)
             target.write_bytes(body)
             os.chmod(target, mode_of(out / rel, new_file_mode()))
         _carry(user, out, partial, written)
@@ -236,6 +297,7 @@ def _swap(partial: Path, out: Path) -> None:
         shutil.rmtree(partial, ignore_errors=True)  # the old notes, now at the partial's name
         return
     old = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.old-"))
+    (old / OLD_MARK).write_bytes(b"")
     os.replace(out, old / "notes")
     try:
         os.replace(partial, out)
@@ -302,6 +364,7 @@ def _comparable_manifest(body: bytes) -> dict | None:
     if not isinstance(manifest, dict):
         return None
     manifest.pop("built_with", None)
+    manifest.pop("unlisted", None)  # whether TeX was there to build the PDF
     files = manifest.get("files")
     if isinstance(files, dict):
         manifest["files"] = {path: None if path.endswith((".svg", ".pdf")) else digest for path, digest in files.items()}

@@ -18,7 +18,7 @@ def _cmd_notes(args) -> int:
     formats = parse_formats(args.format)
     if args.check and args.format is None:
         formats = tuple(f for f in FORMATS if f != "pdf")  # the PDF depends on the TeX installation
-    out = validate_out(args.out, check=args.check)
+    out = validate_out(args.out, check=args.check, report=lambda sentence: _err(f"controlproofs: notice: {sentence}"))
     engine = tex_engine() if "pdf" in formats else None
     if "pdf" in formats and engine is None:
         _err("controlproofs: notice: no TeX engine (latexmk or pdflatex) found, so notes.pdf is not built")
