@@ -105,7 +105,7 @@ def test_a_condition_s_evidence_reads_as_what_it_is(capsys):
     code, out, _ = run(capsys, "check", PI, "--json", "--jobs", "1")
     hurwitz = [q for q in json.loads(out)["claims"][0]["details"] if q["name"] == "hurwitz"][0]
     assert hurwitz["summary"].startswith("agrees with the eigenvalues at 200 of 200 draws")
-    from controlproofs.pages import quantity_check
+    from controlproofs.writers.common import quantity_check
 
     assert quantity_check({"symbolic": "proved", "numeric": "passed", "tolerance": 0.0,
                            "summary": hurwitz["summary"]}) == f"proved; {hurwitz['summary']}"

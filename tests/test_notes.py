@@ -13,11 +13,13 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from browsers import chromium
 
-from controlproofs import cli, notes, notes_folder, pages
+from controlproofs import cli, notes, notes_folder
+from controlproofs.outline import topics
 from controlproofs.prose import forms
 from controlproofs.registry import find_claims
-from controlproofs.outline import topics
+from controlproofs.writers import common, html as html_writer, latex, markdown
 
 TEXT_FORMATS = "md,html,tex,ipynb"
 ROOT = Path(__file__).resolve().parent.parent
@@ -40,7 +42,7 @@ def data():
 
 
 def test_one_page_per_topic_in_every_format_and_an_index(built):
-    names = [pages.page_name(t["slug"]) for t in topics()]
+    names = [common.page_name(t["slug"]) for t in topics()]
     assert len(names) == 16 and len(set(names)) == 16
     for name in names:
         for path in (f"{name}.md", f"{name}.html", f"notebooks/{name}.ipynb"):
@@ -65,8 +67,8 @@ def test_a_page_carries_the_loop_steps_quantities_verdicts_region_audit_and_refe
                    "**References:**", "simulated within", "5 draws, seed 0", "figures/first-order--pd.svg"):
         assert needle in page, needle
     for step in claim.steps:  # every step of the proof, in order
-        assert pages.md_text(forms(step.text)) in page
-    positions = [page.index(pages.md_text(forms(s.text))) for s in claim.steps]
+        assert markdown.md_text(forms(step.text)) in page
+    positions = [page.index(markdown.md_text(forms(s.text))) for s in claim.steps]
     assert positions == sorted(positions)
     # the audit box says what the lecture says, the exact result, and which reading holds
     assert "Does not hold:" in page and "Holds:" in page
@@ -264,22 +266,6 @@ def test_a_folder_that_is_not_notes_is_never_replaced(tmp_path, capsys):
 # --- what a reader sees ----------------------------------------------------------------------------
 
 
-def _browser():
-    webdriver = pytest.importorskip("selenium.webdriver", reason="selenium is not installed")
-    from selenium.webdriver.chrome.service import Service
-
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    driver = shutil.which("chromedriver")
-    if not chromium or not driver:
-        pytest.skip("headless Chromium is not installed (Debian: chromium, chromium-driver)")
-    options = webdriver.ChromeOptions()
-    options.binary_location = chromium
-    for arg in ("--headless=new", "--no-sandbox", "--disable-gpu", "--window-size=1200,1000",
-                "--allow-file-access-from-files"):
-        options.add_argument(arg)
-    return webdriver.Chrome(service=Service(driver), options=options)
-
-
 PROBE = """
 const maths = [...document.querySelectorAll('math')];
 const empty = maths.filter(m => { const b = m.getBoundingClientRect(); return !(b.width > 0 && b.height > 0); });
@@ -321,7 +307,7 @@ def test_the_text_probe_passes_sentences():
 
 @pytest.mark.parametrize("page", ["index.html", "first-order--pd.html", "double-integrator--twisting.html"])
 def test_html_maths_renders_and_images_load_in_chromium(built, page, tmp_path):
-    browser = _browser()
+    browser = chromium()
     try:
         browser.get((built / page).as_uri())
         seen = browser.execute_script(PROBE)
@@ -463,7 +449,7 @@ def test_derive_latex_is_a_fragment_that_compiles_in_the_preamble(cid, tmp_path,
     fragment = capsys.readouterr().out
     for needle in ("Admissible region", "Quantities", "Derivation"):
         assert needle in fragment
-    (tmp_path / "preamble.tex").write_text(pages.TEX_PREAMBLE)
+    (tmp_path / "preamble.tex").write_text(latex.TEX_PREAMBLE)
     (tmp_path / "claim.tex").write_text("\\input{preamble}\n\\begin{document}\n" + fragment + "\\end{document}\n")
     command = [engine[0], *[a for a in engine[1:] if a != "-pdf"]] if engine[0] == "pdflatex" else engine
     proc = subprocess.run(command + ["claim.tex"], cwd=tmp_path, capture_output=True, text=True, timeout=300,
@@ -556,10 +542,10 @@ def test_a_verdict_is_one_short_line_without_the_digits_of_an_error():
     the verdict names what was checked and the tolerance it held to."""
     c = {"passed": True, "symbolic": "proved", "numeric": {"status": "passed", "tolerance": 1e-6, "draws": 5, "seed": 0,
                                                           "max_error": 2.2e-11}}
-    assert pages.verdict_line(c) == "Proved; the simulation agrees (5 draws, seed 0)."
-    assert pages.quantity_check({"symbolic": "proved", "numeric": "passed", "tolerance": 1e-6}) == \
+    assert common.verdict_line(c) == "Proved; the simulation agrees (5 draws, seed 0)."
+    assert common.quantity_check({"symbolic": "proved", "numeric": "passed", "tolerance": 1e-6}) == \
         "proved; simulated within 1e-06"
-    assert pages.verdict_word(dict(c, passed=False)) == "failed"
+    assert common.verdict_word(dict(c, passed=False)) == "failed"
 
 
 # --- lecture notes, not a report --------------------------------------------------------------------
@@ -570,7 +556,7 @@ def test_titles_are_the_lectures_words_with_the_id_a_small_unbroken_anchor(built
     assert re.search(r'<h1>Proportional-derivative control of the first-order plant<a class="id"[^>]*>first-order/pd</a>',
                      pd)
     assert re.search(r"\.id \{[^}]*white-space: nowrap", (built / "notes.css").read_text())
-    assert r"{\footnotesize\mbox{\texttt{#1}}}" in pages.TEX_PREAMBLE  # an mbox never breaks
+    assert r"{\footnotesize\mbox{\texttt{#1}}}" in latex.TEX_PREAMBLE  # an mbox never breaks
     assert [t["title"]["plain"] for t in data["topics"][:2]] == ["Feed-forward for the surge model",
                                                                   "Proportional control of the first-order plant"]
 
@@ -593,12 +579,12 @@ def test_steps_shared_by_claims_are_shown_once(built, data):
     crossings, finite = twisting["claims"][:2]
     assert finite["steps"][:12] == crossings["steps"][:12]
     for step in crossings["steps"][4:12]:  # the half turn, with its maths
-        shown = pages.md_text(step["text"]) + ("\n\n   $$\n   " + step["math"]["display"] if step["math"] else "\n")
+        shown = markdown.md_text(step["text"]) + ("\n\n   $$\n   " + step["math"]["display"] if step["math"] else "\n")
         assert page.count(shown) == 1, step["text"]["plain"]
     assert page.count("Steps 5 to 12 are those of [Zero crossings]") == 1  # finite time
     assert page.count("Steps 6 to 12 are those of [Zero crossings]") == 1  # robust: its own accelerations first
     loop_step = crossings["steps"][2]  # the law, once, under The loop
-    assert page.count(pages.md_text(loop_step["text"]) + "\n\n   $$\n   " + loop_step["math"]["display"]) == 1
+    assert page.count(markdown.md_text(loop_step["text"]) + "\n\n   $$\n   " + loop_step["math"]["display"]) == 1
 
 
 def test_a_quantity_whose_derived_form_is_the_lectures_is_shown_once(built, data):
@@ -635,7 +621,7 @@ def test_figures_are_captioned_once_by_their_title(built, data, close_figures):
     assert plot_figure(get_figure("first-order/p"), titled=False).axes[0].get_title() == ""
     html = (built / "first-order--p.html").read_text()
     title = next(t for t in data["topics"] if t["slug"] == "first-order/p")["figures"][0]["title"]
-    assert html.count(pages.html_text(title)) == 1 and "<strong>Figure 1.</strong>" in html
+    assert html.count(html_writer.html_text(title)) == 1 and "<strong>Figure 1.</strong>" in html
 
 
 def test_no_page_mentions_a_transcript(built):

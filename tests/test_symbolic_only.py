@@ -43,7 +43,7 @@ def test_a_quantity_without_a_numeric_check_is_symbolic_only_in_every_output(loo
     summary = summarize([entry])
     assert summary["passed"] == 0 and summary["symbolic_only"] == 1 and summary["failed"] == 0
     assert render_check_summary(summary) == "0 of 1 claims passed, 1 symbolic only\n"
-    from controlproofs.pages import verdict_line, verdict_word
+    from controlproofs.writers.common import verdict_line, verdict_word
 
     assert "symbolic only" in verdict_line(entry) and verdict_word(entry) == "proved, symbolic only"
 

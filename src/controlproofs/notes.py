@@ -2,7 +2,7 @@
 
 The build collects plain data, one :func:`~controlproofs.report.claim_notes` dict per claim (the
 derivation typeset, the verdicts) and the figures as SVG and PDF bytes, then renders it
-(:mod:`controlproofs.pages`) into Markdown, an offline HTML site, LaTeX (and a PDF where a TeX
+(:mod:`controlproofs.writers`, one a format) into Markdown, an offline HTML site, LaTeX (and a PDF where a TeX
 engine is present) and notebooks. The data is cached beside the derivation cache, keyed by the
 same digest of the sources and library versions, so a second build with nothing changed renders
 from the cache without loading SymPy. Every file is a function of the data: two builds give the
@@ -193,23 +193,24 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
 
 def render(data: dict, figures: dict, formats: tuple) -> dict:
     """Every file of the notes in ``formats`` (not the PDF) as ``{relative path: bytes}``."""
-    from . import pages
+    from .writers import html, latex, markdown, notebook
+    from .writers.common import page_name
 
     files = {}
     topics = data["topics"]
     text = lambda s: s.encode("utf-8")  # noqa: E731
     if "md" in formats:
-        files["index.md"] = text(pages.render_md_index(data))
-        files.update({f"{pages.page_name(t['slug'])}.md": text(pages.render_md_page(t)) for t in topics})
+        files["index.md"] = text(markdown.render_md_index(data))
+        files.update({f"{page_name(t['slug'])}.md": text(markdown.render_md_page(t)) for t in topics})
     if "html" in formats:
-        files[pages.STYLESHEET] = text(pages.CSS.lstrip())
-        files["index.html"] = text(pages.render_html_index(data))
-        files.update({f"{pages.page_name(t['slug'])}.html": text(pages.render_html_page(t, data)) for t in topics})
+        files[html.STYLESHEET] = text(html.CSS.lstrip())
+        files["index.html"] = text(html.render_html_index(data))
+        files.update({f"{page_name(t['slug'])}.html": text(html.render_html_page(t, data)) for t in topics})
     if "tex" in formats or "pdf" in formats:
-        files["notes.tex"] = text(pages.render_tex_document(data))
-        files["preamble.tex"] = text(pages.TEX_PREAMBLE)
+        files["notes.tex"] = text(latex.render_tex_document(data))
+        files["preamble.tex"] = text(latex.TEX_PREAMBLE)
     if "ipynb" in formats:
-        files.update({f"notebooks/{pages.page_name(t['slug'])}.ipynb": text(pages.render_notebook(t, data["settings"]))
+        files.update({f"notebooks/{page_name(t['slug'])}.ipynb": text(notebook.render_notebook(t, data["settings"]))
                       for t in topics})
     for t in topics:
         for f in t["figures"]:

@@ -1,5 +1,5 @@
 """Text renderings of the report dicts (:mod:`controlproofs.report`). No computation; the notes' formats
-are in :mod:`controlproofs.pages`."""
+are in :mod:`controlproofs.writers`."""
 
 from __future__ import annotations
 

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from .answers.judge import AnswerVerdict
 from .claims import Claim, Verdict
-from .pages import md_text, render_answer_html, render_claim_html, render_claim_latex_cell, render_verdict_html
+from .writers.jupyter import render_answer_html, render_claim_html, render_claim_latex_cell, render_verdict_html
+from .writers.markdown import md_text
 from .prose import forms
 from .report import claim_notes, math_forms, verdict_dict
 from .typeset import latex

@@ -16,7 +16,7 @@ def _cmd_derive(args) -> int:
     claims = find_claims([args.id])
     if fmt == "latex":
         # a fragment for the notes' preamble (docs/notes/preamble.tex)
-        from ..pages import render_tex_claim
+        from ..writers.latex import render_tex_claim
 
         _out("\n".join(render_tex_claim(claim_notes(c)) for c in claims), end="")
         return 0
