@@ -1,4 +1,4 @@
-"""The lecture's derivations, one module per topic, in lecture order (ids as in LECTURE.md)."""
+"""The lecture's derivations, one module per topic, in lecture order (ids topic/claim, as the notes and `controlproofs list` show them)."""
 
 TOPICS = (
     "first_order.feedforward",

@@ -6,6 +6,7 @@ from __future__ import annotations
 import inspect
 import os
 import re
+import shutil
 import sys
 from pathlib import Path
 
@@ -49,6 +50,26 @@ def test_every_command_has_a_page_made_from_its_parser():
         assert page.is_file(), name
         assert f".. controlproofs-command:: {name}" in page.read_text()
         assert f"   {name}\n" in index
+
+
+def test_every_command_page_has_examples_that_parse_and_its_exit_statuses():
+    import shlex
+
+    from controlproofs.cli import _parser
+
+    sys.path.insert(0, str(REFERENCE / "_ext"))
+    try:
+        import cliref
+    finally:
+        sys.path.remove(str(REFERENCE / "_ext"))
+    for name, parser in cliref.commands().items():
+        examples, statuses = cliref.epilog(parser)
+        assert examples and {"0", "2", "3"} <= {code for code, _ in statuses}, name
+        for example in examples:
+            argv = shlex.split(example.split(" > ")[0])
+            assert argv[:2] == ["controlproofs", name], example
+            assert _parser().parse_args(argv[1:]).command == name, example
+        assert all(what and not what.endswith(".") for _, what in statuses), name  # the page adds the period
 
 
 def _run(*args, cwd=ROOT, timeout=600):
@@ -117,17 +138,32 @@ print(q.symbolic.status.value, q.numeric.status.value)
 
 def test_every_example_of_the_guide_runs_as_it_shows():
     """The guide's doctest blocks (the PID design against Ziegler-Nichols, a check of one's own),
-    run as sphinx's doctest runs them, with ``sp`` and ``cp`` set up."""
+    run as sphinx's doctest runs them, from nothing: each name they use, they import in sight."""
     import doctest
 
-    import sympy as sp
-
     text = (REFERENCE / "guide.rst").read_text()
-    test = doctest.DocTestParser().get_doctest(text, {"sp": sp, "cp": cp}, "guide.rst", str(REFERENCE / "guide.rst"), 0)
+    test = doctest.DocTestParser().get_doctest(text, {}, "guide.rst", str(REFERENCE / "guide.rst"), 0)
     assert len(test.examples) > 20
     runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
     runner.run(test)
     assert runner.summarize(verbose=False).failed == 0
+
+
+def test_the_guides_notes_command_says_what_the_run_says(tmp_path):
+    """The guide's ``controlproofs notes`` line, run where the guide runs it: the same sentence,
+    the number of files included."""
+    from controlproofs.notes import tex_engine
+
+    if tex_engine() is None:
+        pytest.skip("the guide's run builds the PDF: no TeX engine here (Debian: texlive-latex-recommended, latexmk)")
+    block = re.search(r"\$ (controlproofs notes [^\n]+)\n   ([^\n]+)\n", (REFERENCE / "guide.rst").read_text())
+    assert block, "the guide shows a notes run"
+    (tmp_path / "docs").symlink_to(ROOT / "docs")  # its paths, relative to the repository
+    proc = _run("-m", "controlproofs.cli", *block[1].split()[1:], cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == block[2], proc.stdout
+    written = [p for p in (tmp_path / "motor-notes").rglob("*") if p.is_file()]
+    assert f"wrote {len(written)} files" in block[2]
 
 
 def test_the_guides_pid_figures_are_drawn_from_the_derivation_and_shown_on_its_page(tmp_path, close_figures):
@@ -150,3 +186,110 @@ def test_the_guides_pid_figures_are_drawn_from_the_derivation_and_shown_on_its_p
     assert "M_{s}" in data["pid-nyquist-zn"].caption or "M_s" in data["pid-nyquist-zn"].caption
     page = (REFERENCE / "guide.rst").read_text()
     assert all(f"_generated/{p.name}" in page for p in written)
+
+
+# --- the reference's maths, offline ------------------------------------------------------------------
+
+#: What a reader sees of a page's maths once MathJax has run (waited for, never timed): how many
+#: formulas Sphinx wrote, how many MathJax typeset, and whether any TeX is left as text.
+MATHJAX_PROBE = """
+const done = arguments[arguments.length - 1];
+const report = () => {
+  const formulas = document.querySelectorAll('span.math, div.math');
+  const typeset = document.querySelectorAll('mjx-container');
+  const shown = [...typeset].filter(m => { const b = m.getBoundingClientRect(); return b.width > 0 && b.height > 0; });
+  const text = [...formulas].map(f => f.innerText).join(' ');
+  done({formulas: formulas.length, typeset: typeset.length, shown: shown.length,
+        raw: /\\\\\\(|\\\\\\[|\\\\dot|\\\\frac/.test(text) || /\\\\\\(/.test(document.body.innerText),
+        loaded: typeof MathJax !== 'undefined' && !!MathJax.startup});
+};
+if (typeof MathJax !== 'undefined' && MathJax.startup && MathJax.startup.promise) {
+  MathJax.startup.promise.then(report, report);
+} else {
+  report();
+}
+"""
+
+
+@pytest.fixture(scope="module")
+def maths_page(tmp_path_factory):
+    """Pages of the reference with maths and code (the answers' API page, with the guide's first
+    formula, and the guide itself), built with the reference's own configuration: ``(html file
+    of the answers' page, site folder)``."""
+    pytest.importorskip("sphinx", reason="Sphinx is in the test and docs extras")
+    source = tmp_path_factory.mktemp("reference-src")
+    guide = (REFERENCE / "guide.rst").read_text()
+    first = re.search(r":math:`[^`]+`", guide)[0]
+    (source / "index.rst").write_text("Maths\n=====\n\nThe guide's plant, " + first + ".\n\n.. toctree::\n\n   guide\n\n"
+                                      + (REFERENCE / "api" / "answers.rst").read_text().split("\n", 3)[3])
+    (source / "guide.rst").write_text(guide)
+    (source / "guide").symlink_to(GUIDE)
+    site = tmp_path_factory.mktemp("reference-site")
+    proc = python("-m", "sphinx", "-q", "-b", "html", "-c", str(REFERENCE), str(source), str(site), timeout=600)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    return site / "index.html", site
+
+
+def _maths_seen(page: Path) -> dict:
+    from browsers import chromium
+
+    browser = chromium()
+    try:
+        browser.set_script_timeout(120)
+        browser.get(page.as_uri())
+        return browser.execute_async_script(MATHJAX_PROBE)
+    finally:
+        browser.quit()
+
+
+def test_the_references_maths_renders_in_chromium_with_no_network(maths_page):
+    page, site = maths_page
+    html = page.read_text()
+    assert "cdn.jsdelivr.net" not in html and "_static/mathjax/tex-chtml.js" in html  # MathJax from the site itself
+    assert (site / "_static" / "mathjax" / "tex-chtml.js").is_file()
+    seen = _maths_seen(page)
+    assert seen["loaded"] and seen["formulas"] >= 2, seen
+    assert seen["typeset"] == seen["shown"] >= seen["formulas"] and not seen["raw"], seen
+
+
+#: Each block of code wider than its column (it would be cut, or need a scroll bar).
+CODE_PROBE = """
+return [...document.querySelectorAll('pre')].filter(p => p.scrollWidth > p.clientWidth + 1)
+  .map(p => p.innerText.split('\\n').reduce((a, b) => a.length >= b.length ? a : b));
+"""
+
+
+def _wide_code(page: Path, width: int) -> list:
+    from browsers import chromium
+
+    browser = chromium(width=width)
+    try:
+        browser.get(page.as_uri())
+        return browser.execute_script(CODE_PROBE)
+    finally:
+        browser.quit()
+
+
+def test_no_line_of_the_references_code_is_cut_at_1200_px(maths_page):
+    page, site = maths_page
+    assert (site / "guide.html").read_text().count("highlight-python") > 5  # the guide's listings are there
+    for html in (site / "guide.html", page):
+        assert _wide_code(html, 1200) == [], html.name
+
+
+def test_the_code_probe_finds_a_line_that_is_cut(maths_page, tmp_path):
+    page, site = maths_page
+    broken = tmp_path / "site"
+    shutil.copytree(site, broken)
+    (broken / "_static" / "reference.css").write_text("")  # the theme's rule alone: long lines scroll
+    assert _wide_code(broken / "guide.html", 1200)
+
+
+def test_the_maths_probe_sees_raw_tex_where_mathjax_cannot_load(maths_page, tmp_path):
+    """The probe fails a page whose MathJax does not load (as a CDN's does offline)."""
+    page, site = maths_page
+    broken = tmp_path / "site"
+    shutil.copytree(site, broken)
+    shutil.rmtree(broken / "_static" / "mathjax")
+    seen = _maths_seen(broken / page.name)
+    assert not seen["loaded"] and seen["typeset"] == 0 and seen["raw"], seen

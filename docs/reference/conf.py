@@ -19,9 +19,14 @@ author = "the controlproofs developers"
 copyright = "the controlproofs developers"
 version = release = __version__
 
-extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.doctest", "sphinx.ext.viewcode", "cliref"]
+# sphinx-mathjax-offline: MathJax copied into the site (_static/mathjax), so its maths renders on a
+# machine with no network, as the notes' MathML does
+extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.doctest", "sphinx.ext.viewcode",
+              "sphinx-mathjax-offline", "cliref", "notationref"]
 exclude_patterns = ["_build"]
 nitpicky = False
+# quotes typographic, but two hyphens stay two: an option is --derivations, never an en dash
+smartquotes_action = "qe"
 
 # the docstrings: NumPy style, signatures with their annotations, members in source order
 napoleon_google_docstring = False
@@ -34,24 +39,30 @@ add_module_names = False
 
 # the pages' examples (``.. doctest::``) run under `sphinx-build -b doctest`; the docstrings'
 # examples run in the test suite (tests/test_doctests.py), each in its module's namespace as
-# ``python -m doctest`` runs it, so they are not run a second time here
+# ``python -m doctest`` runs it, so they are not run a second time here; a page's examples import what
+# they use themselves, in the first block a reader sees (no hidden set-up)
 doctest_test_doctest_blocks = ""
-doctest_global_setup = "import sympy as sp\nimport controlproofs as cp\n"
 doctest_default_flags = doctest.ELLIPSIS
 
 html_theme = "alabaster"
 html_theme_options = {"description": "Derive a control lecture's proofs with SymPy, check them by simulation",
                       "fixed_sidebar": True, "page_width": "1100px", "sidebar_width": "230px"}
 html_title = f"controlproofs {release}"
-html_static_path = []
+# reference.css: a long line of code wraps in its column instead of being cut
+html_static_path = ["_static"]
+html_css_files = ["reference.css"]
 
 #: Where the guide's figures are drawn at each build, from their derivation (never committed).
 GENERATED = HERE / "_generated"
 
 
 def _draw_guide_figures(app) -> None:
-    """The guide's PID figures (``guide/pid/figures.py``), drawn before the pages are read."""
+    """The guide's PID figures (``guide/pid/figures.py``), drawn before the pages are read (when
+    the pages built are the reference's, with its guide)."""
     import importlib.util
+
+    if Path(app.srcdir).resolve() != HERE:
+        return
 
     spec = importlib.util.spec_from_file_location("guide_pid_figures", HERE / "guide" / "pid" / "figures.py")
     module = importlib.util.module_from_spec(spec)

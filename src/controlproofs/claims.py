@@ -134,7 +134,7 @@ class Claim:
     Parameters
     ----------
     id : str
-        As in LECTURE.md (``first-order/p/ultimate-bound``).
+        ``topic/claim``, as the lecture's ids are (``first-order/p/ultimate-bound``).
     statement : str
         One line, the lecture's words.
     loop : ClosedLoop
@@ -267,6 +267,46 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     The statement, the notes and the audit's readings are prose with maths between dollars
     (:mod:`controlproofs.prose`): ``"the bound is $D/k_p$, tight"``. Each is read here, so that
     maths that cannot be read stops the derivation with its text, not the notes build later.
+
+    Parameters
+    ----------
+    id : str
+        The claim's id, ``topic/claim`` (``mine/integrator/rest``): its topic is what comes before
+        the last slash.
+    statement : str
+        One line of prose with its maths between dollars, in the notation of answers.
+    loop : ClosedLoop
+        The loop the claim is about, from :func:`close_loop` (its steps open the proof).
+    results : sequence of Result
+        The analyses whose quantities the claim uses (:func:`derive_equilibrium`, ...); their
+        steps follow the loop's, in this order.
+    parameters : sequence of Parameter
+        Every symbol a quantity or check needs a value for, with the range it is drawn from.
+    quantities : sequence
+        Each a :func:`quantity` or ``(name, derived, claimed, check[, comparison])``: the derived
+        expression, the statement's form (text or a SymPy object), the numeric check and how the
+        two forms are compared (:class:`Comparison`).
+    region : SymPy boolean
+        The admissible range beyond the symbols' assumptions (``k_d > -1``); a stability claim
+        lets its gains take either sign.
+    audit : sequence of AuditEntry
+        Readings of the lecture that the derivation confirms or corrects.
+    notes : sequence of str
+        Prose shown under the claim in the notes.
+    definitions : mapping of str to SymPy expression, optional
+        Names the lecture defines in the claim's setting (``K = D + eta``), which answers may use.
+
+    Returns
+    -------
+    Claim
+
+    Raises
+    ------
+    DerivationError
+        When the prose of a statement, note, step or audit entry cannot be read
+        (:class:`~controlproofs.prose.ProseError`), naming which.
+    ExpressionError
+        When a claimed form cannot be read with the claim's symbols.
 
     Examples
     --------
@@ -440,9 +480,19 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
         Parameters fixed instead of drawn, in every draw (validated against the admissible range).
     answers : mapping of quantity name to text
         A user's expressions, parsed safely and checked like the claim's own.
-    exact, rtol : bool, float
-        How a decimal answer is judged: at its written figures by default, exactly with
-        ``exact``, within the relative tolerance ``rtol`` when given.
+    exact : bool
+        Require exact answers: a decimal answer is not accepted for the exact value it rounds.
+        By default (False) a decimal is judged at the figures it was written with (``0.33`` is
+        ``1/3`` to two figures).
+    rtol : float, optional
+        Judge a decimal answer within this relative tolerance of the derived value instead of at
+        its written figures. Not with ``exact``.
+
+    Returns
+    -------
+    Verdict
+        Each quantity's symbolic and numeric verdicts with the errors and tolerances, each
+        answer's grade, the seed and the number of draws.
 
     Raises
     ------

@@ -40,6 +40,52 @@ EPILOG = """examples:
 """
 
 
+#: What each command's help ends with (and its page in the reference shows): examples to copy, and
+#: what each exit status means for it. 3 (a fault of ours), 130 (interrupted) and 141 (the reader
+#: went away) mean the same for every command.
+COMMAND_EPILOGS = {
+    "list": (["controlproofs list", "controlproofs list first-order/pd --json",
+              "controlproofs list --derivations course --no-lecture"],
+             {0: "the claims are listed", 2: "bad input: an unknown id, a folder that is not one of derivations"}),
+    "derive": (["controlproofs derive first-order/pd/ultimate-bound", "controlproofs derive first-order/pd --format latex"],
+               {0: "the claims are derived", 2: "bad input: an unknown id or format"}),
+    "check": (["controlproofs check", "controlproofs check first-order/pd --draws 30 --seed 1",
+               "controlproofs check first-order/p/ultimate-bound --answer 'bound=D/(2*k_p)' --plot wrong.svg",
+               "controlproofs check --derivations course --no-lecture --json"],
+              {0: "every claim holds, on both halves, and every answer is right",
+               1: "a claim fails, or an answer is wrong or unproved",
+               2: "bad input: an unknown id, a parameter that is not a number or outside its range, an answer "
+                  "that cannot be read"}),
+    "simulate": (["controlproofs simulate first-order/p --param k_p=2 --disturbance '0.5*sin(3*t)' --t-end 5 > run.csv"],
+                 {0: "the trajectory is written", 2: "bad input: an unknown id, parameter or initial state"}),
+    "figures": (["controlproofs figures --list", "controlproofs figures double-integrator --out figures"],
+                {0: "the figures are written", 2: "bad input: an unknown figure, a folder that cannot be written"}),
+    "notes": (["controlproofs notes", "controlproofs notes --format md,html --out site/notes",
+               "controlproofs notes --check"],
+              {0: "the notes are written (or, with --check, up to date) and every claim passed",
+               1: "a claim failed, or (with --check) the folder differs from a fresh build",
+               2: "bad input: a folder that is not notes of ours, or that cannot be written; an unknown format"}),
+    "grade": (["controlproofs grade answers.csv --out results.csv",
+               "controlproofs grade answers.csv --weights rubric.csv --feedback diagnosis --figures why/",
+               "controlproofs grade answers.csv --format gradescope --out results/"],
+              {0: "every answer is right", 1: "an answer is wrong, unproved or invalid (each row says which)",
+               2: "bad input: a file that cannot be read, a column or claim that does not exist"}),
+}
+
+
+def _epilog(name: str) -> str:
+    examples, statuses = COMMAND_EPILOGS[name]
+    lines = ["examples:", *(f"  {e}" for e in examples), "", "exit status:"]
+    lines += [f"  {code}  {what}" for code, what in statuses.items()]
+    lines.append(f"  {EXIT_BUG}  a fault of controlproofs itself (a bug); 130 interrupted; 141 the reader of the output went away")
+    return "\n".join(lines) + "\n"
+
+
+def _command(sub, name: str, **kwargs) -> argparse.ArgumentParser:
+    """A command's parser, its help ending with its examples and exit statuses."""
+    return sub.add_parser(name, epilog=_epilog(name), formatter_class=argparse.RawDescriptionHelpFormatter, **kwargs)
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # one line, exit 2
         raise InputError(message)
@@ -50,6 +96,7 @@ def _parser() -> argparse.ArgumentParser:
                 "against simulation.", epilog=EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--version", action="version", version=f"controlproofs {__version__}")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
     sub.required = True
     common = _Parser(add_help=False)
     common.add_argument("--derivations", action="append", metavar="DIR",
@@ -57,16 +104,16 @@ def _parser() -> argparse.ArgumentParser:
     common.add_argument("--no-lecture", action="store_true",
                         help="leave the lecture's own derivations out (with --derivations)")
 
-    ls = sub.add_parser("list", parents=[common], help="claim ids and their one-line statements")
+    ls = _command(sub, "list", parents=[common], help="claim ids and their one-line statements")
     ls.add_argument("ids", nargs="*", metavar="ID", help="ids or prefixes (default: all)")
     ls.add_argument("--json", action="store_true", help="print JSON")
 
-    de = sub.add_parser("derive", parents=[common], help="the proof steps and quantities of a claim")
+    de = _command(sub, "derive", parents=[common], help="the proof steps and quantities of a claim")
     de.add_argument("id", metavar="ID", help="a claim id or a prefix (first-order/pd)")
     de.add_argument("--format", choices=("text", "latex", "json"), default="text")
     de.add_argument("--json", action="store_true", help="same as --format json")
 
-    ch = sub.add_parser("check", parents=[common], help="derive and verify claims, symbolically and by simulation")
+    ch = _command(sub, "check", parents=[common], help="derive and verify claims, symbolically and by simulation")
     ch.add_argument("ids", nargs="*", metavar="ID", help="ids or prefixes (default: every claim)")
     ch.add_argument("--param", action="append", metavar="NAME=VALUE", help="fix a parameter instead of drawing it")
     ch.add_argument("--seed", type=int, default=0, help="seed of the random parameter draws (default 0)")
@@ -81,7 +128,7 @@ def _parser() -> argparse.ArgumentParser:
                     "of the same sources passed before (whose verdict is otherwise given again)")
     _executor_options(ch)
 
-    si = sub.add_parser("simulate", parents=[common], help="simulate a claim's closed loop; CSV on stdout")
+    si = _command(sub, "simulate", parents=[common], help="simulate a claim's closed loop; CSV on stdout")
     si.add_argument("id", metavar="ID", help="a claim id or its topic (first-order/p)")
     si.add_argument("--param", action="append", metavar="NAME=VALUE",
                     help="a parameter value (default: the middle of its sampling range)")
@@ -90,13 +137,13 @@ def _parser() -> argparse.ArgumentParser:
                     help="an initial state (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
-    fi = sub.add_parser("figures", parents=[common],
+    fi = _command(sub, "figures", parents=[common],
                         help="write the figures (phase portraits, tau sweeps, pole loci) as PNG and SVG")
     fi.add_argument("names", nargs="*", metavar="NAME", help="figure names or prefixes (default: all)")
     fi.add_argument("--out", default="docs/figures", help="folder to write to (default docs/figures)")
     fi.add_argument("--list", action="store_true", help="only list the figure names")
 
-    gr = sub.add_parser("grade", parents=[common], help="grade a class: a verdict for every row of an answers file",
+    gr = _command(sub, "grade", parents=[common], help="grade a class: a verdict for every row of an answers file",
                         description="Grade a CSV or JSON Lines file of student, claim, quantity, answer rows: one "
                         "verdict row per input row, in order (right, wrong, unproved or invalid, the reason and "
                         "the counterexample), written to --out (CSV or JSON Lines by its extension) or, without "
@@ -126,12 +173,13 @@ def _parser() -> argparse.ArgumentParser:
                     "after_due_date, after_published")
     _executor_options(gr)
 
-    no = sub.add_parser("notes", parents=[common],
+    no = _command(sub, "notes", parents=[common],
                         help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
                         "derivations", description="Build the lecture notes: one page per topic and an index, in "
                         "every format asked for. The PDF is built where a TeX engine (latexmk or pdflatex) is "
                         "installed. A second build with nothing changed renders from the cache.")
-    no.add_argument("--out", default="docs/notes", help="the notes folder, replaced as a whole (default docs/notes)")
+    no.add_argument("--out", default="docs/notes", help="the notes folder: a build replaces what it wrote and keeps every other file "
+                    "(default docs/notes)")
     no.add_argument("--format", default=None, metavar="LIST",
                     help="comma-separated formats from md, html, tex, pdf, ipynb (default: all)")
     no.add_argument("--check", action="store_true", help="build afresh and compare with --out: exit 1 listing the "

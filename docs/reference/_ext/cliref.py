@@ -23,8 +23,24 @@ def _help(action: argparse.Action) -> str:
     if action.default not in (None, False, argparse.SUPPRESS) and "default" not in text and action.option_strings:
         text += f" (default: {action.default})"
     if action.choices:
-        text += " One of: " + ", ".join(map(str, action.choices)) + "."
+        text = text.rstrip()
+        text += ("" if not text or text.endswith((".", ")", ":")) else ".") + (" " if text else "")
+        text += "One of: " + ", ".join(map(str, action.choices)) + "."
     return text
+
+
+def epilog(parser) -> tuple:
+    """``(examples, statuses)`` of a command's epilog: the command lines, and ``(code, meaning)``."""
+    examples, statuses, section = [], [], None
+    for line in (parser.epilog or "").splitlines():
+        if line.endswith(":") and not line.startswith(" "):
+            section = line[:-1]
+        elif line.strip() and section == "examples":
+            examples.append(line.strip())
+        elif line.strip() and section == "exit status":
+            code, _, what = line.strip().partition("  ")
+            statuses.append((code, what.strip()))
+    return examples, statuses
 
 
 def _directive():
@@ -69,6 +85,19 @@ def _render(directive, nodes) -> list:
         item += nodes.definition("", nodes.paragraph(text=_help(action)))
         table += item
     out.append(table)
+    examples, statuses = epilog(parser)
+    if examples:
+        out.append(nodes.rubric(text="Examples"))
+        out.append(nodes.literal_block("\n".join(examples), "\n".join(examples), language="bash"))
+    if statuses:
+        out.append(nodes.rubric(text="Exit status"))
+        codes = nodes.definition_list()
+        for code, what in statuses:
+            item = nodes.definition_list_item()
+            item += nodes.term("", "", nodes.literal(text=code))
+            item += nodes.definition("", nodes.paragraph(text=what[:1].upper() + what[1:] + "."))
+            codes += item
+        out.append(codes)
     return out
 
 
