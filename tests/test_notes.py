@@ -13,6 +13,8 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+import sympy as sp
+import textbook
 from browsers import chromium
 
 from controlproofs import cli, notes, notes_folder
@@ -62,7 +64,7 @@ def test_every_topic_has_a_figure_in_svg_and_pdf(built, data):
 def test_a_page_carries_the_loop_steps_quantities_verdicts_region_audit_and_references(built):
     page = (built / "first-order--pd.md").read_text()
     claim = find_claims(["first-order/pd/ultimate-bound"])[0]
-    for needle in ("## The loop", "**PD law**", "**Closed loop**", "### Ultimate bound", "`first-order/pd/ultimate-bound`",
+    for needle in ("## The loop", "**PD law**", "Substitute the law into the plant", "### Ultimate bound", "`first-order/pd/ultimate-bound`",
                    "**Derivation**", "**Quantities**", "**Admissible region:**", "Where the lecture is imprecise",
                    "**References:**", "simulated within", "5 draws, seed 0", "figures/first-order--pd.svg"):
         assert needle in page, needle
@@ -299,6 +301,106 @@ def ascii_maths(text: str) -> list:
                                      "the transcript's law"])
 def test_the_text_probe_finds_maths_written_as_code(written):
     assert ascii_maths(f"A sentence where {written} is written.")
+
+
+def test_the_pages_print_maths_as_a_textbook_does_and_steps_read_as_a_proof(built):
+    """Each page, read as a reader reads it: polynomials in s in descending, collected powers, a
+    decay as a factor, every step with its left-hand side, sentences, labels and the loop once."""
+    pages = sorted(built.glob("*.md"))
+    assert len(pages) > 10
+    for page in pages:
+        assert textbook.page_faults(page.read_text()) == [], page.name
+    for page in sorted(built.glob("*.html")):
+        assert textbook.mathml_reciprocal_exponentials(page.read_text()) == [], page.name
+
+
+FAULTY = {
+    "polynomial not in descending, collected powers of s": ["k_{p} + s \\left(k_{d} + 1\\right)", "k_{d} s + k_{p} + s",
+                                                             "J s^{2} + K k_{p} + s \\left(K k_{d} + b\\right)"],
+    "a decay written as 1/e^": ["\\frac{x_{1,0}}{e^{\\frac{k_{p} t}{k_{d}}}}"],
+    "a minus written as a factor (-1)": ["\\sqrt{\\frac{2 x_{1}}{\\left(-1\\right) a_{2}}}"],
+}
+
+
+@pytest.mark.parametrize("kind,display", [(k, d) for k, ds in FAULTY.items() for d in ds])
+def test_the_textbook_probe_finds_maths_out_of_form(kind, display):
+    page = f"1. The characteristic polynomial is\n\n   $$\n   {display}\n   $$\n"
+    assert [k for k, _ in textbook.page_faults(page)] == [kind]
+
+
+def _page(*steps_, loop=True):
+    body = "".join(f"{i}. {text}\n" + (f"\n   $$\n   {math}\n   $$\n" if math else "") + "\n"
+                   for i, (text, math) in enumerate(steps_, 1))
+    return ("## The loop\n\n" if loop else "") + body + "\n## Claims\n"
+
+
+@pytest.mark.parametrize("page,kind", [
+    (_page(("Substitute the law into the plant:", "\\left[\\begin{matrix}x_{2}\\\\d - k_{1} x_{1}\\end{matrix}\\right]")),
+     "a bare column vector, no left-hand side"),
+    (_page(("The plant:", "\\dot{v} = u"), ("so every trajectory tends to this equilibrium.", None)),
+     "a step that begins mid-sentence"),
+    (_page(("The DC motor servo:", "\\dot{\\theta} = w"), ("The DC motor servo:", "\\dot{w} = u")), "two steps under one label"),
+    (_page(("Substitute the law into the plant:", "\\dot{v} = - k v"), ("Closed loop", "\\dot{v} = - k v")),
+     "the loop shown twice"),
+])
+def test_the_textbook_probe_finds_steps_that_do_not_read_as_a_proof(page, kind):
+    assert kind in [k for k, _ in textbook.page_faults(page)]
+
+
+def test_the_textbook_probe_passes_a_textbook_page():
+    page = _page(("The DC motor servo:", "\\left[\\begin{matrix}\\dot{\\theta}\\\\\\dot{w}\\end{matrix}\\right] = "
+                  "\\left[\\begin{matrix}w\\\\u\\end{matrix}\\right]"),
+                 ("Its characteristic polynomial is", "J s^{2} + \\left(b + K k_{d}\\right) s + K k_{p}"),
+                 ("The decay:", "x_{1,0} e^{- k_{p} t / k_{d}}"), ("The transfer function is", "\\frac{1}{s^{2} + 3 s + 2}"))
+    assert textbook.page_faults(page) == []
+    assert textbook.mathml_reciprocal_exponentials("<math><mfrac><mi>x</mi><msup><mi>e</mi><mi>t</mi></msup></mfrac></math>")
+
+
+def _mathml_reading(expr) -> str:
+    """MathML as a reader reads it: the symbols and operators in order, brackets kept."""
+    from controlproofs.typeset import mathml_body
+
+    body = mathml_body(expr).replace("&#x2212;", "-").replace("&#x2062;", " ")
+    return re.sub(r"\s+", " ", re.sub(r"<[^>]+>", " ", body)).strip()
+
+
+def test_the_typesetter_prints_a_polynomial_in_s_descending_and_collected_and_a_decay_as_a_factor():
+    from controlproofs.typeset import latex
+
+    s, k_d, k_p, J, b, K, r, t, a, x = sp.symbols("s k_d k_p J b K r t a x")
+    assert latex(k_d * s + k_p + s) == r"\left(1 + k_{d}\right) s + k_{p}"
+    assert _mathml_reading(k_d * s + k_p + s) == "( 1 + k d ) s + k p"
+    servo = J * s**2 + K * k_p + s * (K * k_d + b)
+    assert latex(servo) == r"J s^{2} + \left(b + K k_{d}\right) s + K k_{p}"
+    assert _mathml_reading(servo) == "J s 2 + ( b + K k d ) s + K k p"
+    assert latex(s**3 + 2 * k_p * s**2 - s**2 + 4) == r"s^{3} + \left(2 k_{p} - 1\right) s^{2} + 4"
+    assert latex(s * (s + 1)) == r"s \left(s + 1\right)"  # a product stays as it is
+    assert latex(sp.exp(-a * (t - r))) == r"e^{- a \left(t - r\right)}"
+    decay = x * sp.exp(-k_p * t / k_d)
+    assert latex(decay) == r"x e^{- k_{p} t / k_{d}}"
+    assert _mathml_reading(decay).startswith("x e -") and "<mfrac><mi>x</mi>" not in mathml_body_of(decay)
+    lam = sp.Symbol("lambda")
+    assert latex(lam**2 + k_d * lam + k_p) == r"\lambda^{2} + k_{d} \lambda + k_{p}"  # an eigenvalue's polynomial too
+    assert latex(x**2 + k_d * x + k_p) == r"k_{d} x + k_{p} + x^{2}"  # any other sum in SymPy's order
+
+
+def test_a_power_written_in_prose_stays_a_power_in_its_place():
+    from controlproofs.prose import forms
+
+    (maths,) = [p for p in forms("is $G(s) = C (s I - A)^(-1) B$:")["parts"] if "latex" in p]
+    assert maths["latex"] == r"G{\left(s \right)} = C \left(s I - A\right)^{-1} B"
+    reading = re.sub(r"\s+", " ", re.sub(r"<[^>]+>", " ", maths["mathml"].replace("&#x2212;", "-").replace("&#x2062;", " ")))
+    assert reading.split("=")[1].split() == ["C", "(", "s", "I", "-", "A", ")", "-", "1", "B"]
+    ET.fromstring(f"<math>{maths['mathml']}</math>")
+    assert "<mfrac>" not in maths["mathml"]
+    (division,) = [p for p in forms("scaled by $1/(1 + k_d)$")["parts"] if "latex" in p]
+    assert division["latex"] == r"\frac{1}{1 + k_{d}}"  # a division stays a fraction
+
+
+def mathml_body_of(expr) -> str:
+    from controlproofs.typeset import mathml_body
+
+    return mathml_body(expr)
 
 
 def test_the_text_probe_passes_sentences():
@@ -577,13 +679,13 @@ def test_steps_shared_by_claims_are_shown_once(built, data):
     page = (built / "double-integrator--twisting.md").read_text()
     twisting = next(t for t in data["topics"] if t["slug"] == "double-integrator/twisting")
     crossings, finite = twisting["claims"][:2]
-    assert finite["steps"][:12] == crossings["steps"][:12]
-    for step in crossings["steps"][4:12]:  # the half turn, with its maths
+    assert finite["steps"][:11] == crossings["steps"][:11]
+    for step in crossings["steps"][3:11]:  # the half turn, with its maths
         shown = markdown.md_text(step["text"]) + ("\n\n   $$\n   " + step["math"]["display"] if step["math"] else "\n")
         assert page.count(shown) == 1, step["text"]["plain"]
-    assert page.count("Steps 5 to 12 are those of [Zero crossings]") == 1  # finite time
-    assert page.count("Steps 6 to 12 are those of [Zero crossings]") == 1  # robust: its own accelerations first
-    loop_step = crossings["steps"][2]  # the law, once, under The loop
+    assert page.count("Steps 4 to 11 are those of [Zero crossings]") == 1  # finite time
+    assert page.count("Steps 5 to 11 are those of [Zero crossings]") == 1  # robust: its own accelerations first
+    loop_step = crossings["steps"][1]  # the law, once, under The loop
     assert page.count(markdown.md_text(loop_step["text"]) + "\n\n   $$\n   " + loop_step["math"]["display"]) == 1
 
 

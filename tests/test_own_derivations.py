@@ -12,6 +12,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
+import textbook
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
@@ -67,6 +68,8 @@ def test_the_examples_render_notes(tmp_path):
             for lecture in ("the lecture's form", "Where the lecture is imprecise", "the lecture's claims"):
                 assert lecture not in text, (page.name, lecture)
     assert "as stated" in (tmp_path / "n" / "examples--pendulum.md").read_text()
+    for page in (tmp_path / "n").glob("*.md"):  # printed as a textbook prints it, as the lecture's are
+        assert textbook.page_faults(page.read_text()) == [], page.name
 
 
 def test_one_topic_of_ones_own_is_one_topic(tmp_path):

@@ -11,6 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import textbook
 
 import controlproofs as cp
 from interpreters import python
@@ -104,6 +105,8 @@ def test_the_guides_notes_build_as_one_topic(tmp_path):
     assert ": 1 topic, 2 of 2 claims passed" in proc.stdout
     page = (tmp_path / "motor-notes" / "motor--pi.md").read_text()
     assert page.startswith("# Speed control of a DC motor") and "figures/motor--pi.svg" in page
+    assert textbook.page_faults(page) == []  # J s^2 + (b + K k_p) s + K k_i, the plant's equation once
+    assert r"J s^{2} + \left(b + K k_{p}\right) s + K k_{i}" in page
 
 
 def test_the_guides_teaching_test_passes_and_catches_the_mistake(tmp_path):

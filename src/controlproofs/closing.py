@@ -117,7 +117,7 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     constant = {rate(p): 0 for p in tuple(law.inputs) + tuple(law.parameters) + tuple(plant.parameters)}
     _check_declared(law.name, (law.control,) + tuple(e for _, e in law.integrals), declared | set(constant))
 
-    steps = list(plant.steps) + [Step(f"The {plant.name}:", eq) for eq in plant.equations()]
+    steps = list(plant.steps) + [Step(f"The {plant.name}:", _system(plant.states, plant.rhs))]
     steps.append(Step(f"The {law.name}:", _equation(plant.input, law.control)))
     steps += list(law.steps)
     for z, e in law.integrals:
@@ -142,8 +142,7 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
 
     rhs = [sp.sympify(f).subs(plant.input, control) for f in plant.rhs + tuple(integrals)]
     equations = [_equation(rate(x), f) for x, f in zip(states, rhs)]
-    steps.append(Step("Substitute the law into the plant:", equations[0] if len(states) == 1 else sp.Matrix(
-        [eq.rhs for eq in equations])))
+    steps.append(Step("Substitute the law into the plant:", _system(states, [eq.rhs for eq in equations])))
 
     unknown = [rate(x) for x in states if any(f.has(rate(x)) for f in rhs)]
     if unknown:
@@ -161,7 +160,7 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
         said = " and ".join(maths(r) for r in unknown)
         steps.append(Step(f"The law uses {said}, which then stands on both sides: an algebraic loop. "
                           "Collect (absorb) the rate terms on the left; their coefficient is", det))
-        steps.append(Step("so the loop can be solved exactly when", condition))
+        steps.append(Step("The loop can be solved exactly when", condition))
         (solved,) = sp.solve(list(residual), unknown, dict=True)
         solved = {r: sp.factor_terms(sp.cancel(e)) for r, e in solved.items()}
         rhs = [solved.get(rate(x), sp.sympify(f).subs(solved)) for x, f in zip(states, rhs)]
@@ -176,6 +175,9 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
         rhs = [sp.sympify(f).xreplace(kept) for f in rhs]
         control = sp.sympify(control).xreplace(kept)
         outputs = tuple((y, sp.sympify(h).xreplace(kept)) for y, h in outputs)
+    closed = _system(states, rhs)
+    if steps[-1].expr != closed:  # the loop as it is simulated, shown once, after the steps that made it
+        steps.append(Step("The closed loop:", closed))
     parameters = tuple(dict.fromkeys(tuple(plant.parameters) + tuple(law.parameters) + tuple(law.inputs)))
     used = set().union(*(sp.sympify(f).free_symbols for f in rhs + [control] + [h for _, h in outputs]))
     used |= {h for _, _, h in law.delays}
@@ -185,6 +187,14 @@ def _close(plant: Plant, law: Law, name: str | None) -> ClosedLoop:
     return ClosedLoop(tuple(states), tuple(rhs), plant.disturbance, parameters, control, plant, law,
                       solvable, tuple(steps), name or f"{plant.name} under the {law.name}", tuple(law.delays),
                       outputs, tuple(law.inputs), reference_rates=reference_rates)
+
+
+def _system(states, rhs):
+    """The state equations as a step shows them, their left-hand sides included: ``x' = f`` for
+    one state, the column of rates equal to the column of right-hand sides for several."""
+    if len(states) == 1:
+        return _equation(rate(states[0]), rhs[0])
+    return _equation(sp.Matrix([rate(x) for x in states]), sp.Matrix(list(rhs)))
 
 
 def _use_outputs(plant: Plant, measured: dict, control, integrals: list, steps: list) -> tuple:
@@ -224,7 +234,7 @@ def _solve_feedthrough(plant: Plant, law: Law, control, steps: list) -> tuple:
     condition = _solvability(coefficient, tuple(law.parameters) + tuple(plant.parameters))
     steps.append(Step(f"The output depends on {maths(u)} directly (a feedthrough), so {maths(u)} stands on both sides: "
                       f"an algebraic loop. Collect the {maths(u)} terms on the left; their coefficient is", coefficient))
-    steps.append(Step("so the loop can be solved exactly when", condition))
+    steps.append(Step("The loop can be solved exactly when", condition))
     solved = sp.factor_terms(sp.cancel(control.subs(u, 0) / coefficient))
     steps.append(Step(f"Solve for {maths(u)}:", _equation(u, solved)))
     return solved, condition

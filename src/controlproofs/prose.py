@@ -174,8 +174,10 @@ class _Written:
                 if a.is_Mul and a.args[0] == -1 and not _is_fraction(a):  # -v0/a is minus v0/a
                     return sp.Mul(*a.args, reciprocal, evaluate=False)
                 return sp.Mul(a, reciprocal, evaluate=False)
-            if op is ast.Pow:
-                return sp.Pow(a, b, evaluate=False)
+            if op is ast.Pow:  # a negative power stays a power where it is written: C (s I - A)^(-1) B
+                from .typeset import WrittenPower
+
+                return (WrittenPower if b.is_Number and b.is_negative else sp.Pow)(a, b, evaluate=False)
             self.fail(f"the operator {ast.unparse(node)} is not arithmetic")
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and not node.keywords:
             args = [self.build(a) for a in node.args]
@@ -197,7 +199,9 @@ class _Written:
 
 
 def _is_fraction(expr) -> bool:
-    return any(f.is_Pow and f.exp == -1 for f in expr.args)
+    from .typeset import WrittenPower
+
+    return any(f.is_Pow and f.exp == -1 and not isinstance(f, WrittenPower) for f in expr.args)
 
 
 class Relation:

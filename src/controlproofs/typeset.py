@@ -4,7 +4,13 @@ Every renderer of maths goes through here, so that a symbol reads the same in th
 notes (Markdown, HTML, LaTeX, notebooks), a figure and a Jupyter cell: ``v_dot`` is
 :math:`\\dot v`, ``x1`` is :math:`x_1`, ``sigma`` is :math:`\\sigma`.
 
-MathML is SymPy's presentation printer with three repairs: a rate symbol prints with its dot (as
+Both printers set terms in the order a textbook prints them (:func:`textbook_terms`): a
+polynomial in ``s`` in descending powers, each power's coefficient collected (``(1 + k_d) s +
+k_p``, never ``k_d s + k_p + s``), and a sum that opens with a positive term where it has one
+(``t - r``, never ``-r + t``); maths written in prose (``order="none"``) keeps its own order.
+
+MathML is SymPy's presentation printer with four repairs: a decaying exponential is a factor
+(``x_0 e^{-t}``, never ``x_0/e^{t}``), a rate symbol prints with its dot (as
 ``latex()`` does with ``symbol_names``), ``Piecewise`` prints as cases behind a brace rather than as
 a function ``piecewise(...)``, a relation's ``<`` is escaped (SymPy writes text
 nodes raw), and named entities (``&InvisibleTimes;``, which an XML parser
@@ -20,6 +26,7 @@ from html.entities import html5
 import sympy as sp
 from sympy.core.function import AppliedUndef
 from sympy.printing.conventions import split_super_sub
+from sympy.printing.latex import LatexPrinter
 from sympy.printing.mathml import MathMLPresentationPrinter
 from sympy.printing.precedence import PRECEDENCE
 
@@ -56,6 +63,158 @@ def _rate_names(expr) -> dict:
     return names
 
 
+class WrittenPower(sp.Pow):
+    """A power as prose writes it, ``(s I - A)^(-1)``: printed as a power, never turned into a
+    fraction (which would move it out of its place in a product of matrices)."""
+
+
+class PowerTerm(sp.Expr):
+    """A term ``coefficient * s**k`` of a polynomial in ``s`` as a textbook prints it: the
+    coefficient first, in brackets when it is a sum (``(b + K k_d) s``). Only the printers see it."""
+
+    is_commutative = True
+
+    @property
+    def coefficient(self):
+        return self.args[0]
+
+    @property
+    def power(self):
+        return self.args[1]
+
+    def could_extract_minus_sign(self) -> bool:
+        c = self.coefficient
+        return not c.is_Add and c.could_extract_minus_sign()
+
+    def __neg__(self):
+        return PowerTerm(-self.coefficient, self.power)
+
+
+def _degree(term) -> int:
+    """How many symbols a term multiplies (``1`` none, ``k_d`` one, ``K k_d`` two)."""
+    return sum(int(e) if e.is_Integer and e > 0 else 1 for b, e in term.as_powers_dict().items() if not b.is_Number)
+
+
+def _positive_first(terms: list) -> list:
+    first = next((i for i, term in enumerate(terms) if not term.could_extract_minus_sign()), 0)
+    return [terms[first]] + terms[:first] + terms[first + 1:]
+
+
+def coefficient_terms(expr) -> list:
+    """The terms of a coefficient as a textbook writes it: fewest symbols first (``1 + k_d``,
+    ``b + K k_d``), ties in SymPy's order, opening with a positive term (``k_d k_p - 2``)."""
+    return _positive_first(sorted(expr.as_ordered_terms(order="lex"), key=_degree))
+
+
+#: The names of the variables a textbook writes polynomials in: Laplace's ``s`` and an
+#: eigenvalue's ``lambda``.
+POLYNOMIAL_VARIABLES = ("s", "lambda")
+
+
+def _variable(expr):
+    return next((x for name in POLYNOMIAL_VARIABLES for x in sorted(expr.free_symbols, key=str)
+                 if isinstance(x, sp.Symbol) and x.name == name), None)
+
+
+def _polynomial_in_s(expr) -> dict | None:
+    """``{k: coefficient}`` of the sum ``expr`` as a polynomial in ``s`` (or ``lambda``) with a
+    term of degree one or more, its coefficients as they stand (collected, not expanded); None
+    for any other sum."""
+    s = _variable(expr)
+    if s is None:
+        return None
+    powers = {}
+    for key, c in sp.collect(expr, s, evaluate=False, exact=False).items():
+        if c.has(s) or not (key == 1 or key == s or (key.is_Pow and key.base == s and key.exp.is_Integer
+                                                      and key.exp > 0)):
+            return None
+        k = 0 if key == 1 else int(sp.degree(key, s))
+        powers[k] = powers.get(k, 0) + c
+    return powers if powers and max(powers) >= 1 else None
+
+
+def textbook_terms(expr, order: str | None = None) -> list:
+    """The terms of the sum ``expr`` in a textbook's order: a polynomial in ``s`` (or ``lambda``,
+    :data:`POLYNOMIAL_VARIABLES`) in descending powers, each coefficient collected (a :class:`PowerTerm`); a number and single symbols with
+    the number first (``1 + k_d``); any other sum in SymPy's order; each opening with a positive
+    term where it has one (``t - r``).
+
+    >>> s, k_d, k_p = sp.symbols("s k_d k_p")
+    >>> latex(k_d * s + k_p + s)
+    '\\\\left(1 + k_{d}\\\\right) s + k_{p}'
+    >>> r, t = sp.symbols("r t")
+    >>> latex(t - r), latex(k_d + 1)
+    ('t - r', '1 + k_{d}')
+    """
+    powers = _polynomial_in_s(expr)
+    if powers is not None:
+        s = _variable(expr)
+        ordered = []
+        for k in sorted(powers, reverse=True):
+            if powers[k] != 0:
+                ordered += [PowerTerm(powers[k], s**k)] if k else textbook_terms(powers[k], order) \
+                    if powers[k].is_Add else [powers[k]]
+        return ordered
+    terms = list(expr.as_ordered_terms(order=order))
+    if any(term.is_Number for term in terms) and all(term.is_Number or _degree(term) == 1 for term in terms):
+        terms = sorted(terms, key=lambda term: not term.is_Number)
+    return _positive_first(terms)
+
+
+class _Latex(LatexPrinter):
+    """SymPy's LaTeX printer with terms in a textbook's order, a written power kept a power, and a
+    fraction in an exponent set on one line (``e^{- k_p t / k_d}``)."""
+
+    def _as_ordered_terms(self, expr, order=None):
+        if (order or self.order) == "none":
+            return list(expr.args)
+        return textbook_terms(expr, order or self.order)
+
+    def _print_PowerTerm(self, term):
+        c, power = term.coefficient, self._print(term.power)
+        if c == 1:
+            return power
+        if c == -1:
+            return "- " + power
+        if c.is_Add:
+            return r"\left(" + self._join(coefficient_terms(c)) + r"\right) " + power
+        return self.parenthesize(c, PRECEDENCE["Mul"]) + " " + power
+
+    def _join(self, terms) -> str:
+        tex = ""
+        for i, term in enumerate(terms):
+            if i and term.could_extract_minus_sign():
+                tex, term = tex + " - ", -term
+            elif i:
+                tex += " + "
+            piece = self._print(term)
+            tex += r"\left(%s\right)" % piece if self._needs_add_brackets(term) else piece
+        return tex
+
+    def _print_WrittenPower(self, expr):
+        base = self.parenthesize(expr.base, PRECEDENCE["Pow"])
+        return f"{base}^{{{self._print(expr.exp)}}}"
+
+    def _print_Mul(self, expr):
+        if not any(isinstance(f, WrittenPower) for f in expr.args):
+            return super()._print_Mul(expr)
+        # a written power among the factors: each factor in its place, as written
+        factors = list(expr.args)
+        sign = ""
+        if factors and factors[0] == -1:
+            sign, factors = "- ", factors[1:]
+        return sign + " ".join(self.parenthesize(f, PRECEDENCE["Mul"]) for f in factors)
+
+    def _print_ExpBase(self, expr, exp=None):
+        folded = self._settings["fold_short_frac"]
+        self._settings["fold_short_frac"] = True
+        try:
+            tex = r"e^{%s}" % self._print(expr.args[0])
+        finally:
+            self._settings["fold_short_frac"] = folded
+        return self._do_exponent(tex, exp)
+
+
 def latex(expr, order: str | None = None) -> str:
     """``expr`` in LaTeX, rate symbols with a dot; ``order="none"`` keeps the terms in the order
     they were written (prose maths, :mod:`controlproofs.prose`).
@@ -66,10 +225,79 @@ def latex(expr, order: str | None = None) -> str:
     'x_{2,0}'
     """
     expr = sp.sympify(expr)
-    return sp.latex(expr, symbol_names=_rate_names(expr), order=order)
+    return _Latex({"symbol_names": _rate_names(expr), "order": order}).doprint(expr)
 
 
 class _Presentation(MathMLPresentationPrinter):
+    def _as_ordered_terms(self, expr, order=None):
+        if (order or self.order) == "none":
+            return list(expr.args)
+        return textbook_terms(expr, order or self.order)
+
+    def _print_PowerTerm(self, term):
+        c = term.coefficient
+        if c == 1:
+            return self._print(term.power)
+        row = self.dom.createElement("mrow")
+        if c == -1:
+            row.appendChild(self._operator("-"))
+        elif c.is_Add:
+            fenced = self.dom.createElement("mrow")
+            fenced.appendChild(self._operator("("))
+            fenced.appendChild(self._sum(coefficient_terms(c)))
+            fenced.appendChild(self._operator(")"))
+            row.appendChild(fenced)
+            row.appendChild(self._operator("&InvisibleTimes;"))
+        else:
+            row.appendChild(self.parenthesize(c, PRECEDENCE["Mul"]))
+            row.appendChild(self._operator("&InvisibleTimes;"))
+        row.appendChild(self._print(term.power))
+        return row
+
+    def _print_WrittenPower(self, expr):
+        power = self.dom.createElement("msup")
+        power.appendChild(self.parenthesize(expr.base, PRECEDENCE["Pow"]))
+        exponent = self.dom.createElement("mrow")  # one child however its minus is written
+        exponent.appendChild(self._print(expr.exp))
+        power.appendChild(exponent)
+        return power
+
+    def _operator(self, text: str):
+        node = self.dom.createElement("mo")
+        node.appendChild(self.dom.createTextNode(text))
+        return node
+
+    def _sum(self, terms: list):
+        row = self.dom.createElement("mrow")
+        for i, term in enumerate(terms):
+            if i and term.could_extract_minus_sign():
+                row.appendChild(self._operator("-"))
+                term = -term
+            elif i:
+                row.appendChild(self._operator("+"))
+            row.appendChild(self._print(term))
+        return row
+
+    def _decaying(self, expr):
+        """``x e^{-t}`` as a product with the exponential a factor (SymPy's printer makes it
+        ``x/e^{t}``); None when ``expr`` has no exponential of a negative argument."""
+        factors = sp.Mul.make_args(expr)
+        decays = [f for f in factors if isinstance(f, sp.exp) and f.args[0].could_extract_minus_sign()]
+        if not decays:
+            return None
+        rest = sp.Mul(*[f for f in factors if f not in decays])
+        row = self.dom.createElement("mrow")
+        if rest == -1:
+            row.appendChild(self._operator("-"))
+        elif rest != 1:
+            row.appendChild(self.parenthesize(rest, PRECEDENCE["Mul"]) if rest.is_Add else self._print(rest))
+            row.appendChild(self._operator("&InvisibleTimes;"))
+        for i, f in enumerate(decays):
+            if i:
+                row.appendChild(self._operator("&InvisibleTimes;"))
+            row.appendChild(self._print(f))
+        return row
+
     def _print_Symbol(self, sym, style="plain"):
         parts = _rate_parts(sym)
         if parts is None:
@@ -112,7 +340,8 @@ class _Presentation(MathMLPresentationPrinter):
 
     def _print_Mul(self, expr):
         if self._settings.get("order") != "none":
-            return super()._print_Mul(expr)
+            decaying = self._decaying(expr)
+            return super()._print_Mul(expr) if decaying is None else decaying
         # as written (prose): the factors in their order, a reciprocal as a fraction, -1 as a minus
         factors = list(expr.args)
         row = self.dom.createElement("mrow")
@@ -121,8 +350,8 @@ class _Presentation(MathMLPresentationPrinter):
             minus.appendChild(self.dom.createTextNode("-"))
             row.appendChild(minus)
             factors = factors[1:]
-        over = [f for f in factors if not (f.is_Pow and f.exp == -1)]
-        under = [f.base for f in factors if f.is_Pow and f.exp == -1]
+        over = [f for f in factors if not (f.is_Pow and f.exp == -1 and not isinstance(f, WrittenPower))]
+        under = [f.base for f in factors if f.is_Pow and f.exp == -1 and not isinstance(f, WrittenPower)]
 
         def product(items):
             if not items:
@@ -319,7 +548,7 @@ def tex_display(expr) -> str:
     names = _rate_names(expr)
     lines, current = [], ""
     for term in terms:
-        piece = sp.latex(term, symbol_names=names)
+        piece = _Latex({"symbol_names": names}).doprint(term)
         if current and not piece.startswith("-"):
             piece = "+ " + piece
         if current and _width(current + piece) > SPLIT_CHARS * 0.7:

@@ -90,7 +90,7 @@ def derive_saturated_high_gain(loop: ClosedLoop, sigma: sp.Expr, tau: sp.Symbol,
                       sp.StrictGreaterThan(U, rhs)))
     (bound,) = sp.solve(sp.Eq(rhs, U), r)
     region = sp.factor(bound)
-    steps.append(Step(f"which holds for $|{position}|$ below", sp.Eq(sp.Symbol("region"), region)))
+    steps.append(Step(f"It holds for $|{position}|$ below", sp.Eq(sp.Symbol("region"), region)))
     steps.append(Step(f"The same condition keeps the layer $|sigma| <= {U} {tau}$ invariant at a finite {maths(tau)}: "
                       f"there the law is the linear $-sigma/{tau}$, and at $|sigma| = {U} {tau}$ it is the "
                       "saturated one."))
@@ -132,6 +132,6 @@ def derive_delay_limit(gain: sp.Symbol, h: sp.Symbol) -> Result:
     first = crossings[0]
     steps.append(Step(f"$cos(omega {h}) = 0$ first at", sp.Eq(w, first)))
     (a_limit,) = sp.solve(sp.Eq(im.subs(w, first), 0), gain)
-    steps.append(Step(f"and then $omega = {gain} sin(omega {h})$ gives the gain at which stability is lost:", a_limit))
+    steps.append(Step(f"Then $omega = {gain} sin(omega {h})$ gives the gain at which stability is lost:", a_limit))
     return Result({"gain_limit": a_limit, "crossing_frequency": first}, tuple(steps),
                   references=("Bellman and Cooke, Differential-Difference Equations, 1963",))

@@ -197,7 +197,7 @@ def derive_energy(loop: ClosedLoop, position: sp.Symbol, velocity: sp.Symbol) ->
     energy_dot = sp.simplify(rate_along(loop, energy))
     steps.append(Step(f"The energy $E = {velocity}^2/2 + P$ has, along the loop, the rate $E'$:", energy_dot))
     if energy_dot == 0:
-        steps.append(Step("so $E$ is conserved: every trajectory stays on its level set, a closed orbit."))
+        steps.append(Step("$E$ is therefore conserved: every trajectory stays on its level set, a closed orbit."))
     return Result({"energy": energy, "energy_dot": energy_dot}, tuple(steps))
 
 

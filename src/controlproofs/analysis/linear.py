@@ -60,7 +60,7 @@ def derive_characteristic_polynomial(loop: ClosedLoop, var: sp.Symbol = s) -> Re
     k_p + s
     """
     A = linearize(loop)
-    steps = [Step(f"Linearise {where_linearised(loop)}: the Jacobian is", A)]
+    steps = [Step(f"Linearise {where_linearised(loop)}: the Jacobian is", sp.Eq(sp.Symbol("A"), A, evaluate=False))]
     what = f"the characteristic polynomial of {loop.name} ({A.rows} states)"
     num, den = bounded(characteristic_polynomial, A, var, what=what)
     poly = sp.collect(num, var)
@@ -292,7 +292,7 @@ def derive_hurwitz(char_poly: sp.Expr, var: sp.Symbol = s, region: sp.Basic = sp
 def _hurwitz(char_poly, var, region) -> Result:
     rows, events = routh_table(char_poly, var)
     column = [r[0] for r in rows]
-    steps = [Step("The Routh array has the first column", sp.Matrix(column))]
+    steps = [Step("The first column of the Routh array, row by row, from the top:", sp.Tuple(*column))]
     refs = ("Routh (1877), Hurwitz (1895); Ogata, Modern Control Engineering, ch. 5",)
     if events:
         for row, kind in events:
@@ -362,7 +362,7 @@ def derive_second_order_form(char_poly: sp.Expr, var: sp.Symbol = s) -> Result:
     wn, zeta = sp.Symbol("omega_n", positive=True), sp.Symbol("zeta", real=True)
     (sol,) = sp.solve([sp.Eq(2 * zeta * wn, a1), sp.Eq(wn ** 2, a0)], [zeta, wn], dict=True)
     steps = (Step(f"Match ${var}^2 + 2 zeta omega_n {var} + omega_n^2$ with", sp.expand(var ** 2 + a1 * var + a0)),
-             Step("so", sp.Tuple(sp.Eq(wn, sol[wn]), sp.Eq(zeta, sol[zeta]))))
+             Step("The coefficients match when", sp.Tuple(sp.Eq(wn, sol[wn]), sp.Eq(zeta, sol[zeta]))))
     return Result({"omega_n": sol[wn], "zeta": sol[zeta]}, steps)
 
 

@@ -91,7 +91,7 @@ def derive_margins(open_loop: sp.Expr, var: sp.Symbol = s) -> Result:
         pm = pm - 2 * sp.pi if float(sp.N(pm)) > float(sp.N(sp.pi)) else pm
         steps.append(Step("The gain first crosses 1 where $|N(j omega)|^2 = |D(j omega)|^2$:", sp.Eq(magnitude, 0)))
         steps.append(Step("at", sp.Eq(sp.Symbol("omega_c"), wc)))
-        steps.append(Step("and the phase margin is $pi + arg L(j omega_c)$:", sp.Eq(sp.Symbol("PM"), pm)))
+        steps.append(Step("The phase margin is $pi + arg L(j omega_c)$:", sp.Eq(sp.Symbol("PM"), pm)))
         figures.update(gain_crossover=wc, phase_margin=pm, phase_margin_degrees=sp.simplify(pm * 180 / sp.pi))
     else:
         steps.append(Step("The gain never crosses 1: the phase margin is not defined."))

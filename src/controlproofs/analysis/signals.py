@@ -60,5 +60,5 @@ def derive_noise_through_law(law: sp.Expr, measured: sp.Symbol, measured_rate: s
     steps.append(Step("The law is linear, so its noise part is the law at the noise $n$ and its rate $n'$:", in_law))
     steps.append(Step("The derivative term alone passes an amplitude", u_noise))
     total = sinusoid_amplitude(in_law, omega)
-    steps.append(Step("and the whole law, since $|A sin(omega t) + B cos(omega t)| <= sqrt(A^2 + B^2)$ with equality somewhere:", total))
+    steps.append(Step("The whole law, since $|A sin(omega t) + B cos(omega t)| <= sqrt(A^2 + B^2)$ with equality somewhere:", total))
     return Result({"gain": gain, "u_noise": u_noise, "u_noise_total": total}, tuple(steps))

@@ -145,7 +145,7 @@ def derive_reaching(loop: ClosedLoop, sigma: sp.Expr, D: sp.Symbol, eta: sp.Symb
     if rest != 0 or affine.has(*loop.states):
         raise DerivationError(f"sigma' = {sigma_dot} is not -K sign(sigma) + d")
     K = -sp.diff(affine, w)
-    steps.append(Step("so $sigma sigma' = -K |sigma| + sigma d <= -(K - D) |sigma|$ with $K$ being", K))
+    steps.append(Step("Then $sigma sigma' = -K |sigma| + sigma d <= -(K - D) |sigma|$, with $K$ being", K))
     margin = sp.simplify(K - D)
     steps.append(Step("With $K = D + eta$ the margin is", margin))
     if sp.simplify(margin - eta) != 0:

@@ -48,7 +48,7 @@ def derive_equilibrium(loop: ClosedLoop, stability: Result | None = None) -> Res
     steps.append(Step("The unique equilibrium is", sp.Tuple(*[sp.Eq(x, sol[x]) for x in loop.states])))
     if stability is not None:
         steps.append(Step("The loop is asymptotically stable when", stability["hurwitz"]))
-        steps.append(Step("so every trajectory tends to this equilibrium."))
+        steps.append(Step("Every trajectory therefore tends to this equilibrium."))
     return Result({x.name: sol[x] for x in loop.states}, tuple(steps))
 
 
@@ -67,7 +67,7 @@ def _equilibrium_by_cases(loop: ClosedLoop, steps: list, stability: Result | Non
                           sp.Tuple(*[sp.Eq(x, solution[x]) for x in loop.states])))
     if stability is not None:
         steps.append(Step("The loop is asymptotically stable when", stability["hurwitz"]))
-        steps.append(Step("so every trajectory tends to the equilibrium of its case."))
+        steps.append(Step("Every trajectory therefore tends to the equilibrium of its case."))
     values = {}
     for x in loop.states:
         pieces = [(solution[x], region) for solution, region, _ in cases]

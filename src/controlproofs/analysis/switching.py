@@ -80,7 +80,7 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
     Y1, Y2 = _arc(A2, top, 0)
     t2 = [r for r in sp.solve(Y1, _t) if r.is_positive is not False][0]
     v1 = sp.simplify(Y2.subs(_t, t2))
-    steps.append(Step(f"Then in ${x1} > 0$, ${x2} < 0$ it returns to ${x1} = 0$ at the time $t_2 = sqrt(2 {x1}/(-a_2))$, where "
+    steps.append(Step(f"Then in ${x1} > 0$, ${x2} < 0$ it returns to ${x1} = 0$ at the time $t_2 = sqrt(-2 {x1}/a_2)$, where "
                       f"${x2}$ is", v1))
     q_general = sp.simplify(-v1 / v0)
     steps.append(Step("The half turn maps the crossing $v$ to $q v$, with $q = sqrt(a_2/a_1)$:", q_general))
@@ -93,7 +93,7 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
     steps.append(Step("With $d = 0$, $q$ is", q))
     quantities["q"] = q
     quantities["half_time"] = simplify_given(half_time.subs(nominal), positive)
-    steps.append(Step("and the half turn from the crossing $v0$ takes the time $v0$ times", quantities["half_time"]))
+    steps.append(Step("The half turn from the crossing $v0$ takes the time $v0$ times", quantities["half_time"]))
     if D is not None:
         q_d = q_general.subs({A1: a1, A2: a2})
         worst = {}
@@ -109,7 +109,7 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
             steps.append(Step(f"The derivative of $q^2$ in {maths(di)} is {maths(slope)} (with ${A} < 0$ on the arc), so "
                               f"the worst {maths(di)} is", worst[di]))
         q_worst = sp.simplify(q_d.subs(worst))
-        steps.append(Step("so the worst disturbance gives", q_worst))
+        steps.append(Step("The worst disturbance then gives", q_worst))
         reach = [sp.StrictLessThan(a.subs({d1: D, d2: D}), 0) for a in (a1, a2)]
         steps.append(Step("Every arc ends on the next axis, whatever $|d| <= D$, when each $a_i < 0$ at its largest:",
                           sp.And(*reach)))
@@ -119,7 +119,7 @@ def derive_half_turn(loop: ClosedLoop, x1: sp.Symbol, x2: sp.Symbol, region: sp.
         atoms = normalize_condition(sp.And(*reach), positive) | normalize_condition(shrink, positive + reached)
         atoms = _drop_implied(atoms)
         condition = condition_from_atoms(atoms)
-        steps.append(Step("and the worst crossing shrinks when $q_worst < 1$; together (dropping what the others imply):",
+        steps.append(Step("The worst crossing shrinks when $q_worst < 1$; together (dropping what the others imply):",
                           condition))
         quantities["q_worst"] = q_worst
         quantities["condition"] = condition

@@ -133,11 +133,7 @@ def claim_section(c: dict, topic: dict | None = None, plan: dict | None = None, 
 def _html_loop(loop: dict) -> list:
     out = [f"<p><strong>{html_text(capitalised(loop['plant_name']))}</strong> under the "
            f"<strong>{html_text(loop['law_name'])}</strong></p>"]
-    out += _html_steps(loop["steps"]) + ["<p><strong>Closed loop</strong></p>"]
-    out += [mathml(e, True) for e in loop["closed"]]
-    if loop["solvable"]:
-        out.append(f"<p>solvable when {mathml(loop['solvable'])}</p>")
-    return out
+    return out + _html_steps(loop["steps"])  # the last step is the closed loop, with its solvability
 
 
 def _nav(data: dict, topic: dict | None) -> str:

@@ -167,10 +167,7 @@ def _tex_audit(c: dict, title: str, link: bool = False) -> list:
 def _tex_loop(loop: dict) -> list:
     out = [r"\textbf{" + tex_text(capitalised(loop["plant_name"])) + r"} under the \textbf{" +
            tex_text(loop["law_name"]) + "}"] + _tex_steps(loop["steps"])
-    out += [r"\cphead{Closed loop}"] + [_tex_display(e) for e in loop["closed"]]
-    if loop["solvable"]:
-        out.append("solvable when " + _tex_math(loop["solvable"]))
-    return out + [""]
+    return out + [""]  # the last step is the closed loop, with its solvability
 
 
 def render_tex_topic(topic: dict, part: dict | None = None) -> str:

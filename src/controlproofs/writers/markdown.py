@@ -94,10 +94,7 @@ def _md_audit(c: dict, title: str, link: str = "") -> list:
 
 def _md_loop(loop: dict) -> list:
     out = [f"**{md_text(capitalised(loop['plant_name']))}** under the **{md_text(loop['law_name'])}**", ""]
-    out += _md_steps(loop["steps"]) + ["**Closed loop**", ""] + [_md_display(e) for e in loop["closed"]]
-    if loop["solvable"]:
-        out += ["", f"solvable when {_md_math(loop['solvable'])}"]
-    return out + [""]
+    return out + _md_steps(loop["steps"]) + [""]  # the last step is the closed loop, with its solvability
 
 
 def _md_figures(topic: dict) -> list:
