@@ -20,8 +20,6 @@ import sympy as sp
 from . import bridge  # noqa: F401  (the loop a claim holds offers the bridge's conversions as methods)
 from .analysis.audit import AuditEntry  # noqa: F401  (part of a claim)
 from .analysis.conditions import positives_of
-from .analysis.linear import s as laplace_s
-from .analysis.reduction import initial_value
 from .analysis.result import Result
 from .answers.judge import (AnswerVerdict, Grade, Numeric, NumericVerdict, check_answer, judge_answer, judge_candidate, typed_text,  # noqa: F401
                             parse_answer, prepare, validate_answers)
@@ -30,7 +28,8 @@ from .checks import NumericCheck
 from .draws import DEFAULT_DRAWS, DEFAULT_SEED, MAX_DRAWS, validate_run  # noqa: F401
 from .errors import ExpressionError, InputError, ModelError
 from .expressions import parse_expression
-from .model import ClosedLoop, t
+from .claimed import CLAIMED_LENGTH, _claimed_form, symbol_table  # noqa: F401  (CLAIMED_LENGTH: documented here)
+from .model import ClosedLoop
 from .sampling import claim_rng, draw_parameters, validate_fixed  # noqa: F401
 from .symbolic import Comparison, Decision, Symbolic
 
@@ -226,30 +225,6 @@ class Claim:
 
 
 
-def symbol_table(cid: str, loop: ClosedLoop, derived: Sequence[sp.Basic], parameters: Sequence[Parameter]) -> dict:
-    """Name -> symbol for a claim: ``t``, ``s``, the loop's states and their initial values, the
-    symbols of the derived quantities and the parameters (which take precedence over an initial
-    value of the same name).
-
-    Raises
-    ------
-    ModelError
-        When two different symbols share a name (their assumptions differ).
-    """
-    table = {x.name: x for x in (initial_value(y) for y in loop.states)}
-    found = {t, laplace_s, *loop.states, loop.disturbance, *(p.symbol for p in parameters)}
-    for e in derived:
-        found |= sp.sympify(e).free_symbols
-    named = {}
-    for x in found:
-        if x.name in named and named[x.name] != x:
-            raise ModelError(f"{cid}: two symbols are named {x.name} ({named[x.name].assumptions0} and "
-                             f"{x.assumptions0}); use one")
-        named[x.name] = x
-    table.update(named)
-    return dict(sorted(table.items()))
-
-
 def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Result] = (),
                parameters: Sequence[Parameter] = (), quantities: Sequence = (),
                region: sp.Basic = sp.true, audit: Sequence[AuditEntry] = (), notes: Sequence[str] = (),
@@ -348,34 +323,6 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
         made.append(Quantity(**dict(q, claimed=_claimed_form(q["claimed"], symbols, f"{id}: claimed {q['name']}"))))
     return Claim(id, statement, loop, tuple(parameters), tuple(made), steps, region, tuple(audit),
                  tuple(notes), references, tuple(sorted((definitions or {}).items())))
-
-
-#: The longest claimed form read from text: a derivation's own (a 6th-order stability condition
-#: runs to several thousand characters), far beyond what an answer may be.
-CLAIMED_LENGTH = 200_000
-
-
-def _claimed_form(claimed, symbols: Mapping, what: str) -> sp.Basic:
-    """A quantity's claimed form: text read by the safe parser (a decimal refused: a claim states
-    exact values), or a SymPy object of the derivation's own, its names bound to the claim's
-    symbols."""
-    if isinstance(claimed, sp.Basic):
-        unknown = sorted(x.name for x in claimed.free_symbols if x.name not in symbols)
-        if unknown:
-            raise ExpressionError(f"{what}: unknown name(s) {', '.join(unknown)} (the claim's symbols: "
-                                  f"{', '.join(sorted(symbols))})")
-        if claimed.has(sp.Float):
-            raise ExpressionError(f"{what}: a claim states exact values, and {sp.sstr(claimed)[:80]} has a float; give "
-                                  "the exact form (sp.Rational, sp.sqrt, ...)")
-        return claimed.xreplace({x: symbols[x.name] for x in claimed.free_symbols})
-    decimals: dict = {}
-    expr = parse_expression(claimed, symbols, what, decimals=decimals, max_length=CLAIMED_LENGTH)
-    if decimals:
-        written = ", ".join(v.text for v in decimals.values())
-        raise ExpressionError(f"{what}: a claim states exact values, and {written} is a decimal (read as an answer is, "
-                              "it would stand for every value that rounds to it); write the exact form, such as "
-                              "1817/5000 or sqrt(64695)/700")
-    return expr
 
 
 # --- verdicts -----------------------------------------------------------------------------------

@@ -175,7 +175,7 @@ class _Written:
                     return sp.Mul(*a.args, reciprocal, evaluate=False)
                 return sp.Mul(a, reciprocal, evaluate=False)
             if op is ast.Pow:  # a negative power stays a power where it is written: C (s I - A)^(-1) B
-                from .typeset import WrittenPower
+                from .ordering import WrittenPower
 
                 return (WrittenPower if b.is_Number and b.is_negative else sp.Pow)(a, b, evaluate=False)
             self.fail(f"the operator {ast.unparse(node)} is not arithmetic")
@@ -199,7 +199,7 @@ class _Written:
 
 
 def _is_fraction(expr) -> bool:
-    from .typeset import WrittenPower
+    from .ordering import WrittenPower
 
     return any(f.is_Pow and f.exp == -1 and not isinstance(f, WrittenPower) for f in expr.args)
 
