@@ -350,12 +350,14 @@ def maths(expr) -> str:
     """
     import sympy as sp
 
+    from .typeset import text as sstr  # SymPy's str, its terms in a textbook's order
+
     if isinstance(expr, sp.And):
         return " and ".join(maths(a) for a in expr.args)
     if isinstance(expr, sp.Equality):
-        text = f"{sp.sstr(expr.lhs)} = {sp.sstr(expr.rhs)}"
+        text = f"{sstr(expr.lhs)} = {sstr(expr.rhs)}"
     elif isinstance(expr, sp.Unequality):
-        text = f"{sp.sstr(expr.lhs)} != {sp.sstr(expr.rhs)}"
+        text = f"{sstr(expr.lhs)} != {sstr(expr.rhs)}"
     else:
-        text = sp.sstr(expr)
+        text = sstr(expr)
     return "$" + re.sub(r"\b([A-Za-z][A-Za-z0-9_]*)_dot\b", r"\1'", text).replace("**", "^") + "$"

@@ -29,6 +29,7 @@ from sympy.printing.conventions import split_super_sub
 from sympy.printing.latex import LatexPrinter
 from sympy.printing.mathml import MathMLPresentationPrinter
 from sympy.printing.precedence import PRECEDENCE
+from sympy.printing.str import StrPrinter
 
 from .ordering import WrittenPower, coefficient_terms, textbook_terms
 
@@ -117,6 +118,35 @@ class _Latex(LatexPrinter):
         finally:
             self._settings["fold_short_frac"] = folded
         return self._do_exponent(tex, exp)
+
+
+class _Str(StrPrinter):
+    """SymPy's ``str`` with terms in a textbook's order: the text of maths a sentence is built
+    with (:func:`controlproofs.prose.maths`), read back as written."""
+
+    def _as_ordered_terms(self, expr, order=None):
+        if (order or self.order) == "none":
+            return list(expr.args)
+        return textbook_terms(expr, order or self.order)
+
+    def _print_PowerTerm(self, term):
+        c, power = term.coefficient, self._print(term.power)
+        if term.could_extract_minus_sign():  # a sign in front, which the sum reads as its minus
+            return "-" + self._print_PowerTerm(-term)
+        if c == 1:
+            return power
+        if c.is_Add:
+            return "(" + self._print_Add(sp.Add(*coefficient_terms(c), evaluate=False), order="none") + ")*" + power
+        return self.parenthesize(c, PRECEDENCE["Mul"]) + "*" + power
+
+
+def text(expr) -> str:
+    """``expr`` as SymPy's ``str`` writes it, its terms in a textbook's order (``1 + k_d``).
+
+    >>> text(sp.Symbol("k_d") + 1)
+    '1 + k_d'
+    """
+    return _Str().doprint(sp.sympify(expr))
 
 
 def latex(expr, order: str | None = None) -> str:
