@@ -672,6 +672,37 @@ def test_the_index_opens_with_the_topics_then_the_claims_typeset(built):
     assert table.count("<math") > 40  # the statements are typeset, not ASCII
 
 
+def test_the_index_lists_each_claim_under_its_topic(built, data):
+    """"Closed loop" is the heading of five claims: the index says of which loop, by the topic's row
+    above each topic's claims, in every format."""
+    index = (built / "index.md").read_text().split("## The claims", 1)[1]
+    rows = [line for line in index.splitlines() if line.startswith("| ")]
+    for t in data["topics"]:
+        at = rows.index(f"| **[{markdown.md_text(t['title'])}]({common.page_name(t['slug'])}.md)** | | |")
+        assert [r.split("`")[1] for r in rows[at + 1:at + 1 + len(t["claims"])]] == [c["id"] for c in t["claims"]]
+    html = (built / "index.html").read_text().split("<h2>The claims</h2>", 1)[1]
+    assert html.count('<tr class="topic">') == len(data["topics"])
+    tex = latex.render_tex_document(data).split(r"\section*{The claims}", 1)[1].split(r"\end{longtable}")[0]
+    assert tex.count(r"\multicolumn{3}") == len(data["topics"])
+
+
+def test_a_claim_takes_the_title_its_author_gives_it():
+    import controlproofs as cp
+    from controlproofs.errors import InputError
+    from controlproofs.report import claim_notes
+
+    x, u, d = sp.symbols("x u d", real=True)
+    k = sp.Symbol("k", positive=True)
+    loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d, name="integrator"), cp.Law(-k * x, (k,), name="P law"))
+    kwargs = dict(parameters=[cp.Parameter(k, 1, 2)], quantities=[("x_dot", loop.rate(x), "-k*x + d", cp.MatchesTrajectory(x))])
+    titled = cp.make_claim("mine/char-poly", "the loop is $x' = -k x + d$", loop, title="The loop's equation", **kwargs)
+    assert claim_notes(titled)["heading"] == "The loop's equation"
+    assert claim_notes(cp.make_claim("mine/char-poly", "the loop", loop, **kwargs))["heading"] == "Char poly"
+    for bad in ("", "two\nlines", "with $x$", "x" * 121, 3):
+        with pytest.raises(InputError, match="title"):
+            cp.make_claim("mine/char-poly", "the loop", loop, title=bad, **kwargs)
+
+
 def test_steps_shared_by_claims_are_shown_once(built, data):
     """Twisting's claims share the half turn's steps (the robust claim derives its own, under a
     disturbance): the page derives them once and the other claim points to it; the loop's steps

@@ -107,6 +107,7 @@ def test_the_guides_notes_build_as_one_topic(tmp_path):
     assert page.startswith("# Speed control of a DC motor") and "figures/motor--pi.svg" in page
     assert textbook.page_faults(page) == []  # J s^2 + (b + K k_p) s + K k_i, the plant's equation once
     assert r"J s^{2} + \left(b + K k_{p}\right) s + K k_{i}" in page
+    assert "### Stability of the PI loop" in page and "### Constant load" in page  # the author's title, else the id's
 
 
 def test_the_guides_teaching_test_passes_and_catches_the_mistake(tmp_path):

@@ -171,6 +171,8 @@ class Claim:
     notes: tuple = ()
     references: tuple = ()
     definitions: tuple = ()
+    #: The claim's heading in the notes, in the author's words (empty: from the last part of its id)
+    title: str = ""
 
     @property
     def topic(self) -> str:
@@ -228,7 +230,7 @@ class Claim:
 def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Result] = (),
                parameters: Sequence[Parameter] = (), quantities: Sequence = (),
                region: sp.Basic = sp.true, audit: Sequence[AuditEntry] = (), notes: Sequence[str] = (),
-               definitions: Mapping[str, sp.Expr] | None = None) -> Claim:
+               definitions: Mapping[str, sp.Expr] | None = None, title: str | None = None) -> Claim:
     """Build a claim from a loop, the analyses' results and its quantities.
 
     Each quantity is :func:`quantity` (by keyword) or a tuple ``(name, derived, claimed, check[,
@@ -270,6 +272,9 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
         Prose shown under the claim in the notes.
     definitions : mapping of str to SymPy expression, optional
         Names the lecture defines in the claim's setting (``K = D + eta``), which answers may use.
+    title : str, optional
+        The claim's heading in the notes, in words (no maths; ``"The characteristic
+        polynomial"``); by default the last part of its id in words (``char-poly`` is "Char poly").
 
     Returns
     -------
@@ -321,8 +326,12 @@ def make_claim(id: str, statement: str, loop: ClosedLoop, results: Sequence[Resu
     made = []
     for q in specs:
         made.append(Quantity(**dict(q, claimed=_claimed_form(q["claimed"], symbols, f"{id}: claimed {q['name']}"))))
+    if title is not None:
+        if not isinstance(title, str) or not title.strip() or "\n" in title or "$" in title or len(title) > 120:
+            raise InputError(f"{id}: title: give one line of words, without maths, of at most 120 characters, "
+                             f"not {title!r:.60}")
     return Claim(id, statement, loop, tuple(parameters), tuple(made), steps, region, tuple(audit),
-                 tuple(notes), references, tuple(sorted((definitions or {}).items())))
+                 tuple(notes), references, tuple(sorted((definitions or {}).items())), (title or "").strip())
 
 
 # --- verdicts -----------------------------------------------------------------------------------

@@ -323,7 +323,7 @@ def claim_notes(claim: Claim, verdict: dict | None = None) -> dict:
                            "same": derived["latex"] == claimed["latex"]})
     out = {
         "id": claim.id,
-        "heading": heading(claim.id),
+        "heading": getattr(claim, "title", "") or heading(claim.id),
         "statement": forms(claim.statement, f"{where}: statement"),
         "loop": loop_dict(claim.loop),
         "steps": [_step_forms(s) for s in claim.steps],

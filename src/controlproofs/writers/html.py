@@ -28,6 +28,7 @@ a.id:hover { text-decoration: underline; }
 .lede { font-size: 1.1rem; color: #333; margin-top: .2rem; }
 code { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .9em; }
 math { font-size: 1.08em; } td math { math-style: normal; }
+tr.topic th { text-align: left; padding-top: .9em; font-weight: bold; }
 math[display="block"] { margin: .5rem 0 .8rem; overflow-x: auto; overflow-y: hidden; }
 .statement { font-style: italic; border-left: 3px solid #999; padding-left: .8rem; }
 .verdict { font-family: system-ui, sans-serif; font-size: .9rem; padding: .35rem .6rem; border-radius: 4px; }
@@ -185,7 +186,9 @@ def render_html_index(data: dict) -> str:
         listing.append(f'<li><a href="{page_name(t["slug"])}.html">{html_text(t["title"])}</a>{lede}</li>')
     body += ['<ul class="topics">', *listing, "</ul>"]
     body += ["<h2>The claims</h2>", "<table><tr><th>claim</th><th>statement</th><th>verdict</th></tr>"]
-    for t in data["topics"]:
+    for t in data["topics"]:  # a row with each topic's title, then its claims: "Closed loop" says of what
+        body.append(f'<tr class="topic"><th colspan="3"><a href="{page_name(t["slug"])}.html">{html_text(t["title"])}</a>'
+                    "</th></tr>")
         for c in t["claims"]:
             body.append(f'<tr><td><a href="{page_name(t["slug"])}.html#{anchor(c["id"])}">{h(c["heading"])}</a><br>'
                         f'<span class="id">{h(c["id"])}</span></td><td>{html_text(c["statement"])}</td>'

@@ -203,7 +203,8 @@ def render_tex_document(data: dict) -> str:
            r"\addcontentsline{toc}{section}{The claims}",
            r"\begin{longtable}{@{}>{\raggedright}p{0.27\linewidth}>{\raggedright}p{0.5\linewidth}"
            r">{\raggedright\arraybackslash}p{0.17\linewidth}@{}}", r"\toprule claim & statement & verdict \\ \midrule \endhead"]
-    for t in data["topics"]:
+    for t in data["topics"]:  # a row with each topic's title, then its claims: "Closed loop" says of what
+        out.append(r"\multicolumn{3}{@{}>{\raggedright\arraybackslash}p{0.96\linewidth}@{}}{\textbf{" + tex_text(t["title"]) + r"}} \\*")
         for c in t["claims"]:
             link = r"\hyperref[claim:" + c["id"] + "]{" + tex_prose(c["heading"]) + "}"
             short = verdict_word(c)

@@ -131,7 +131,8 @@ def render_md_index(data: dict) -> str:
         lede = f": {md_text(t['lede'])}" if t["lede"] else ""
         out.append(f"- [{md_text(t['title'])}]({page_name(t['slug'])}.md){lede}")
     out += ["", "## The claims", "", "| claim | statement | verdict |", "|---|---|---|"]
-    for t in data["topics"]:
+    for t in data["topics"]:  # a row with each topic's title, then its claims: "Closed loop" says of what
+        out.append(f"| **[{md_text(t['title'])}]({page_name(t['slug'])}.md)** | | |")
         for c in t["claims"]:
             link = f"{page_name(t['slug'])}.md#{anchor(c['id'])}"
             out.append(f"| [{md_prose(c['heading'])}]({link}) `{c['id']}` | {md_text(c['statement'])} | "

@@ -46,7 +46,8 @@ def hurwitz():
         quantities=[("char_poly", poly["char_poly"], "J*s**2 + (b + K*k_p)*s + K*k_i", CharacteristicPolynomial(s),
                      Comparison.POLYNOMIAL),
                     ("hurwitz", stable["hurwitz"], "(k_i > 0) & (b + K*k_p > 0)", StabilityCondition(),
-                     Comparison.CONDITION)])
+                     Comparison.CONDITION)],
+        title="Stability of the PI loop")  # the heading in the notes (else "Hurwitz", from the id)
 
 
 @claim("motor/pi/constant-load")
