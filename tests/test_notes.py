@@ -571,6 +571,13 @@ def test_a_generated_notebook_runs_and_shows_the_verdicts(built):
     shown = json.dumps([o for c in nb.cells if c.cell_type == "code" for o in c.outputs])
     assert shown.count("Proved; the simulation agrees") >= 3  # the three claims of first-order/p
     assert '"output_type": "error"' not in shown
+    # what the page derives, a cell a step: the plant, the law, the closed loop, a run at gains to change
+    code = [c for c in nb.cells if c.cell_type == "code"]
+    plain = [" ".join(o.get("data", {}).get("text/plain", "") for o in c.outputs) for c in code]
+    at = next(i for i, c in enumerate(code) if "loop.plant.equations()" in c.source)
+    assert "Eq(v_dot, d + u_fb)" in plain[at] and "loop.law.control" in code[at + 1].source
+    assert "Eq(v_dot, d - k_p*v)" in plain[at + 2] and "cp.simulate_loop(loop, gains" in code[at + 3].source
+    assert code[at + 3].source.startswith("gains = {'k_p': 2.5}") and "{'v': 0.2}" in plain[at + 3]  # d/k_p at rest
     assert figure_cells_without_image(nb) == [] and any("plot_figure(" in c.source for c in nb.cells)
 
 
@@ -684,6 +691,16 @@ def test_the_index_lists_each_claim_under_its_topic(built, data):
     assert html.count('<tr class="topic">') == len(data["topics"])
     tex = latex.render_tex_document(data).split(r"\section*{The claims}", 1)[1].split(r"\end{longtable}")[0]
     assert tex.count(r"\multicolumn{3}") == len(data["topics"])
+
+
+def test_a_claims_title_and_its_id_read_as_two_words_without_the_pages_stylesheet(data):
+    """Jupyter shows a claim's HTML without the notes' CSS: its title and id must not run together
+    ("Closed loopfirst-order/pd/closed-loop")."""
+    from controlproofs.writers.jupyter import render_claim_html
+
+    c = next(c for t in data["topics"] for c in t["claims"] if c["id"] == "first-order/pd/closed-loop")
+    text = re.sub(r"<[^>]+>", "", render_claim_html(c))
+    assert "Closed loop first-order/pd/closed-loop" in text and "loopfirst" not in text
 
 
 def test_a_claim_takes_the_title_its_author_gives_it():

@@ -73,6 +73,36 @@ def test_every_command_page_has_examples_that_parse_and_its_exit_statuses():
         assert all(what and not what.endswith(".") for _, what in statuses), name  # the page adds the period
 
 
+def test_an_options_help_and_its_choices_read_as_two_sentences_and_dashes_stay_hyphens():
+    sys.path.insert(0, str(REFERENCE / "_ext"))
+    try:
+        import cliref
+    finally:
+        sys.path.remove(str(REFERENCE / "_ext"))
+    for name, parser in cliref.commands().items():
+        for action in parser._actions:
+            if action.choices:
+                text = cliref._help(action)
+                assert re.search(r"(^|[.):] )One of: ", text), (name, text)  # "... a Dask cluster. One of: ..."
+    conf = (REFERENCE / "conf.py").read_text()
+    assert re.search(r'^smartquotes_action = "q?e?"', conf, re.M) and "d" not in re.search(
+        r'^smartquotes_action = "(\w*)"', conf, re.M)[1]  # "--derivations" is never an en dash
+
+
+def test_the_guides_listings_end_where_a_definition_ends():
+    """A listing cut by lines would end on a dangling ``@claim(...)``: each ends before the next
+    definition's decorator, on code of its own."""
+    guide = (REFERENCE / "guide.rst").read_text()
+    for m in re.finditer(r"\.\. literalinclude:: (\S+)\n((?:   :[^\n]+\n)*)", guide):
+        source = (REFERENCE / m[1]).read_text().splitlines()
+        options = dict(re.findall(r":(\S+):\s*(.*)", m[2]))
+        assert "lines" not in options, m[1]  # a range of line numbers drifts when the file changes
+        if "end-before" in options:
+            shown = source[:next(i for i, line in enumerate(source) if options["end-before"] in line)]
+            last = next(line for line in reversed(shown) if line.strip())
+            assert not last.lstrip().startswith("@"), (m[1], last)
+
+
 def _run(*args, cwd=ROOT, timeout=600):
     return python(*args, cwd=cwd, timeout=timeout)
 

@@ -287,6 +287,8 @@ def loop_dict(loop) -> dict:
 
     return {"name": loop.name, "plant_name": forms(loop.plant.name), "law_name": forms(loop.law.name),
             "steps": [_step_forms(s) for s in loop.steps],
+            # what a notebook needs to simulate it: the names of its parameters and of its disturbance
+            "parameters": [str(p) for p in loop.parameters], "disturbance": str(loop.disturbance),
             "closed": [math_forms(e) for e in loop.equations()],
             "solvable": None if loop.solvable == sp.true else math_forms(loop.solvable)}
 

@@ -23,7 +23,7 @@ h2 { margin-top: 2.4rem; border-bottom: 1px solid #e4e4e4; }
 h3 { margin-top: 2.2rem; font-size: 1.25rem; }
 h4 { margin: 1.2rem 0 .4rem; font-size: 1rem; }
 .id { font: .78rem ui-monospace, 'DejaVu Sans Mono', monospace; color: #777; white-space: nowrap;
-      text-decoration: none; margin-left: .5rem; font-weight: normal; }
+      text-decoration: none; margin-left: .2rem; font-weight: normal; }
 a.id:hover { text-decoration: underline; }
 .lede { font-size: 1.1rem; color: #333; margin-top: .2rem; }
 code { font-family: ui-monospace, 'DejaVu Sans Mono', monospace; font-size: .9em; }
@@ -100,7 +100,7 @@ def _html_derivation(pieces: list) -> list:
 
 def claim_section(c: dict, topic: dict | None = None, plan: dict | None = None, level: int = 3) -> list:
     out = [f'<section id="{anchor(c["id"])}">',
-           f'<h{level}>{h(c["heading"])}<a class="id" href="#{anchor(c["id"])}">{h(c["id"])}</a></h{level}>',
+           f'<h{level}>{h(c["heading"])} <a class="id" href="#{anchor(c["id"])}">{h(c["id"])}</a></h{level}>',
            f'<p class="statement">{html_text(c["statement"])}</p>']
     if has_verdict(c):
         out.append(f'<p class="verdict {status_class(c)}">{h(verdict_line(c))}</p>')
@@ -152,7 +152,7 @@ def _nav(data: dict, topic: dict | None) -> str:
 
 
 def render_html_page(topic: dict, data: dict) -> str:
-    body = [f'<h1>{html_text(topic["title"])}<a class="id" href="#">{h(topic["slug"])}</a></h1>']
+    body = [f'<h1>{html_text(topic["title"])} <a class="id" href="#">{h(topic["slug"])}</a></h1>']
     if topic["lede"]:
         body.append(f'<p class="lede">{html_text(topic["lede"])}</p>')
     body += [f"<p>{html_text(p)}</p>" for p in topic["text"]]
