@@ -662,7 +662,7 @@ def test_a_verdict_is_one_short_line_without_the_digits_of_an_error():
 
 def test_titles_are_the_lectures_words_with_the_id_a_small_unbroken_anchor(built, data):
     pd = (built / "first-order--pd.html").read_text()
-    assert re.search(r'<h1>Proportional-derivative control of the first-order plant<a class="id"[^>]*>first-order/pd</a>',
+    assert re.search(r'<h1>Proportional-derivative control of the first-order plant <a class="id"[^>]*>first-order/pd</a>',
                      pd)
     assert re.search(r"\.id \{[^}]*white-space: nowrap", (built / "notes.css").read_text())
     assert r"{\footnotesize\mbox{\texttt{#1}}}" in latex.TEX_PREAMBLE  # an mbox never breaks

@@ -19,3 +19,9 @@ def test_every_package_is_listed():
     found |= {"controlproofs.derivations" + "".join("." + part for part in p.parent.relative_to(ROOT / "derivations").parts)
               for p in (ROOT / "derivations").rglob("__init__.py")}
     assert found <= _listed(), sorted(found - _listed())
+
+
+def test_no_room_of_the_library_is_over_500_lines():
+    """One writer a format, one command a module: a module that grows past 500 lines is split."""
+    sizes = {str(p.relative_to(ROOT)): len(p.read_text().splitlines()) for p in (ROOT / "src").rglob("*.py")}
+    assert {p: n for p, n in sizes.items() if n > 500} == {}

@@ -89,6 +89,26 @@ def test_an_options_help_and_its_choices_read_as_two_sentences_and_dashes_stay_h
         r'^smartquotes_action = "(\w*)"', conf, re.M)[1]  # "--derivations" is never an en dash
 
 
+def test_no_docstring_or_page_names_a_file_the_repository_does_not_have():
+    named = []
+    for path in list((ROOT / "src").rglob("*.py")) + list((ROOT / "derivations").rglob("*.py")) + list(REFERENCE.rglob("*.rst")):
+        for name in re.findall(r"\b([A-Z][A-Z_]+\.md)\b", path.read_text()):
+            if not (ROOT / name).exists():
+                named.append((str(path.relative_to(ROOT)), name))
+    assert named == []
+
+
+def test_check_claim_and_make_claim_describe_each_parameter_on_its_own():
+    for function, names in ((cp.check_claim, ("seed", "draws", "fixed", "answers", "exact", "rtol")),
+                            (cp.make_claim, ("id", "statement", "loop", "results", "parameters", "quantities", "region",
+                                             "audit", "notes", "definitions", "title"))):
+        doc = inspect.getdoc(function)
+        section = doc.split("Parameters\n----------\n", 1)[1].split("\n\n", 1)[0] if "Parameters\n---" in doc else ""
+        described = re.findall(r"^(\w+) :", doc.split("Parameters\n----------\n", 1)[1], re.M) if section else []
+        assert [n for n in names if n not in described] == [], function.__name__
+        assert set(inspect.signature(function).parameters) - {"claim"} <= set(described), function.__name__
+
+
 def test_the_guides_listings_end_where_a_definition_ends():
     """A listing cut by lines would end on a dangling ``@claim(...)``: each ends before the next
     definition's decorator, on code of its own."""
@@ -281,6 +301,7 @@ def test_the_references_maths_renders_in_chromium_with_no_network(maths_page):
     html = page.read_text()
     assert "cdn.jsdelivr.net" not in html and "_static/mathjax/tex-chtml.js" in html  # MathJax from the site itself
     assert (site / "_static" / "mathjax" / "tex-chtml.js").is_file()
+    assert "A student types" in html and "The notes print" in html  # the notation table, read by the program
     seen = _maths_seen(page)
     assert seen["loaded"] and seen["formulas"] >= 2, seen
     assert seen["typeset"] == seen["shown"] >= seen["formulas"] and not seen["raw"], seen

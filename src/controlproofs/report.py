@@ -266,7 +266,8 @@ def check_report(ids: Sequence[str] = (), seed: int = DEFAULT_SEED, draws: int =
 def math_forms(expr) -> dict:
     """``expr`` in every notation the notes use: ``plain`` text, ``latex`` (inline),
     ``display`` (LaTeX broken to fit a page) and ``mathml`` (a ``<math>`` element's content)."""
-    from .typeset import mathml_body, tex_display
+    from .displays import tex_display
+    from .typeset import mathml_body
 
     if isinstance(expr, (tuple, list, sp.Tuple)) and len(expr) == 1:
         return math_forms(expr[0])
