@@ -1,4 +1,4 @@
-"""The command line: ``controlproofs list | derive | check | simulate | figures | notes | grade``.
+"""The command line: ``controlproofs list | derive | check | simulate | figures | notes | exercises | grade``.
 
 Exit status: 0 when every claim holds and every answer is right, 1 when a claim fails or an
 answer is wrong or unproved, 2 on bad input (one line on stderr, no traceback, nothing on
@@ -20,6 +20,7 @@ from . import __version__
 from .commands.check import _cmd_check
 from .commands.common import _err, _one_line, _out, safe  # noqa: F401 - safe is the printing rule, named here too
 from .commands.derive import _cmd_derive
+from .commands.exercises import _cmd_exercises
 from .commands.figures import _cmd_figures
 from .commands.grade import _cmd_grade
 from .commands.listing import _cmd_list
@@ -65,11 +66,18 @@ COMMAND_EPILOGS = {
               {0: "the notes are written (or, with --check, up to date) and every claim passed",
                1: "a claim failed, or (with --check) the folder differs from a fresh build",
                2: "bad input: a folder that is not notes of ours, or that cannot be written; an unknown format"}),
+    "exercises": (["controlproofs exercises homework.json --out homework",
+                   "controlproofs exercises homework.json --out homework --format html"],
+                  {0: "the sheets, the key (every key checked) and the answers template are written",
+                   2: "bad input: an assignment that cannot be read, an unknown claim, quantity or parameter, a "
+                      "folder that is not sheets of ours"}),
     "grade": (["controlproofs grade answers.csv --out results.csv",
                "controlproofs grade answers.csv --weights rubric.csv --feedback diagnosis --figures why/",
-               "controlproofs grade answers.csv --format gradescope --out results/"],
-              {0: "every answer is right", 1: "an answer is wrong, unproved or invalid (each row says which)",
-               2: "bad input: a file that cannot be read, a column or claim that does not exist"}),
+               "controlproofs grade answers.csv --format gradescope --out results/",
+               "controlproofs grade answers.csv --assignment homework.json --out results.csv"],
+              {0: "the class is graded: each row's verdict (right, wrong, unproved, invalid) is in the results",
+               2: "bad input: a file that cannot be read, a column or claim that does not exist, an output that "
+                  "is an input"}),
 }
 
 
@@ -162,6 +170,9 @@ def _parser() -> argparse.ArgumentParser:
                     help="the results' format (default: by the extension of --out; gradescope writes Gradescope's "
                     "autograder results.json, one file per student into a folder when there are several)")
     gr.add_argument("--figures", metavar="DIR", help="draw each wrong answer's counterexample into DIR (SVG)")
+    gr.add_argument("--assignment", metavar="FILE", help="an assignment (JSON: seed, students, exercises) whose "
+                    "exercises give each student their own numbers: an answer to one is judged against the "
+                    "student's own variant")
     gr.add_argument("--feedback", metavar="LEVEL", default=None,
                     help="what a student is shown: verdict, diagnosis, counterexample or answer, each with what the "
                     "one before it shows (default counterexample: never the derived answer); a rubric's feedback "
@@ -172,6 +183,18 @@ def _parser() -> argparse.ArgumentParser:
                     help="when Gradescope shows the derived answer, a test of its own: hidden (default), visible, "
                     "after_due_date, after_published")
     _executor_options(gr)
+
+    xe = _command(sub, "exercises", parents=[common],
+                  help="each student's sheet, the key and the answers template of an assignment",
+                  description="From an assignment (JSON: seed, students, exercises), write each student's sheet "
+                  "with their own numbers (sheets/), the instructor's key (key.csv, every key checked by its claim "
+                  "symbolically and by simulation first) and the answers template that 'grade --assignment' "
+                  "reads (answers.csv).")
+    xe.add_argument("assignment", metavar="ASSIGNMENT", help="the assignment, a .json file")
+    xe.add_argument("--out", required=True, metavar="DIR", help="the folder of sheets: new, empty or written "
+                    "before (a build replaces what it wrote and keeps every other file)")
+    xe.add_argument("--format", default=None, metavar="LIST", help="comma-separated sheet formats from md, html "
+                    "(default: both)")
 
     no = _command(sub, "notes", parents=[common],
                         help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "
@@ -205,7 +228,7 @@ def _executor_options(parser) -> None:
 
 
 COMMANDS = {"list": _cmd_list, "derive": _cmd_derive, "check": _cmd_check, "simulate": _cmd_simulate,
-            "figures": _cmd_figures, "notes": _cmd_notes, "grade": _cmd_grade}
+            "figures": _cmd_figures, "notes": _cmd_notes, "exercises": _cmd_exercises, "grade": _cmd_grade}
 
 
 class _Stop(BaseException):

@@ -38,9 +38,16 @@ def _judge(job) -> dict:
     from .policy import answer_text, feedback_text
     from .report import counterexample_dict
 
-    cid, quantity, text, seed, draws, exact, rtol, figure, policy = job
+    cid, quantity, text, seed, draws, exact, rtol, figure, policy, variant, others = job
+    claim = get_claim(cid)
     try:
-        answer = check_answer(get_claim(cid), quantity, text, seed, draws, exact=exact, rtol=rtol)
+        if variant is None:
+            answer = check_answer(claim, quantity, text, seed, draws, exact=exact, rtol=rtol)
+        else:  # the student's own numbers: judged against their variant, and told whose numbers it fits
+            from .exercises import judge_variant, variant_claim
+
+            answer = judge_variant(variant, text, others, claim, seed, draws, exact, rtol)
+            claim = variant_claim(variant, claim)
     except InputError as err:  # too costly to decide, complex where real: the row is invalid
         return _invalid_result(" ".join(str(err).split()))
     c = counterexample_dict(answer.counterexample)
@@ -54,7 +61,7 @@ def _judge(job) -> dict:
         from .counterexamples import counterexample_svg
 
         try:
-            out["figure"] = counterexample_svg(get_claim(cid), quantity, text, answer.counterexample)
+            out["figure"] = counterexample_svg(claim, quantity, text, answer.counterexample)
         except Exception as err:  # noqa: BLE001 - a counterexample that cannot be drawn is said so
             out["figure_error"] = f"{type(err).__name__}: {' '.join(str(err).split())}"[:200]
     return out
@@ -66,10 +73,12 @@ def _invalid_result(reason: str) -> dict:
             + html.escape(reason), "expected": "", "expected_html": ""}
 
 
-def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figures: bool = False) -> tuple:
+def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figures: bool = False,
+         assignment=None) -> tuple:
     """``(jobs, keys)``: the distinct answers to judge (as written: ``1.5708`` and ``3927/2500``
     are judged apart), and for each row its job's index or an ``invalid`` result. Claims are
-    derived here, once each."""
+    derived here, once each. With an ``assignment``, a row on one of its exercises is judged
+    against the student's own variant (the same text for two students is two answers)."""
     from .answers.judge import _as_written, parse_answer, prepare
     from .draws import validate_run
     from .registry import claim_ids, get_claim
@@ -97,23 +106,35 @@ def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figu
             continue
         exact, rtol = rubric.tolerance(cid, name)
         policy = rubric.policy(cid, name)
-        key = (cid, name, _as_written(parsed, decimals), exact, rtol, policy)
+        exercise = assignment.exercise_for(cid, name) if assignment is not None else None
+        variant = others = None
+        if exercise is not None:
+            try:
+                variant = assignment.variant(exercise, row.get("student", ""))
+            except InputError as err:
+                keys.append(_invalid_result(f"row {row['row']}: {' '.join(str(err).split())}"))
+                continue
+            others = tuple(assignment.variants(exercise).values())
+        key = (cid, name, _as_written(parsed, decimals), exact, rtol, policy, variant and variant.values)
         if key not in index:
             index[key] = len(jobs)
-            jobs.append((cid, name, row["answer"], seed, draws, exact, rtol, figures, policy))
+            jobs.append((cid, name, row["answer"], seed, draws, exact, rtol, figures, policy, variant, others))
         keys.append(index[key])
     return jobs, keys
 
 
 def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor: str = "local",
-          scheduler: str | None = None, progress=None, rubric: "Rubric | None" = None, figures: bool = False) -> list:
+          scheduler: str | None = None, progress=None, rubric: "Rubric | None" = None, figures: bool = False,
+          assignment=None) -> list:
     """One result per row, in order: the row with ``verdict``, ``reason``, ``counterexample``,
     ``diagnosis`` and ``score`` (the quantity's weight when right, else 0); with ``figures``, a
-    wrong row's counterexample drawn (``"figure"``: SVG bytes)."""
+    wrong row's counterexample drawn (``"figure"``: SVG bytes); with an ``assignment``
+    (:mod:`controlproofs.exercises`), each answer to one of its exercises judged against the
+    student's own numbers."""
     from .executor import parallel_map
 
     rubric = rubric or Rubric()
-    jobs, keys = plan(rows, seed, draws, rubric, figures)
+    jobs, keys = plan(rows, seed, draws, rubric, figures, assignment)
     judged = []
     for result in parallel_map(_judge, jobs, workers, executor=executor, scheduler=scheduler):
         judged.append(result)

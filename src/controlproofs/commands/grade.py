@@ -51,7 +51,8 @@ def _cmd_grade(args) -> int:
     policy = Policy.read(args.feedback, args.visibility, args.answer_visibility, "--feedback")
     fmt = args.format
     folder_out = False
-    _distinct_files({"ANSWERS": args.answers, "--weights": args.weights, "--out": args.out, "--figures": args.figures})
+    _distinct_files({"ANSWERS": args.answers, "--weights": args.weights, "--out": args.out, "--figures": args.figures,
+                     "--assignment": args.assignment})
     if args.out is not None:  # every output error before any work
         if fmt == "gradescope" and (Path(args.out).is_dir() or not str(args.out).endswith(".json")):
             out = output_folder(args.out, "--out")
@@ -64,6 +65,14 @@ def _cmd_grade(args) -> int:
         raise InputError("--format gradescope writes results.json: give --out results.json (or a folder)")
     figures = output_folder(args.figures, "--figures") if args.figures is not None else None
     rubric = read_rubric(args.weights, policy=policy, **tolerance) if args.weights else None
+    if args.assignment is not None:
+        from ..exercises import read_assignment
+
+        assignment = read_assignment(args.assignment)
+        for exercise in assignment.exercises:  # every exercise drawn for the whole class before the work
+            assignment.variants(exercise)
+    else:
+        assignment = None
     connect_executor(args.executor, args.scheduler)
     rows = read_answers(args.answers)
     files = None
@@ -80,7 +89,7 @@ def _cmd_grade(args) -> int:
         progress.step(name)
 
     results = grade(rows, args.seed, args.draws, args.jobs or default_jobs(), args.executor, args.scheduler, step,
-                    rubric=rubric or _rubric(tolerance, policy), figures=figures is not None)
+                    rubric=rubric or _rubric(tolerance, policy), figures=figures is not None, assignment=assignment)
     progress.clear()
     if figures is not None:
         _write_figures(results, figures)

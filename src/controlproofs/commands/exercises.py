@@ -1,0 +1,30 @@
+"""``controlproofs exercises``: from an assignment, each student's sheet, the key and the answers
+template, every output checked before any work."""
+
+from __future__ import annotations
+
+from ..errors import InputError
+from .common import _out
+
+FORMATS = ("md", "html")
+
+
+def _cmd_exercises(args) -> int:
+    from ..exercises import read_assignment
+    from ..exercises.sheets import build, validate_out, write
+
+    formats = tuple(f.strip() for f in (args.format or ",".join(FORMATS)).split(","))
+    unknown = [f for f in formats if f not in FORMATS]
+    if unknown or not formats:
+        raise InputError(f"--format {args.format!r}: choose from {', '.join(FORMATS)} (comma-separated)")
+    out = validate_out(args.out)
+    assignment = read_assignment(args.assignment)
+    for exercise in assignment.exercises:  # every variant drawn, and every exercise checked, before any file
+        assignment.variants(exercise)
+    files = build(assignment, formats)
+    write(files, out)
+    students, questions = len(assignment.students), len(assignment.exercises)
+    _out(f"wrote {len(files)} files to {args.out}: {students} sheet{'s' if students != 1 else ''} of "
+         f"{questions} question{'s' if questions != 1 else ''} ({', '.join(formats)}), key.csv with every key checked, "
+         "answers.csv for grade --assignment")
+    return 0

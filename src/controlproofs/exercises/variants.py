@@ -1,0 +1,293 @@
+"""Per-student variants of an exercise, as STACK and WeBWorK give them, with a key that is derived.
+
+An :class:`Exercise` names a claim's quantity and which of its parameters take numbers. Each
+student's numbers are drawn reproducibly from the student's id and the assignment's seed (a
+generator seeded by a digest of both, so nothing else, not the class list nor its order, moves
+them). They are exact rationals a student can work with (``3/2``, ``5/4``, ``2``, denominators
+from :data:`DENOMINATORS`), kept :data:`MARGIN` of each box's width from its ends and from every
+boundary of the claim's region, and away from degenerate cases: a key that is not finite, and a
+loop whose linearisation has a repeated eigenvalue. The key is the derived quantity at those
+numbers; :func:`check_key` checks the claim at them, symbolically and by simulation, before the
+key goes on a sheet.
+
+A student's answer is judged against their own variant (:func:`judge_variant`) with the judge
+every claim uses: the claim with the student's numbers put in (:func:`variant_claim`). An answer
+that is another student's key is wrong, and its diagnosis says whose numbers it fits.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+import sympy as sp
+
+from ..errors import InputError
+
+#: The denominators a student's numbers are written with.
+DENOMINATORS = (1, 2, 4, 5)
+#: How far a number keeps from each end of its box and from each boundary of the region, as a
+#: share of the box's width (relative, for the region).
+MARGIN = 0.1
+#: How many draws a variant may take before the exercise is called impossible.
+TRIES = 400
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """A question: a claim's quantity, and the parameters that take each student's own numbers.
+
+    >>> Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D")).numbers
+    ('k_p', 'D')
+    """
+
+    claim: str
+    quantity: str
+    numbers: tuple
+    name: str = ""
+    #: What the sheet asks, prose with maths between dollars (default: find the quantity)
+    prompt: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.claim, str) or not isinstance(self.quantity, str):
+            raise TypeError("an exercise names its claim and quantity as text")
+        numbers = (self.numbers,) if isinstance(self.numbers, str) else tuple(self.numbers)
+        if not numbers or not all(isinstance(n, str) and n for n in numbers) or len(set(numbers)) != len(numbers):
+            raise InputError(f"exercise {self.claim} {self.quantity}: numbers must name parameters once each, "
+                             f"not {self.numbers!r}")
+        object.__setattr__(self, "numbers", numbers)
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One student's version of an exercise: their numbers (exact) and the key at them."""
+
+    exercise: Exercise
+    student: str
+    seed: int
+    values: tuple  # ((name, Rational), ...) in the exercise's order
+    key: sp.Basic
+
+    @property
+    def numbers(self) -> dict:
+        return dict(self.values)
+
+    def shown(self) -> str:
+        """The numbers as a sheet states them: ``k_p = 3/2, D = 1``."""
+        return ", ".join(f"{name} = {value}" for name, value in self.values)
+
+
+def _rng(exercise: Exercise, student: str, seed: int) -> np.random.Generator:
+    digest = hashlib.sha256("\0".join((str(seed), exercise.claim, exercise.quantity, str(student))).encode()).digest()
+    return np.random.default_rng(int.from_bytes(digest[:16], "big"))
+
+
+def candidates(low: float, high: float) -> list:
+    """The numbers a student may get in ``[low, high]``: rationals with a denominator of
+    :data:`DENOMINATORS`, :data:`MARGIN` of the width from each end, 0 left out.
+
+    >>> [str(v) for v in candidates(1, 2)]
+    ['6/5', '5/4', '7/5', '3/2', '8/5', '7/4', '9/5']
+    """
+    width = high - low
+    lo, hi = low + MARGIN * width, high - MARGIN * width
+    found = set()
+    for q in DENOMINATORS:
+        for p in range(int(np.ceil(lo * q)), int(np.floor(hi * q)) + 1):
+            value = sp.Rational(p, q)
+            if value != 0 and lo <= value <= hi:
+                found.add(value)
+    return sorted(found)
+
+
+def _parameters(claim, exercise: Exercise) -> dict:
+    by_name = {p.name: p for p in claim.parameters}
+    unknown = [n for n in exercise.numbers if n not in by_name]
+    if unknown:
+        raise InputError(f"exercise {exercise.claim} {exercise.quantity}: {', '.join(unknown)} is not a parameter "
+                         f"(parameters: {', '.join(by_name) or 'none'})")
+    claim.quantity(exercise.quantity)  # an unknown quantity is named here
+    return {n: by_name[n] for n in exercise.numbers}
+
+
+def _region_clear(claim, point: dict) -> bool:
+    """Whether the region holds at ``point`` with room: each of its relations that the numbers
+    decide holds, and keeps :data:`MARGIN` (relative) from its boundary."""
+    from ..analysis.conditions import relational_atoms
+
+    region = sp.sympify(claim.region).xreplace(point)
+    if region is sp.false:
+        return False
+    for atom in relational_atoms(sp.sympify(claim.region)):
+        if not atom.free_symbols <= set(point):
+            continue
+        lhs, rhs = float(atom.lhs.xreplace(point)), float(atom.rhs.xreplace(point))
+        if not bool(atom.xreplace(point)) or abs(lhs - rhs) < MARGIN * (1.0 + abs(rhs)):
+            return False
+    return True
+
+
+def _degenerate(claim, point: dict, key) -> bool:
+    """A key that is not finite, or a loop whose linearisation at the origin has a repeated eigenvalue."""
+    if key.has(sp.zoo, sp.nan, sp.oo, -sp.oo):
+        return True
+    loop = claim.loop
+    try:
+        A = sp.Matrix(loop.rhs).jacobian(loop.states).xreplace({loop.disturbance: 0, **{x: 0 for x in loop.states}})
+        A = A.xreplace(point)
+    except (TypeError, ValueError, AttributeError):
+        return False
+    if A.free_symbols or any(e.has(sp.zoo, sp.nan) for e in A):
+        return False  # other parameters still free: nothing numeric to say
+    values = np.linalg.eigvals(np.array(A.evalf(), dtype=float)) if A.shape[0] else np.array([])
+    scale = 1.0 + max((abs(v) for v in values), default=0.0)
+    return any(abs(a - b) < 1e-6 * scale for i, a in enumerate(values) for b in values[i + 1:])
+
+
+def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken: frozenset = frozenset()) -> Variant:
+    """The variant of ``exercise`` for ``student`` in the assignment of ``seed``: the same
+    numbers each time, from the id and the seed alone. Numbers in ``taken`` (another student's)
+    are passed over, in the same reproducible sequence of draws.
+
+    Raises
+    ------
+    InputError
+        When the exercise names an unknown quantity or parameter, or no admissible numbers clear
+        of the boundaries and degenerate cases are found.
+    """
+    from ..registry import get_claim
+
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise InputError(f"seed {seed!r}: a whole number from 0")
+    claim = claim if claim is not None else get_claim(exercise.claim)
+    parameters = _parameters(claim, exercise)
+    choices = {n: candidates(p.low, p.high) for n, p in parameters.items()}
+    empty = [n for n, c in choices.items() if not c]
+    if empty:
+        raise InputError(f"exercise {exercise.claim}: the box of {', '.join(empty)} holds no number a student can "
+                         "work with; widen it")
+    derived = claim.quantity(exercise.quantity).derived
+    rng = _rng(exercise, student, seed)
+    for _ in range(TRIES):
+        values = {n: c[int(rng.integers(len(c)))] for n, c in choices.items()}
+        point = {parameters[n].symbol: v for n, v in values.items()}
+        if tuple((n, values[n]) for n in exercise.numbers) in taken or not _region_clear(claim, point):
+            continue
+        key = sp.simplify(sp.sympify(derived).xreplace(point))
+        if _degenerate(claim, point, key):
+            continue
+        return Variant(exercise, str(student), seed, tuple((n, values[n]) for n in exercise.numbers), key)
+    raise InputError(f"exercise {exercise.claim} {exercise.quantity}: no admissible numbers for "
+                     f"{', '.join(exercise.numbers)} clear of the region's boundaries in {TRIES} draws")
+
+
+def variant_claim(variant: Variant, claim=None):
+    """The claim with the variant's numbers put in: its derived and claimed forms, its region and
+    at those numbers, each numbered parameter drawn at its number alone; in an answer, a numbered
+    parameter's name stands for the student's number."""
+    from ..claims import Claim
+    from ..registry import get_claim
+
+    claim = claim if claim is not None else get_claim(variant.exercise.claim)
+    if not isinstance(claim, Claim):
+        raise TypeError(f"expected a Claim, not {type(claim).__name__}")
+    by_name = {p.name: p.symbol for p in claim.parameters}
+    point = {by_name[n]: v for n, v in variant.values}
+    quantities = tuple(dataclasses.replace(q, derived=sp.sympify(q.derived).xreplace(point),
+                                           claimed=sp.sympify(q.claimed).xreplace(point))
+                       for q in claim.quantities if q.name == variant.exercise.quantity)
+    # a numbered name stands for the student's number in an answer, as a definition does; the
+    # simulations draw it at that number alone
+    definitions = tuple(sorted({**dict(claim.definitions), **dict(variant.values)}.items()))
+    parameters = tuple(dataclasses.replace(p, low=float(point[p.symbol]), high=float(point[p.symbol]))
+                       if p.symbol in point else p for p in claim.parameters)
+    return dataclasses.replace(claim, parameters=parameters, quantities=quantities,
+                               region=sp.sympify(claim.region).xreplace(point), definitions=definitions)
+
+
+def check_key(variant: Variant, claim=None, seed: int = 0, draws: int = 5):
+    """The claim checked at the variant's numbers, symbolically and by simulation: the verdict a
+    key must pass before it goes on a sheet."""
+    from ..claims import check_claim
+    from ..registry import get_claim
+
+    claim = claim if claim is not None else get_claim(variant.exercise.claim)
+    return check_claim(claim, seed=seed, draws=draws, fixed={n: float(v) for n, v in variant.values})
+
+
+def judge_variant(variant: Variant, answer: str, others: Sequence[Variant] = (), claim=None,
+                  seed: int = 0, draws: int = 5, exact: bool = False, rtol: float | None = None):
+    """A student's answer judged against their own variant, by the judge every claim uses: the
+    answer may use the numbered parameters' names, which stand for the student's numbers. A
+    wrong answer that is the key of one of ``others`` (the class's other variants of the same
+    exercise) is diagnosed so: "it is the answer for the numbers of ...".
+
+    Returns
+    -------
+    AnswerVerdict
+    """
+    from ..answers.judge import check_answer
+    from ..registry import get_claim
+
+    claim = claim if claim is not None else get_claim(variant.exercise.claim)
+    special = variant_claim(variant, claim)
+    verdict = check_answer(special, variant.exercise.quantity, answer, seed=seed, draws=draws, exact=exact, rtol=rtol)
+    if verdict.grade.value != "wrong" or not others:
+        return verdict
+    fits = [o for o in others if o.student != variant.student and o.exercise == variant.exercise
+            and _fits(o, answer, claim)]
+    if not fits:
+        return verdict
+    whose = fits[0]
+    said = f"it is the answer for the numbers of {whose.student} ({whose.shown()}), not for yours ({variant.shown()})"
+    return dataclasses.replace(verdict, diagnosis=said + (f"; {verdict.diagnosis}" if verdict.diagnosis else ""))
+
+
+def _fits(other: Variant, answer: str, claim) -> bool:
+    """Whether ``answer`` is exactly the key of ``other``."""
+    from ..expressions import parse_expression
+
+    symbols = dict(claim.symbols)
+    try:
+        expr = parse_expression(answer, symbols, "answer")
+    except InputError:
+        return False
+    by_name = {p.name: p.symbol for p in claim.parameters}
+    expr = sp.sympify(expr).xreplace({by_name[n]: v for n, v in other.values})
+    try:
+        if isinstance(other.key, sp.Basic) and isinstance(expr, sp.Expr) and isinstance(other.key, sp.Expr):
+            return sp.simplify(expr - other.key) == 0
+        return bool(sp.simplify(sp.Equivalent(expr, other.key)))
+    except (TypeError, ValueError):
+        return False
+
+
+def class_variants(exercise: Exercise, students: Sequence[str], seed: int, claim=None) -> dict:
+    """``{student: Variant}`` for a class list, no two students with the same numbers: students
+    are drawn in the order of their ids, and one whose numbers an earlier id has drawn draws again
+    (reproducibly, from the same id and seed, passing over the numbers taken).
+
+    Raises
+    ------
+    InputError
+        When a student id is repeated or empty, or the exercise has fewer variants than students.
+    """
+    from ..registry import get_claim
+
+    ids = [str(s) for s in students]
+    if any(not s.strip() for s in ids) or len(set(ids)) != len(ids):
+        raise InputError("class list: every student needs an id of their own (one is empty or repeated)")
+    claim = claim if claim is not None else get_claim(exercise.claim)
+    out, taken = {}, set()
+    for s in sorted(ids):
+        v = draw_variant(exercise, s, seed, claim, frozenset(taken))
+        taken.add(v.values)
+        out[s] = v
+    return {s: out[s] for s in ids}
+
+
+__all__ = ["DENOMINATORS", "MARGIN", "Exercise", "Variant", "candidates", "check_key", "class_variants", "draw_variant",
+           "judge_variant", "variant_claim"]
