@@ -227,3 +227,22 @@ def test_sheets_are_refused_into_a_folder_that_is_not_theirs(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "no manifest.json written by controlproofs exercises" in err
     assert sorted(p.name for p in folder.iterdir()) == ["index.html"]
+
+
+def test_a_key_that_fails_its_claims_check_stops_the_build_before_any_file(tmp_path, capsys, monkeypatch):
+    from controlproofs import cli
+    from controlproofs.exercises import sheets
+
+    class Failed:
+        passed = False
+
+        def __str__(self):
+            return "numeric failed at the student's numbers"
+
+    monkeypatch.setattr(ex.variants, "check_key", lambda variant, *a, **k: Failed())
+    path = _assignment(tmp_path, ["ada", "bo"])
+    code = cli.main(["exercises", str(path), "--out", str(tmp_path / "homework"), "--jobs", "1"])
+    err = capsys.readouterr().err
+    assert code == 2 and "fails its claim's check, so no sheet is written" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "homework").exists() or not any((tmp_path / "homework").iterdir())
+    assert sheets.GENERATOR == "controlproofs exercises"

@@ -195,6 +195,8 @@ def _parser() -> argparse.ArgumentParser:
                     "before (a build replaces what it wrote and keeps every other file)")
     xe.add_argument("--format", default=None, metavar="LIST", help="comma-separated sheet formats from md, html "
                     "(default: both)")
+    xe.add_argument("--jobs", type=int, default=None, help="worker processes checking the keys (default: the cores "
+                    "available, up to 4)")
 
     no = _command(sub, "notes", parents=[common],
                         help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "

@@ -10,9 +10,12 @@ FORMATS = ("md", "html")
 
 
 def _cmd_exercises(args) -> int:
+    from ..executor import default_jobs
     from ..exercises import read_assignment
     from ..exercises.sheets import build, validate_out, write
 
+    if args.jobs is not None and not 1 <= args.jobs <= 64:
+        raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
     formats = tuple(f.strip() for f in (args.format or ",".join(FORMATS)).split(","))
     unknown = [f for f in formats if f not in FORMATS]
     if unknown or not formats:
@@ -21,7 +24,7 @@ def _cmd_exercises(args) -> int:
     assignment = read_assignment(args.assignment)
     for exercise in assignment.exercises:  # every variant drawn, and every exercise checked, before any file
         assignment.variants(exercise)
-    files = build(assignment, formats)
+    files = build(assignment, formats, args.jobs or default_jobs())
     write(files, out)
     students, questions = len(assignment.students), len(assignment.exercises)
     _out(f"wrote {len(files)} files to {args.out}: {students} sheet{'s' if students != 1 else ''} of "

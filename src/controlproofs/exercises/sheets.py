@@ -83,28 +83,37 @@ def render_sheet_html(sheet: dict) -> str:
     return _html_document(f"Homework: {sheet['student']}", "", body)
 
 
-def key_rows(assignment: Assignment, check: bool = True) -> list:
+def _checked(variant: Variant) -> tuple:
+    """``(passed, verdict text)`` of a key's check (in a worker)."""
+    from .variants import check_key
+
+    verdict = check_key(variant)
+    return verdict.passed, str(verdict)
+
+
+def key_rows(assignment: Assignment, check: bool = True, workers: int = 1) -> list:
     """``[{"student", "question", "claim", "quantity", "numbers", "key"}]``, each key checked
-    (symbolically and by simulation, at the student's numbers) when ``check``.
+    (symbolically and by simulation, at the student's numbers, in ``workers`` processes) when
+    ``check``.
 
     Raises
     ------
-    RuntimeError
+    DerivationError
         When a key fails its claim's check: it never goes on a sheet.
     """
-    from .variants import check_key
+    from ..errors import DerivationError
+    from ..executor import parallel_map
 
-    rows = []
-    for exercise in assignment.exercises:
-        for student, variant in assignment.variants(exercise).items():
-            if check:
-                verdict = check_key(variant)
-                if not verdict.passed:
-                    raise RuntimeError(f"the key of question {exercise.name} for {student} ({variant.shown()}) fails "
-                                       f"its claim's check: {verdict}")
-            rows.append({"student": student, "question": exercise.name, "claim": exercise.claim,
-                         "quantity": exercise.quantity, "numbers": variant.shown(), "key": sp.sstr(variant.key)})
-    return rows
+    pairs = [(exercise, student, variant) for exercise in assignment.exercises
+             for student, variant in assignment.variants(exercise).items()]
+    if check:
+        for (exercise, student, variant), (passed, text) in zip(
+                pairs, parallel_map(_checked, [v for _, _, v in pairs], workers)):
+            if not passed:
+                raise DerivationError(f"the key of question {exercise.name} for {student} ({variant.shown()}) fails "
+                                      f"its claim's check, so no sheet is written: {' '.join(text.split())[:300]}")
+    return [{"student": student, "question": exercise.name, "claim": exercise.claim, "quantity": exercise.quantity,
+             "numbers": variant.shown(), "key": sp.sstr(variant.key)} for exercise, student, variant in pairs]
 
 
 def key_csv(rows: list) -> str:
@@ -147,7 +156,7 @@ def file_names(students) -> dict:
     return {s: student_file(s)[:-len(".json")] for s in students}
 
 
-def build(assignment: Assignment, formats=("md", "html")) -> dict:
+def build(assignment: Assignment, formats=("md", "html"), workers: int = 1) -> dict:
     """Every file of the sheets folder, ``{relative path: bytes}``: a sheet per student in each
     format, ``key.csv`` (checked), ``answers.csv`` (the template) and the manifest."""
     import hashlib
@@ -165,7 +174,7 @@ def build(assignment: Assignment, formats=("md", "html")) -> dict:
             files[f"sheets/{names[student]}.html"] = render_sheet_html(sheet).encode()
     if "html" in formats:
         files[f"sheets/{STYLESHEET}"] = CSS.lstrip().encode()
-    files["key.csv"] = key_csv(key_rows(assignment)).encode()
+    files["key.csv"] = key_csv(key_rows(assignment, workers=workers)).encode()
     files["answers.csv"] = answers_template(assignment).encode()
     manifest = {"generator": GENERATOR, "seed": assignment.seed,
                 "files": {p: hashlib.sha256(b).hexdigest() for p, b in sorted(files.items())}}
