@@ -76,7 +76,7 @@ def test_a_repeated_pole_is_never_a_students_variant():
 
 
 def test_candidates_keep_the_margin_and_leave_out_zero():
-    assert [str(v) for v in candidates(1, 2)] == ["6/5", "5/4", "7/5", "3/2", "8/5", "7/4", "9/5"]
+    assert [str(v) for v in candidates(1, 2)] == ["6/5", "5/4", "13/10", "7/5", "3/2", "8/5", "17/10", "7/4", "9/5"]
     assert sp.Integer(0) not in candidates(-1, 1) and candidates(-1, 1)
 
 
@@ -103,6 +103,19 @@ def test_an_answer_is_judged_against_the_students_own_numbers(bound_claim, class
 def test_an_exercise_that_names_what_the_claim_lacks_is_refused(exercise, message):
     with pytest.raises(InputError, match=message):
         ex.draw_variant(exercise, "ada", 1)
+
+
+def test_a_class_fills_the_numbers_an_exercise_has_and_one_more_is_refused():
+    small = ex.Exercise("first-order/p/ultimate-bound", "bound", ("mu",))  # 9 numbers for mu in its box
+    claim = get_claim(small.claim)
+    mu = next(p for p in claim.parameters if p.name == "mu")
+    clear = [v for v in candidates(mu.low, mu.high) if ex.variants._region_clear(claim, {mu.symbol: v})]
+    full = ex.class_variants(small, [f"s{i}" for i in range(len(clear))], 1, claim)
+    assert sorted(v.numbers["mu"] for v in full.values()) == clear  # every number left is found
+    with pytest.raises(InputError, match="not taken by another student"):
+        ex.class_variants(small, [f"s{i}" for i in range(len(clear) + 1)], 1, claim)
+    with pytest.raises(InputError, match="at most 9 students can have numbers of their own"):
+        ex.class_variants(small, [f"s{i}" for i in range(10)], 1, claim)
 
 
 def test_an_exercise_needs_numbers_and_a_class_needs_ids():

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import itertools
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -27,13 +28,15 @@ import sympy as sp
 
 from ..errors import InputError
 
-#: The denominators a student's numbers are written with.
-DENOMINATORS = (1, 2, 4, 5)
+#: The denominators a student's numbers are written with (a class of 300 needs the tenths).
+DENOMINATORS = (1, 2, 4, 5, 10)
 #: How far a number keeps from each end of its box and from each boundary of the region, as a
 #: share of the box's width (relative, for the region).
 MARGIN = 0.1
-#: How many draws a variant may take before the exercise is called impossible.
+#: How many random draws a variant takes before it tries every combination left.
 TRIES = 400
+#: The most combinations tried one by one, past the random draws.
+EXHAUSTIVE = 50_000
 
 
 @dataclass(frozen=True)
@@ -90,7 +93,7 @@ def candidates(low: float, high: float) -> list:
     :data:`DENOMINATORS`, :data:`MARGIN` of the width from each end, 0 left out.
 
     >>> [str(v) for v in candidates(1, 2)]
-    ['6/5', '5/4', '7/5', '3/2', '8/5', '7/4', '9/5']
+    ['6/5', '5/4', '13/10', '7/5', '3/2', '8/5', '17/10', '7/4', '9/5']
     """
     width = high - low
     lo, hi = low + MARGIN * width, high - MARGIN * width
@@ -171,17 +174,31 @@ def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken:
                          "work with; widen it")
     derived = claim.quantity(exercise.quantity).derived
     rng = _rng(exercise, student, seed)
-    for _ in range(TRIES):
-        values = {n: c[int(rng.integers(len(c)))] for n, c in choices.items()}
+    names = list(choices)
+    sizes = [len(choices[n]) for n in names]
+    total = int(np.prod(sizes))
+
+    def tried(values):
         point = {parameters[n].symbol: v for n, v in values.items()}
         if tuple((n, values[n]) for n in exercise.numbers) in taken or not _region_clear(claim, point):
-            continue
+            return None
         key = sp.simplify(sp.sympify(derived).xreplace(point))
-        if _degenerate(claim, point, key):
-            continue
-        return Variant(exercise, str(student), seed, tuple((n, values[n]) for n in exercise.numbers), key)
+        return None if _degenerate(claim, point, key) else key
+
+    def combination(i: int) -> dict:
+        return {n: choices[n][int(j)] for n, j in zip(names, np.unravel_index(i, sizes))}
+
+    draws = ({n: c[int(rng.integers(len(c)))] for n, c in choices.items()} for _ in range(TRIES))
+    # past the random draws, every combination once, in an order of the student's own (a class that
+    # fills the grid still finds the numbers left)
+    every = (combination(int(i)) for i in (rng.permutation(total) if total <= EXHAUSTIVE else ()))
+    for values in itertools.chain(draws, every):
+        key = tried(values)
+        if key is not None:
+            return Variant(exercise, str(student), seed, tuple((n, values[n]) for n in exercise.numbers), key)
+    why = "not taken by another student and " if taken else ""
     raise InputError(f"exercise {exercise.claim} {exercise.quantity}: no admissible numbers for "
-                     f"{', '.join(exercise.numbers)} clear of the region's boundaries in {TRIES} draws")
+                     f"{', '.join(exercise.numbers)} {why}clear of the region's boundaries and of degenerate cases")
 
 
 def variant_claim(variant: Variant, claim=None):
@@ -281,6 +298,12 @@ def class_variants(exercise: Exercise, students: Sequence[str], seed: int, claim
     if any(not s.strip() for s in ids) or len(set(ids)) != len(ids):
         raise InputError("class list: every student needs an id of their own (one is empty or repeated)")
     claim = claim if claim is not None else get_claim(exercise.claim)
+    parameters = _parameters(claim, exercise)
+    room = int(np.prod([len(candidates(p.low, p.high)) for p in parameters.values()]))
+    if room < len(ids):
+        raise InputError(f"exercise {exercise.claim} {exercise.quantity}: at most {room} students can have numbers of "
+                         f"their own for {', '.join(exercise.numbers)}, and the class has {len(ids)}; number another "
+                         "parameter or widen a box")
     out, taken = {}, set()
     for s in sorted(ids):
         v = draw_variant(exercise, s, seed, claim, frozenset(taken))
