@@ -169,7 +169,7 @@ def test_grade_judges_each_students_answer_against_their_own_numbers(tmp_path, c
 
 @pytest.mark.parametrize("change,message", [
     ({"seed": -1}, "seed"), ({"seed": True}, "seed"), ({"students": []}, "students"),
-    ({"students": ["a", "a"]}, "repeated"), ({"exercises": []}, "exercises"), ({"extra": 1}, "exactly"),
+    ({"students": ["a", "a"]}, "repeated"), ({"exercises": []}, "exercises"), ({"extra": 1}, "and optionally feedback"), ({"feedback": "all"}, "feedback"),
     ({"exercises": [{"claim": "first-order/p/ultimate-bound", "quantity": "bound"}]}, "exercise 1"),
 ])
 def test_a_malformed_assignment_is_refused_in_one_line_before_the_work(tmp_path, capsys, change, message):
@@ -259,3 +259,127 @@ def test_a_key_that_fails_its_claims_check_stops_the_build_before_any_file(tmp_p
     assert code == 2 and "fails its claim's check, so no sheet is written" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "homework").exists() or not any((tmp_path / "homework").iterdir())
     assert sheets.GENERATOR == "controlproofs exercises"
+
+
+# --- Gradescope's autograder ------------------------------------------------------------------------
+
+
+def test_the_autograder_grades_a_submission_laid_out_as_gradescope_lays_it_out(tmp_path, capsys):
+    """The bundle's run_autograder, run in a folder laid out as Gradescope's /autograder
+    (source/, submission/, submission_metadata.json, results/), writes results.json with the
+    assignment's feedback policy: the student's own numbers decide."""
+    import csv
+    import json
+    import os
+    import shutil
+    import stat
+    import subprocess
+    import sys
+
+    from controlproofs import cli
+
+    students = ["ada@uni.edu", "bo@uni.edu"]
+    path = _assignment(tmp_path, students, feedback="verdict")
+    out = tmp_path / "homework"
+    assert cli.main(["exercises", str(path), "--out", str(out), "--autograder", "--jobs", "1"]) == 0, capsys.readouterr().err
+    bundle = out / "autograder"
+    assert sorted(p.name for p in bundle.iterdir()) == ["homework.json", "run_autograder", "setup.sh"]
+    for name in ("run_autograder", "setup.sh"):
+        assert os.stat(bundle / name).st_mode & stat.S_IXUSR, name
+    assert 'pip3 install "controlproofs==' in (bundle / "setup.sh").read_text()
+    keys = {r["student"]: r["key"] for r in csv.DictReader((out / "key.csv").open())}
+
+    def submit(email, answer):
+        root = tmp_path / f"autograder-{email}"
+        shutil.copytree(bundle, root / "source")
+        (root / "submission").mkdir()
+        (root / "submission_metadata.json").write_text(json.dumps({"users": [{"email": email, "name": "A", "sid": "7"}]}))
+        with (root / "submission" / "answers.csv").open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["student", "claim", "quantity", "answer"])
+            w.writerow(["", BOUND.claim, BOUND.quantity, answer])
+        env = dict(os.environ, AUTOGRADER_ROOT=str(root), PATH=os.path.dirname(sys.executable) + os.pathsep + os.environ["PATH"])
+        proc = subprocess.run(["bash", str(root / "source" / "run_autograder")], env=env, capture_output=True, text=True,
+                              timeout=600)
+        assert proc.returncode == 0, proc.stderr
+        return json.loads((root / "results" / "results.json").read_text())
+
+    mine = submit("ada@uni.edu", keys["ada@uni.edu"])
+    assert mine["score"] == 1 and mine["tests"][0]["score"] == 1
+    theirs = submit("bo@uni.edu", keys["ada@uni.edu"] if keys["ada@uni.edu"] != keys["bo@uni.edu"] else "0")
+    assert theirs["score"] == 0 and "wrong" in theirs["tests"][0]["output"].lower()
+    assert "numbers of" not in theirs["tests"][0]["output"]  # feedback "verdict": no diagnosis shown
+    stranger = submit("eve@uni.edu", "1")
+    assert stranger["score"] == 0 and "not on the assignment's class list" in stranger["output"]
+
+
+def test_an_answers_file_read_for_a_known_student_needs_no_student_column(tmp_path):
+    from controlproofs.classfile import read_answers
+
+    path = tmp_path / "answers.csv"
+    path.write_text("claim,quantity,answer\nfirst-order/p/ultimate-bound,bound,D/k_p\n")
+    assert [r["student"] for r in read_answers(path, student="ada")] == ["ada"]
+    path.write_text("student,claim,quantity,answer\nbo,first-order/p/ultimate-bound,bound,D/k_p\n")
+    assert [r["student"] for r in read_answers(path, student="ada")] == ["ada"]  # the submitter, whatever it says
+    with pytest.raises(InputError, match="lacks student"):
+        read_answers(_no_student(tmp_path))  # a class's file names its students
+
+
+def _no_student(tmp_path):
+    path = tmp_path / "plain.csv"
+    path.write_text("claim,quantity,answer\nfirst-order/p/ultimate-bound,bound,D/k_p\n")
+    return path
+
+
+def test_the_testing_api_asserts_an_answer_against_a_students_own_variant(bound_claim, class_of_30):
+    from controlproofs.testing import ClaimFailure, assert_answer
+
+    mine, theirs = class_of_30[CLASS[0]], class_of_30[CLASS[1]]
+    assert assert_answer(ex.variant_claim(mine, bound_claim), "bound", str(mine.key)).grade.value == "right"
+    with pytest.raises(ClaimFailure, match="is WRONG"):
+        assert_answer(ex.variant_claim(mine, bound_claim), "bound", str(theirs.key))
+
+
+# --- design questions ---------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def pi_design():
+    from controlproofs.exercises.design import design_from
+
+    return design_from({"name": "3", "choose": ["k_p", "k_i"], "given": {"D": 1, "omega": 2},
+                        "requirements": [{"claim": "first-order/pi/eigenvalues", "quantity": "hurwitz"},
+                                         {"claim": "first-order/pi/time-varying", "quantity": "amplitude",
+                                          "at_most": "1/10"}]})
+
+
+def test_a_design_meeting_every_requirement_is_right_and_one_missing_any_is_wrong_naming_it(pi_design):
+    from controlproofs.exercises.design import judge_design
+
+    right = judge_design(pi_design, "k_p = 10, k_i = 1")  # amplitude 2/sqrt(409) < 1/10
+    assert right.grade == "right" and all(d["symbolic"] and d["numeric"] for d in right.details)
+    slow = judge_design(pi_design, "k_p = 3, k_i = 2")  # stable, amplitude sqrt(10)/10
+    assert slow.grade == "wrong" and slow.failing == ("amplitude at most 1/10 fails: amplitude = sqrt(10)/10",)
+    unstable = judge_design(pi_design, "k_p = -1, k_i = 2")
+    assert unstable.grade == "wrong" and unstable.failing == ("hurwitz holds fails: hurwitz = False",)
+    assert len(unstable.details) == 1  # an unstable loop has no steady amplitude to judge
+
+
+def test_a_design_on_a_requirements_boundary_is_judged_as_its_inequality_says(pi_design):
+    import dataclasses
+
+    from controlproofs.exercises.design import judge_design
+
+    assert judge_design(pi_design, "k_p = 10, k_i = 4").grade == "right"  # amplitude exactly 1/10, at most 1/10
+    strict = dataclasses.replace(pi_design, requirements=(dataclasses.replace(pi_design.requirements[1],
+                                                                                 relation="below"),))
+    assert judge_design(strict, "k_p = 10, k_i = 4").grade == "wrong"  # 1/10 is not below 1/10
+
+
+@pytest.mark.parametrize("answer", ["k_p = 3", "k_p = 3, k_i = 2, k_p = 1", "k_x = 1, k_i = 2", "k_p = I, k_i = 2",
+                                    "k_p = __import__('os'), k_i = 1", "k_p 3, k_i 2"])
+def test_a_design_answer_that_is_not_a_number_for_each_choice_is_refused(pi_design, answer):
+    from controlproofs.exercises.design import judge_design
+
+    with pytest.raises(InputError):
+        judge_design(pi_design, answer)

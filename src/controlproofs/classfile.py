@@ -28,11 +28,12 @@ def format_of(path: Path, what: str) -> str:
     raise InputError(f"{what} {str(path)!r}: give a .csv or a .jsonl (JSON Lines) file")
 
 
-def read_answers(path) -> list:
+def read_answers(path, student: str | None = None) -> list:
     """The rows of an answers file, each ``{"row", "student", "claim", "quantity", "answer"}``
     (``row`` counts from 1), or with ``"error"`` for a row that is not well formed (it costs only
     its row: a field too long, a number too large to read, brackets nested too deeply, more or
-    fewer fields than the header).
+    fewer fields than the header). With ``student``, every row is that student's, whatever its
+    student column holds (Gradescope's autograder: the submitter is known).
 
     Raises
     ------
@@ -47,7 +48,7 @@ def read_answers(path) -> list:
         text = _read_capped(path).decode("utf-8-sig")
     except UnicodeDecodeError as err:
         raise InputError(f"ANSWERS {str(path)!r}: not UTF-8 text (at byte {err.start})") from None
-    rows = _read_csv(text, path) if fmt == "csv" else _read_jsonl(text)
+    rows = _read_csv(text, path, student) if fmt == "csv" else _read_jsonl(text, student)
     if len(rows) > MAX_ROWS:
         raise InputError(f"ANSWERS {str(path)!r}: {len(rows)} rows; at most {MAX_ROWS} are graded at once")
     return rows
@@ -92,7 +93,9 @@ def _invalid(number: int, message: str, fields: dict | None = None) -> dict:
     return {"row": number, **{c: str(fields.get(c) or "")[:80] for c in COLUMNS}, "error": f"row {number}: {message}"}
 
 
-def _row(number: int, fields: dict) -> dict:
+def _row(number: int, fields: dict, student: str | None = None) -> dict:
+    if student is not None:
+        fields = {**fields, "student": student}
     missing = [c for c in COLUMNS if not isinstance(fields.get(c), str) or not fields.get(c).strip()]
     if missing:
         return _invalid(number, f"no {', '.join(missing)}", fields)
@@ -125,13 +128,14 @@ def csv_header(reader, where: str, required: tuple, allowed: tuple | None = None
     return header
 
 
-def _read_csv(text: str, path: Path) -> list:
+def _read_csv(text: str, path: Path, student: str | None = None) -> list:
     shown = repr(str(path))
     limit = csv.field_size_limit()
     csv.field_size_limit(max(limit, MAX_BYTES))  # a long field costs its row, not the file
     try:
         reader = csv.reader(io.StringIO(text, newline=""), strict=True)
-        header = csv_header(reader, f"ANSWERS {shown}", COLUMNS)
+        required = COLUMNS if student is None else tuple(c for c in COLUMNS if c != "student")
+        header = csv_header(reader, f"ANSWERS {shown}", required)
         rows, number = [], 0
         while True:
             start = reader.line_num + 1
@@ -154,7 +158,7 @@ def _read_csv(text: str, path: Path) -> list:
                                      f"{len(header)} (a comma inside an answer must be quoted: \"Min(k_p, k_i) > 0\")",
                                      dict(zip(header, values))))
                 continue
-            rows.append(_row(number, dict(zip(header, values))))
+            rows.append(_row(number, dict(zip(header, values)), student))
     finally:
         csv.field_size_limit(limit)
 
@@ -163,7 +167,7 @@ def _read_csv(text: str, path: Path) -> list:
 MAX_LINE = 100_000
 
 
-def _read_jsonl(text: str) -> list:
+def _read_jsonl(text: str, student: str | None = None) -> list:
     """Rows of JSON Lines: lines split at ``\n`` alone (U+2028 and U+0085 are legal inside a
     JSON string), each parsed on its own."""
     rows = []
@@ -187,7 +191,7 @@ def _read_jsonl(text: str) -> list:
             rows.append(_invalid(i, "not a JSON object"))
             continue
         try:
-            rows.append(_row(i, {c: _json_text(fields.get(c)) for c in COLUMNS}))
+            rows.append(_row(i, {c: _json_text(fields.get(c)) for c in COLUMNS}, student))
         except ValueError as err:  # a number too long to write as text
             rows.append(_invalid(i, f"a value cannot be read as text ({err})"))
     return rows

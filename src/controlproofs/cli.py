@@ -67,7 +67,8 @@ COMMAND_EPILOGS = {
                1: "a claim failed, or (with --check) the folder differs from a fresh build",
                2: "bad input: a folder that is not notes of ours, or that cannot be written; an unknown format"}),
     "exercises": (["controlproofs exercises homework.json --out homework",
-                   "controlproofs exercises homework.json --out homework --format html"],
+                   "controlproofs exercises homework.json --out homework --format html",
+                   "controlproofs exercises homework.json --out homework --autograder"],
                   {0: "the sheets, the key (every key checked) and the answers template are written",
                    2: "bad input: an assignment that cannot be read, an unknown claim, quantity or parameter, a "
                       "folder that is not sheets of ours"}),
@@ -197,6 +198,8 @@ def _parser() -> argparse.ArgumentParser:
                     "(default: both)")
     xe.add_argument("--jobs", type=int, default=None, help="worker processes checking the keys (default: the cores "
                     "available, up to 4)")
+    xe.add_argument("--autograder", action="store_true", help="also write Gradescope's autograder (autograder/: "
+                    "setup.sh, run_autograder and the assignment; zip the folder's files for Gradescope)")
 
     no = _command(sub, "notes", parents=[common],
                         help="build the lecture notes (Markdown, HTML, LaTeX/PDF, notebooks) from the "

@@ -9,6 +9,20 @@ from .common import _out
 FORMATS = ("md", "html")
 
 
+def build_with(files: dict, extra: dict) -> dict:
+    """The sheets' files with ``extra`` added, the manifest listing them too."""
+    import hashlib
+    import json
+
+    from ..exercises.sheets import MANIFEST
+
+    merged = {**{k: v for k, v in files.items() if k != MANIFEST}, **extra}
+    manifest = json.loads(files[MANIFEST])
+    manifest["files"] = {p: hashlib.sha256(b).hexdigest() for p, b in sorted(merged.items())}
+    merged[MANIFEST] = (json.dumps(manifest, indent=1, sort_keys=True) + "\n").encode()
+    return merged
+
+
 def _cmd_exercises(args) -> int:
     from ..executor import default_jobs
     from ..exercises import read_assignment
@@ -25,9 +39,22 @@ def _cmd_exercises(args) -> int:
     for exercise in assignment.exercises:  # every variant drawn, and every exercise checked, before any file
         assignment.variants(exercise)
     files = build(assignment, formats, args.jobs or default_jobs())
+    if args.autograder:
+        from pathlib import Path
+
+        from ..autograder import bundle
+
+        files = build_with(files, bundle(Path(args.assignment).read_text(encoding="utf-8")))
     write(files, out)
+    if args.autograder:
+        import os
+
+        for name in ("setup.sh", "run_autograder"):  # Gradescope runs them: executable
+            target = out / "autograder" / name
+            os.chmod(target, os.stat(target).st_mode | 0o111)
     students, questions = len(assignment.students), len(assignment.exercises)
     _out(f"wrote {len(files)} files to {args.out}: {students} sheet{'s' if students != 1 else ''} of "
          f"{questions} question{'s' if questions != 1 else ''} ({', '.join(formats)}), key.csv with every key checked, "
-         "answers.csv for grade --assignment")
+         "answers.csv for grade --assignment" + (", and Gradescope's autograder (autograder/)"
+                                                  if args.autograder else ""))
     return 0

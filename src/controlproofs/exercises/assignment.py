@@ -19,7 +19,7 @@ from .variants import Exercise, Variant, class_variants
 
 #: The largest assignment file read (a class list of thousands fits many times over).
 MAX_BYTES = 2_000_000
-_KEYS = {"seed", "students", "exercises"}
+_KEYS = {"seed", "students", "exercises", "feedback", "visibility", "answer_visibility"}
 _EXERCISE_KEYS = {"name", "claim", "quantity", "numbers", "prompt"}
 
 
@@ -30,6 +30,8 @@ class Assignment:
     seed: int
     students: tuple
     exercises: tuple
+    #: What a student is shown (:class:`~controlproofs.policy.Policy`): the autograder's policy
+    policy: object = None
     _drawn: dict = field(default_factory=dict, compare=False, repr=False)
 
     def exercise_for(self, claim: str, quantity: str) -> Exercise | None:
@@ -79,7 +81,8 @@ def read_assignment(path) -> Assignment:
 def assignment_from(data, where: str = "assignment") -> Assignment:
     """An :class:`Assignment` from plain data (what :func:`read_assignment` reads)."""
     if not isinstance(data, dict) or set(data) - _KEYS or not {"seed", "students", "exercises"} <= set(data):
-        raise InputError(f"{where}: an object with exactly seed, students and exercises")
+        raise InputError(f"{where}: an object with seed, students and exercises (and optionally feedback, "
+                         "visibility, answer_visibility)")
     seed = data["seed"]
     if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed < 2**63:
         raise InputError(f"{where}: seed {seed!r}: a whole number from 0")
@@ -93,7 +96,8 @@ def assignment_from(data, where: str = "assignment") -> Assignment:
         raise InputError(f"{where}: exercises: a list of at least one exercise")
     exercises, names, asked = [], set(), set()
     for i, item in enumerate(items, 1):
-        if not isinstance(item, dict) or set(item) - _EXERCISE_KEYS or not {"claim", "quantity", "numbers"} <= set(item):
+        required = {"claim", "quantity", "numbers"}
+        if not isinstance(item, dict) or set(item) - _EXERCISE_KEYS or not required <= set(item):
             raise InputError(f"{where}: exercise {i}: an object with claim, quantity, numbers and optionally name and "
                              "prompt")
         if not all(isinstance(item[k], str) for k in ("claim", "quantity")) or not isinstance(item["numbers"], list):
@@ -115,4 +119,8 @@ def assignment_from(data, where: str = "assignment") -> Assignment:
         names.add(name)
         asked.add((exercise.claim, exercise.quantity))
         exercises.append(exercise)
-    return Assignment(seed, tuple(students), tuple(exercises))
+    from ..policy import Policy
+
+    policy = Policy.read(data.get("feedback"), data.get("visibility"), data.get("answer_visibility"),
+                         f"{where}: feedback")
+    return Assignment(seed, tuple(students), tuple(exercises), policy)
