@@ -383,3 +383,15 @@ def test_a_design_answer_that_is_not_a_number_for_each_choice_is_refused(pi_desi
 
     with pytest.raises(InputError):
         judge_design(pi_design, answer)
+
+
+def test_a_key_is_checked_on_its_own_quantity_and_numbers_keep_to_its_hypothesis():
+    """The eigenvalues of double-integrator/pd hold for gains of either sign; its omega_n only for
+    k1 > 0. A student's eigenvalues at k1 = -9/10 are a key that checks; an exercise on omega_n
+    never draws k1 <= 0."""
+    eig = ex.Exercise("double-integrator/pd/eigenvalues", "eigenvalues", ("k1", "k2"))
+    claim = get_claim(eig.claim)
+    negative = next(v for v in (ex.draw_variant(eig, f"s{i}", 2027, claim) for i in range(40)) if v.numbers["k1"] < 0)
+    assert ex.check_key(negative, claim).passed
+    natural = ex.Exercise("double-integrator/pd/eigenvalues", "omega_n", ("k1", "k2"))
+    assert all(ex.draw_variant(natural, f"s{i}", 2027, claim).numbers["k1"] > 0 for i in range(20))

@@ -116,15 +116,16 @@ def _parameters(claim, exercise: Exercise) -> dict:
     return {n: by_name[n] for n in exercise.numbers}
 
 
-def _region_clear(claim, point: dict) -> bool:
-    """Whether the region holds at ``point`` with room: each of its relations that the numbers
-    decide holds, and keeps :data:`MARGIN` (relative) from its boundary."""
+def _region_clear(claim, point: dict, given: sp.Basic = sp.true) -> bool:
+    """Whether the region (and the quantity's hypothesis ``given``) holds at ``point`` with room:
+    each of its relations that the numbers decide holds, and keeps :data:`MARGIN` (relative)
+    from its boundary."""
     from ..analysis.conditions import relational_atoms
 
-    region = sp.sympify(claim.region).xreplace(point)
-    if region is sp.false:
+    condition = sp.And(sp.sympify(claim.region), sp.sympify(given))
+    if condition.xreplace(point) is sp.false:
         return False
-    for atom in relational_atoms(sp.sympify(claim.region)):
+    for atom in relational_atoms(condition):
         if not atom.free_symbols <= set(point):
             continue
         lhs, rhs = float(atom.lhs.xreplace(point)), float(atom.rhs.xreplace(point))
@@ -172,7 +173,8 @@ def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken:
     if empty:
         raise InputError(f"exercise {exercise.claim}: the box of {', '.join(empty)} holds no number a student can "
                          "work with; widen it")
-    derived = claim.quantity(exercise.quantity).derived
+    quantity = claim.quantity(exercise.quantity)
+    derived, given = quantity.derived, quantity.given
     rng = _rng(exercise, student, seed)
     names = list(choices)
     sizes = [len(choices[n]) for n in names]
@@ -180,7 +182,7 @@ def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken:
 
     def tried(values):
         point = {parameters[n].symbol: v for n, v in values.items()}
-        if tuple((n, values[n]) for n in exercise.numbers) in taken or not _region_clear(claim, point):
+        if tuple((n, values[n]) for n in exercise.numbers) in taken or not _region_clear(claim, point, given):
             return None
         key = sp.simplify(sp.sympify(derived).xreplace(point))
         return None if _degenerate(claim, point, key) else key
@@ -226,13 +228,15 @@ def variant_claim(variant: Variant, claim=None):
 
 
 def check_key(variant: Variant, claim=None, seed: int = 0, draws: int = 5):
-    """The claim checked at the variant's numbers, symbolically and by simulation: the verdict a
-    key must pass before it goes on a sheet."""
+    """The exercise's quantity checked at the variant's numbers, symbolically and by simulation:
+    the verdict a key must pass before it goes on a sheet."""
     from ..claims import check_claim
     from ..registry import get_claim
 
     claim = claim if claim is not None else get_claim(variant.exercise.claim)
-    return check_claim(claim, seed=seed, draws=draws, fixed={n: float(v) for n, v in variant.values})
+    # the exercise's quantity alone, at the student's numbers: another quantity's hypothesis (the
+    # claim's omega_n needs k1 > 0) does not bind an exercise on its eigenvalues
+    return check_claim(variant_claim(variant, claim), seed=seed, draws=draws)
 
 
 def judge_variant(variant: Variant, answer: str, others: Sequence[Variant] = (), claim=None,
