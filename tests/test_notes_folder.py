@@ -373,11 +373,8 @@ def _umask() -> int:
 # --- an output that cannot be written is found before the work ---------------------------------------
 
 
-@pytest.fixture
-def read_only(tmp_path):
-    """A folder nothing can be written in, even by root (an immutable one), else a skip."""
-    folder = tmp_path / "ro"
-    folder.mkdir()
+def _made_read_only(folder: Path):
+    """``folder`` made read-only while the test runs (immutable when running as root), else a skip."""
     if os.geteuid() != 0:
         os.chmod(folder, 0o555)
         yield folder
@@ -389,24 +386,20 @@ def read_only(tmp_path):
         yield folder
     finally:
         subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+
+
+@pytest.fixture
+def read_only(tmp_path):
+    """A folder nothing can be written in, even by root (an immutable one), else a skip."""
+    (tmp_path / "ro").mkdir()
+    yield from _made_read_only(tmp_path / "ro")
 
 
 @pytest.fixture
 def read_only_parent(tmp_path):
     """A read-only folder that holds a writable notes folder built before, else a skip."""
-    folder = tmp_path / "ro"
-    notes_folder.write(notes_files({"index.md": "one"}), folder / "notes")
-    if os.geteuid() != 0:
-        os.chmod(folder, 0o555)
-        yield folder
-        os.chmod(folder, 0o755)
-        return
-    if subprocess.run(["chattr", "+i", str(folder)], capture_output=True).returncode != 0:
-        pytest.skip("running as root without chattr: no folder is read-only")
-    try:
-        yield folder
-    finally:
-        subprocess.run(["chattr", "-i", str(folder)], capture_output=True)
+    notes_folder.write(notes_files({"index.md": "one"}), tmp_path / "ro" / "notes")
+    yield from _made_read_only(tmp_path / "ro")
 
 
 def test_notes_into_a_folder_that_cannot_be_written_are_refused_first(read_only, capsys, no_work):

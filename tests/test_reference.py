@@ -39,12 +39,18 @@ def test_every_public_name_is_on_a_page_of_the_api():
     assert shown - set(cp.__all__) == set()  # and nothing that is not public
 
 
-def test_every_command_has_a_page_made_from_its_parser():
+def _cliref():
+    """The reference's extension that makes the command pages (docs/reference/_ext/cliref.py)."""
     sys.path.insert(0, str(REFERENCE / "_ext"))
     try:
         import cliref
     finally:
         sys.path.remove(str(REFERENCE / "_ext"))
+    return cliref
+
+
+def test_every_command_has_a_page_made_from_its_parser():
+    cliref = _cliref()
     index = (REFERENCE / "cli" / "index.rst").read_text()
     for name in cliref.commands():
         page = REFERENCE / "cli" / f"{name}.rst"
@@ -58,11 +64,7 @@ def test_every_command_page_has_examples_that_parse_and_its_exit_statuses():
 
     from controlproofs.cli import _parser
 
-    sys.path.insert(0, str(REFERENCE / "_ext"))
-    try:
-        import cliref
-    finally:
-        sys.path.remove(str(REFERENCE / "_ext"))
+    cliref = _cliref()
     for name, parser in cliref.commands().items():
         examples, statuses = cliref.epilog(parser)
         assert examples and {"0", "2", "3"} <= {code for code, _ in statuses}, name
@@ -74,11 +76,7 @@ def test_every_command_page_has_examples_that_parse_and_its_exit_statuses():
 
 
 def test_an_options_help_and_its_choices_read_as_two_sentences_and_dashes_stay_hyphens():
-    sys.path.insert(0, str(REFERENCE / "_ext"))
-    try:
-        import cliref
-    finally:
-        sys.path.remove(str(REFERENCE / "_ext"))
+    cliref = _cliref()
     for name, parser in cliref.commands().items():
         for action in parser._actions:
             if action.choices:

@@ -66,14 +66,19 @@ def _rate_names(expr) -> dict:
     return names
 
 
-class _Latex(LatexPrinter):
-    """SymPy's LaTeX printer with terms in a textbook's order, a written power kept a power, and a
-    fraction in an exponent set on one line (``e^{- k_p t / k_d}``)."""
+class _TextbookOrder:
+    """The order of a sum's terms for every printer here: a textbook's (:func:`textbook_terms`),
+    or as written with ``order="none"`` (prose)."""
 
     def _as_ordered_terms(self, expr, order=None):
         if (order or self.order) == "none":
             return list(expr.args)
         return textbook_terms(expr, order or self.order)
+
+
+class _Latex(_TextbookOrder, LatexPrinter):
+    """SymPy's LaTeX printer with terms in a textbook's order, a written power kept a power, and a
+    fraction in an exponent set on one line (``e^{- k_p t / k_d}``)."""
 
     def _print_PowerTerm(self, term):
         c, power = term.coefficient, self._print(term.power)
@@ -120,14 +125,9 @@ class _Latex(LatexPrinter):
         return self._do_exponent(tex, exp)
 
 
-class _Str(StrPrinter):
+class _Str(_TextbookOrder, StrPrinter):
     """SymPy's ``str`` with terms in a textbook's order: the text of maths a sentence is built
     with (:func:`controlproofs.prose.maths`), read back as written."""
-
-    def _as_ordered_terms(self, expr, order=None):
-        if (order or self.order) == "none":
-            return list(expr.args)
-        return textbook_terms(expr, order or self.order)
 
     def _print_PowerTerm(self, term):
         c, power = term.coefficient, self._print(term.power)
@@ -162,12 +162,7 @@ def latex(expr, order: str | None = None) -> str:
     return _Latex({"symbol_names": _rate_names(expr), "order": order}).doprint(expr)
 
 
-class _Presentation(MathMLPresentationPrinter):
-    def _as_ordered_terms(self, expr, order=None):
-        if (order or self.order) == "none":
-            return list(expr.args)
-        return textbook_terms(expr, order or self.order)
-
+class _Presentation(_TextbookOrder, MathMLPresentationPrinter):
     def _print_PowerTerm(self, term):
         c = term.coefficient
         if c == 1:
