@@ -118,9 +118,9 @@ def test_a_class_fills_the_numbers_an_exercise_has_and_one_more_is_refused():
         ex.class_variants(small, [f"s{i}" for i in range(10)], 1, claim)
 
 
-def test_an_exercise_needs_numbers_and_a_class_needs_ids():
+def test_an_exercise_names_its_numbers_once_and_a_class_needs_ids():
     with pytest.raises(InputError, match="numbers must name parameters"):
-        ex.Exercise("first-order/p/ultimate-bound", "bound", ())
+        ex.Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "k_p"))
     with pytest.raises(InputError, match="id of their own"):
         ex.class_variants(BOUND, ["ada", "ada"], 1)
     with pytest.raises(InputError, match="seed"):
@@ -359,9 +359,10 @@ def test_a_design_meeting_every_requirement_is_right_and_one_missing_any_is_wron
     right = judge_design(pi_design, "k_p = 10, k_i = 1")  # amplitude 2/sqrt(409) < 1/10
     assert right.grade == "right" and all(d["symbolic"] and d["numeric"] for d in right.details)
     slow = judge_design(pi_design, "k_p = 3, k_i = 2")  # stable, amplitude sqrt(10)/10
-    assert slow.grade == "wrong" and slow.failing == ("amplitude at most 1/10 fails: amplitude = sqrt(10)/10",)
+    assert slow.grade == "wrong" and slow.failing == ("not met at your numbers: amplitude ≤ 1/10 (amplitude = √10/10 ≈ "
+                                                      "0.3162)",)
     unstable = judge_design(pi_design, "k_p = -1, k_i = 2")
-    assert unstable.grade == "wrong" and unstable.failing == ("hurwitz holds fails: hurwitz = False",)
+    assert unstable.grade == "wrong" and unstable.failing == ("not met at your numbers: the condition hurwitz holds",)
     assert len(unstable.details) == 1  # an unstable loop has no steady amplitude to judge
 
 

@@ -87,13 +87,13 @@ def run(root) -> int:
     except InputError as err:
         _failed(root, " ".join(str(err).split()))
         return 0
-    asked = {(e.claim, e.quantity) for e in assignment.exercises}
+    asked = {(claim, quantity) for _, claim, quantity in assignment.asked()}
     rows = [r for r in rows if (r.get("claim"), r.get("quantity")) in asked or "error" in r]
     answered = {(r.get("claim"), r.get("quantity")) for r in rows}
-    for e in assignment.exercises:  # a question left out is a question answered wrong
-        if (e.claim, e.quantity) not in answered:
-            rows.append({"row": len(rows) + 2, "student": student, "claim": e.claim, "quantity": e.quantity,
-                         "answer": "", "error": f"question {e.name}: no answer"})
+    for name, claim, quantity in assignment.asked():  # a question left out is a question answered wrong
+        if (claim, quantity) not in answered:
+            rows.append({"row": len(rows) + 2, "student": student, "claim": claim, "quantity": quantity,
+                         "answer": "", "error": f"question {name}: no answer"})
     from .rubric import Rubric
 
     results = grade(rows, rubric=Rubric(policy=assignment.policy), assignment=assignment)

@@ -20,6 +20,7 @@ from typing import Iterable
 from .classfile import (COLUMNS, MAX_BYTES, MAX_FIELD, MAX_LINE, MAX_ROWS, _read_capped, format_of,  # noqa: F401
                         read_answers)
 from .errors import InputError
+from .exercises.assignment import DESIGN
 from .gradescope import STUDENTS_MAP, gradescope, plan_gradescope, student_file, write_gradescope  # noqa: F401
 from .rubric import MAX_WEIGHT, RUBRIC_COLUMNS, Rubric, read_rubric  # noqa: F401
 
@@ -38,6 +39,8 @@ def _judge(job) -> dict:
     from .policy import answer_text, feedback_text
     from .report import counterexample_dict
 
+    if job[0] == DESIGN:
+        return _judge_design(job)
     cid, quantity, text, seed, draws, exact, rtol, figure, policy, variant, others = job
     claim = get_claim(cid)
     try:
@@ -67,6 +70,55 @@ def _judge(job) -> dict:
     return out
 
 
+def _judge_design(job) -> dict:
+    """A design question's answer, judged in a worker (see :mod:`controlproofs.exercises.design`):
+    its verdict, the requirements that fail (``diagnosis``), the feedback the policy allows, and
+    the loop simulated at the answer (``"figure"``, when asked for)."""
+    from .exercises.design import design_feedback, failure_text, judge_design
+    from .policy import joined
+
+    _, design, text, seed, figure, policy = job
+    try:
+        verdict = judge_design(design, text, seed)
+    except InputError as err:  # a requirement that cannot be decided at these numbers
+        return _invalid_result(" ".join(str(err).split()))
+    failed = [d for d in verdict.details if d["symbolic"] is False]
+    out = {"verdict": verdict.grade, "reason": verdict.reason, "counterexample": "",
+           "diagnosis": "; ".join(failure_text(d, values=False) for d in failed),
+           "feedback": joined(design_feedback(verdict, policy)), "feedback_html": joined(design_feedback(
+               verdict, policy, "html"), "html"), "expected": "", "expected_html": "", "typed": verdict.typed}
+    if figure:
+        from .exercises.evidence import design_svg
+
+        try:
+            out["figure"] = design_svg(design, verdict)
+        except Exception as err:  # noqa: BLE001 - a response that cannot be drawn is said so
+            out["figure_error"] = f"{type(err).__name__}: {' '.join(str(err).split())}"[:200]
+    return out
+
+
+def _design_job(row: dict, assignment, seed: int, figures: bool, rubric, index: dict, jobs: list):
+    """A design row's job index (a new job for a new answer), or its ``invalid`` result."""
+    from .exercises.design import read_choice
+
+    design = assignment.design_named(row["quantity"])
+    if design is None:
+        return _invalid_result(f"row {row['row']}: the assignment has no design question {row['quantity']!r}")
+    if row.get("student", "") not in assignment.students:
+        return _invalid_result(f"row {row['row']}: student {row.get('student', '')!r} is not on the assignment's "
+                               "class list")
+    try:
+        chosen = read_choice(design, row["answer"])
+    except InputError as err:
+        return _invalid_result(f"row {row['row']}: {' '.join(str(err).split())}")
+    policy = rubric.policy(DESIGN, design.name)
+    key = (DESIGN, design.name, tuple(sorted(chosen.items())), policy)
+    if key not in index:
+        index[key] = len(jobs)
+        jobs.append((DESIGN, design, row["answer"], seed, figures, policy))
+    return index[key]
+
+
 def _invalid_result(reason: str) -> dict:
     return {"verdict": "invalid", "reason": reason, "counterexample": "", "diagnosis": "",
             "feedback": f"This answer could not be read: {reason}", "feedback_html": "This answer could not be read: "
@@ -92,6 +144,9 @@ def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figu
             keys.append(_invalid_result(row["error"]))
             continue
         cid, name = row["claim"], row["quantity"]
+        if assignment is not None and cid == DESIGN:
+            keys.append(_design_job(row, assignment, seed, figures, rubric, index, jobs))
+            continue
         if cid not in known:
             keys.append(_invalid_result(f"row {row['row']}: unknown claim id {cid!r}"))
             continue
@@ -159,7 +214,10 @@ def _echo(result: dict) -> None:
     from .policy import echo_line, joined
 
     name = result.get("quantity") or "answer"
-    typed = typed_text(name, result.get("answer") or "")
+    if result.get("claim") == DESIGN and "typed" in result:  # a design's answer is its numbers
+        name, typed = "", result.pop("typed")
+    else:
+        typed = typed_text(name, result.get("answer") or "")
     for key, fmt in (("feedback", "text"), ("feedback_html", "html")):
         body = [line for line in (result.get(key) or "").split("<br>\n" if fmt == "html" else "\n") if line]
         result[key] = joined([echo_line(name, typed, result["verdict"], fmt)] + body, fmt)

@@ -129,7 +129,7 @@ def _value(value, fmt: str) -> str:
 def counterexample_line(c, kind: str, fmt: str = "text") -> str:
     """A counterexample in words: ``at k_i = 0, k_p = 9/16 yours holds; the right condition does
     not``, ``at D = 1, k_p = 2 yours is 0.25; the right value is 0.5``."""
-    where = mathtext.point(c.values, fmt)
+    where = mathtext.point(c.values, fmt) or "your numbers"  # a variant's numbers are all given
     if isinstance(c.answer, bool):
         return (f"At {where} your condition {_value(c.answer, fmt)}, and the right condition "
                 f"{_value(c.derived, fmt)}.")
@@ -143,8 +143,9 @@ _VERDICT_WORDS = {"right": "Right.", "wrong": "Wrong.", "unproved": "Not decided
 
 
 def echo_line(name: str, typed: str, grade: str, fmt: str = "text") -> str:
-    """The first line: the answer as the student typed it, and the verdict."""
-    return f"{_typed(f'{name} = {typed}', fmt)}: {_VERDICT_WORDS[grade]}"
+    """The first line: the answer as the student typed it (``name = ...``, or the numbers of a
+    design, ``name`` empty), and the verdict."""
+    return f"{_typed(f'{name} = {typed}' if name else typed, fmt)}: {_VERDICT_WORDS[grade]}"
 
 
 def _policy(policy) -> Policy:

@@ -52,7 +52,7 @@ def _cmd_exercises(args) -> int:
         for name in ("setup.sh", "run_autograder"):  # Gradescope runs them: executable
             target = out / "autograder" / name
             os.chmod(target, os.stat(target).st_mode | 0o111)
-    students, questions = len(assignment.students), len(assignment.exercises)
+    students, questions = len(assignment.students), len(assignment.questions())
     _out(f"wrote {len(files)} files to {args.out}: {students} sheet{'s' if students != 1 else ''} of "
          f"{questions} question{'s' if questions != 1 else ''} ({', '.join(formats)}), key.csv with every key checked, "
          "answers.csv for grade --assignment" + (", and Gradescope's autograder (autograder/)"

@@ -5,7 +5,15 @@ source the sheets and the grading read, so a student's numbers are the same on b
 
    {"seed": 2027, "students": ["ada", "bo"],
     "exercises": [{"name": "1", "claim": "first-order/p/ultimate-bound", "quantity": "bound",
-                   "numbers": ["k_p", "D"]}]}
+                   "numbers": ["k_p", "D"]},
+                  {"name": "2", "choose": ["k_p", "k_i"], "given": {"D": 1, "omega": 2},
+                   "requirements": [{"claim": "first-order/pi/eigenvalues", "quantity": "hurwitz"},
+                                    {"claim": "first-order/pi/time-varying", "quantity": "amplitude",
+                                     "at_most": "1/10"}],
+                   "example": "k_p = 10, k_i = 1"}]}
+
+An exercise with ``choose`` is a design question (:func:`~controlproofs.exercises.design.design_from`):
+its answers file rows name the claim ``design`` and the question's name as the quantity.
 """
 
 from __future__ import annotations
@@ -21,6 +29,8 @@ from .variants import Exercise, Variant, class_variants
 MAX_BYTES = 2_000_000
 _KEYS = {"seed", "students", "exercises", "feedback", "visibility", "answer_visibility"}
 _EXERCISE_KEYS = {"name", "claim", "quantity", "numbers", "prompt"}
+#: The claim column of a design question's rows in an answers file (a claim id has a ``/``).
+DESIGN = "design"
 
 
 @dataclass(frozen=True)
@@ -32,7 +42,26 @@ class Assignment:
     exercises: tuple
     #: What a student is shown (:class:`~controlproofs.policy.Policy`): the autograder's policy
     policy: object = None
+    #: The design questions (:class:`~controlproofs.exercises.design.Design`)
+    designs: tuple = ()
+    #: Every question's name, in the file's order
+    order: tuple = ()
     _drawn: dict = field(default_factory=dict, compare=False, repr=False)
+
+    def questions(self) -> list:
+        """Every question, exercises and designs, in the file's order."""
+        by_name = {q.name: q for q in self.exercises + self.designs}
+        return [by_name[n] for n in self.order] if self.order else list(self.exercises + self.designs)
+
+    def asked(self) -> list:
+        """``[(question name, claim column, quantity column)]`` of each question, in order: the
+        rows an answers file gives each student (a design's claim column is :data:`DESIGN`)."""
+        return [(q.name, DESIGN, q.name) if hasattr(q, "requirements") else (q.name, q.claim, q.quantity)
+                for q in self.questions()]
+
+    def design_named(self, name: str):
+        """The design question called ``name``, or None."""
+        return next((d for d in self.designs if d.name == name), None)
 
     def exercise_for(self, claim: str, quantity: str) -> Exercise | None:
         """The exercise on ``claim``'s ``quantity``, or None when the assignment asks nothing of it."""
@@ -94,8 +123,14 @@ def assignment_from(data, where: str = "assignment") -> Assignment:
     items = data["exercises"]
     if not isinstance(items, list) or not items:
         raise InputError(f"{where}: exercises: a list of at least one exercise")
-    exercises, names, asked = [], set(), set()
+    exercises, designs, names, asked = [], [], [], set()
     for i, item in enumerate(items, 1):
+        if isinstance(item, dict) and "choose" in item:
+            designs.append(_design(item, i, where))
+            if designs[-1].name in names:
+                raise InputError(f"{where}: exercise {i}: its name is another exercise's")
+            names.append(designs[-1].name)
+            continue
         required = {"claim", "quantity", "numbers"}
         if not isinstance(item, dict) or set(item) - _EXERCISE_KEYS or not required <= set(item):
             raise InputError(f"{where}: exercise {i}: an object with claim, quantity, numbers and optionally name and "
@@ -107,20 +142,34 @@ def assignment_from(data, where: str = "assignment") -> Assignment:
         if not isinstance(prompt, str) or len(prompt) > 2000:
             raise InputError(f"{where}: exercise {i}: prompt: prose of at most 2000 characters")
         if prompt:
-            from ..prose import check
-
-            try:
-                check(prompt, f"exercise {i}: prompt")
-            except Exception as err:  # maths that cannot be read is the file's fault
-                raise InputError(f"{where}: {' '.join(str(err).split())}") from None
+            _prose(prompt, i, where)
         exercise = Exercise(item["claim"], item["quantity"], tuple(item["numbers"]), name, prompt)
         if name in names or (exercise.claim, exercise.quantity) in asked:
             raise InputError(f"{where}: exercise {i}: its name or its quantity is another exercise's")
-        names.add(name)
+        names.append(name)
         asked.add((exercise.claim, exercise.quantity))
         exercises.append(exercise)
     from ..policy import Policy
 
     policy = Policy.read(data.get("feedback"), data.get("visibility"), data.get("answer_visibility"),
                          f"{where}: feedback")
-    return Assignment(seed, tuple(students), tuple(exercises), policy)
+    return Assignment(seed, tuple(students), tuple(exercises), policy, tuple(designs), tuple(names))
+
+
+def _design(item: dict, i: int, where: str):
+    """A design question of the assignment, its prompt checked as prose."""
+    from .design import design_from
+
+    design = design_from({"name": str(i), **item}, f"{where}: exercise {i}")
+    if design.prompt:
+        _prose(design.prompt, i, where)
+    return design
+
+
+def _prose(prompt: str, i: int, where: str) -> None:
+    from ..prose import check
+
+    try:
+        check(prompt, f"exercise {i}: prompt")
+    except Exception as err:  # maths that cannot be read is the file's fault
+        raise InputError(f"{where}: {' '.join(str(err).split())}") from None

@@ -17,44 +17,99 @@ import io
 
 import sympy as sp
 
-from .assignment import Assignment
+from .assignment import DESIGN, Assignment
+from .design import Design
 from .variants import Variant
 
 #: The prompt of a question whose exercise gives none.
 DEFAULT_PROMPT = "Find {quantity} for this loop, at your numbers."
 
 
-def _setting(variant: Variant, claim) -> list:
+#: The prompt of a question whose numbers are the same for everyone (its parameters symbols).
+SYMBOLIC_PROMPT = "Find {quantity} for this loop."
+#: The prompt of a design question that gives none.
+DESIGN_PROMPT = "Choose {choose} so that every requirement below is met."
+
+
+def _setting(values: dict, claim) -> list:
     """The plant's equations and the law at the student's numbers: ``[math_forms, ...]``."""
     from ..report import math_forms
 
     by_name = {p.name: p.symbol for p in claim.parameters}
-    point = {by_name[n]: v for n, v in variant.values if n in by_name}
+    point = {by_name[n]: v for n, v in values.items() if n in by_name}
     loop = claim.loop
     shown = [sp.Eq(e.lhs, sp.sympify(e.rhs).xreplace(point), evaluate=False) for e in loop.plant.equations()]
     shown.append(sp.Eq(loop.plant.input, sp.sympify(loop.law.control).xreplace(point), evaluate=False))
+    from ..model import rate
+
+    # the law's own states: each integral z' = e
+    shown += [sp.Eq(rate(z), sp.sympify(e).xreplace(point), evaluate=False) for z, e in loop.law.integrals]
     return [math_forms(e) for e in shown]
 
 
 def sheet_data(assignment: Assignment, student: str) -> dict:
     """A student's sheet as plain data: ``{"student", "questions": [...]}``, each question with
-    its name, prompt (prose parts), the student's numbers, the setting and the quantity asked."""
+    its name, prompt (prose parts), the student's numbers, the setting, what is asked (the
+    quantity, or a design's requirements) and the form of the answer."""
+    questions = []
+    for question in assignment.questions():
+        if isinstance(question, Design):
+            questions.append(_design_question(question))
+        else:
+            questions.append(_exercise_question(assignment, question, student))
+    return {"student": student, "seed": assignment.seed, "questions": questions}
+
+
+def _exercise_question(assignment: Assignment, exercise, student: str) -> dict:
     from ..prose import forms
     from ..registry import get_claim
     from ..report import math_forms
 
-    questions = []
-    for exercise in assignment.exercises:
-        claim = get_claim(exercise.claim)
-        variant = assignment.variant(exercise, student)
-        by_name = {p.name: p.symbol for p in claim.parameters}
-        prompt = exercise.prompt or DEFAULT_PROMPT.format(quantity=f"`{exercise.quantity}`")
-        questions.append({
-            "name": exercise.name, "prompt": forms(prompt.replace("`", ""), f"exercise {exercise.name}: prompt"),
-            "quantity": exercise.quantity, "loop": claim.loop.name,
+    claim = get_claim(exercise.claim)
+    variant = assignment.variant(exercise, student)
+    by_name = {p.name: p.symbol for p in claim.parameters}
+    prompt = exercise.prompt or (DEFAULT_PROMPT if exercise.numbers else SYMBOLIC_PROMPT).format(
+        quantity=f"`{exercise.quantity}`")
+    return {"name": exercise.name, "prompt": forms(prompt.replace("`", ""), f"exercise {exercise.name}: prompt"),
+            "quantity": exercise.quantity, "loop": claim.loop.name, "requirements": [],
             "numbers": [math_forms(sp.Eq(by_name[n], v, evaluate=False)) for n, v in variant.values],
-            "setting": _setting(variant, claim)})
-    return {"student": student, "seed": assignment.seed, "questions": questions}
+            "setting": _setting(variant.numbers, claim), "answer": f"{exercise.quantity} = ..."}
+
+
+_WORDS = {"at_most": "at most", "at_least": "at least", "below": "below", "above": "above"}
+
+
+def _said(requirement, given: dict) -> str:
+    """A requirement as the sheet's prose: the instructor's words, or its relation as maths, and
+    the disturbance it is judged under (``under d = D sin(omega t)``)."""
+    from ..registry import get_claim
+    from .evidence import _disturbance
+
+    claim = get_claim(requirement.claim)
+    q = claim.quantity(requirement.quantity)
+    d = _disturbance(q.check, given, claim.loop) if requirement.relation != "holds" else sp.Integer(0)
+    under = f", under ${claim.loop.disturbance} = {sp.sstr(d)}$" if d != 0 else ""
+    if requirement.text:
+        return requirement.text + under
+    if requirement.relation == "holds":
+        return f"the condition {requirement.quantity} holds"
+    return f"{requirement.quantity} {_WORDS[requirement.relation]} ${sp.sstr(requirement.limit)}${under}"
+
+
+def _design_question(design) -> dict:
+    from ..prose import forms
+    from ..registry import get_claim
+    from ..report import math_forms
+
+    claim = get_claim(design.claim)
+    symbols = {p.name: p.symbol for p in claim.parameters}
+    prompt = design.prompt or DESIGN_PROMPT.format(choose=" and ".join(f"${n}$" for n in design.choose))
+    return {"name": design.name, "prompt": forms(prompt.replace("`", ""), f"exercise {design.name}: prompt"),
+            "quantity": "", "loop": claim.loop.name,
+            "requirements": [forms(_said(r, dict(design.given)), f"exercise {design.name}: requirement") for r in design.requirements],
+            "numbers": [math_forms(sp.Eq(symbols.get(n, sp.Symbol(n)), v, evaluate=False)) for n, v in design.given],
+            "setting": _setting(dict(design.given), claim),
+            "answer": ", ".join(f"{n} = ..." for n in design.choose)}
 
 
 def render_sheet_md(sheet: dict) -> str:
@@ -65,8 +120,12 @@ def render_sheet_md(sheet: dict) -> str:
         out += [f"## Question {md_prose(q['name'])}", "", md_text(q["prompt"]), "",
                 f"The loop: {md_prose(q['loop'])}.", ""]
         out += [f"$$\n{s['display']}\n$$" for s in q["setting"]] + [""]
-        out += ["Your numbers: " + ", ".join(f"${n['latex']}$" for n in q["numbers"]) + ".", "",
-                f"Answer: `{q['quantity']} = ...`", ""]
+        if q["numbers"]:
+            out += [("Your numbers: " if q["quantity"] else "Given: ")
+                    + ", ".join(f"${n['latex']}$" for n in q["numbers"]) + ".", ""]
+        if q["requirements"]:
+            out += ["Requirements:", ""] + [f"- {md_text(r)}" for r in q["requirements"]] + [""]
+        out += [f"Answer: `{q['answer']}`", ""]
     return "\n".join(out).rstrip() + "\n"
 
 
@@ -78,8 +137,13 @@ def render_sheet_html(sheet: dict) -> str:
         body += [f"<h2>Question {html.escape(q['name'])}</h2>", f"<p>{html_text(q['prompt'])}</p>",
                  f"<p>The loop: {html.escape(q['loop'])}.</p>"]
         body += [f'<math display="block">{s["mathml"]}</math>' for s in q["setting"]]
-        body.append("<p>Your numbers: " + ", ".join(f"<math>{n['mathml']}</math>" for n in q["numbers"]) + ".</p>")
-        body.append(f"<p>Answer: <code>{html.escape(q['quantity'])} = ...</code></p>")
+        if q["numbers"]:
+            body.append(f"<p>{'Your numbers' if q['quantity'] else 'Given'}: "
+                        + ", ".join(f"<math>{n['mathml']}</math>" for n in q["numbers"]) + ".</p>")
+        if q["requirements"]:
+            body.append("<p>Requirements:</p><ul>" + "".join(f"<li>{html_text(r)}</li>" for r in q["requirements"])
+                        + "</ul>")
+        body.append(f"<p>Answer: <code>{html.escape(q['answer'])}</code></p>")
     return _html_document(f"Homework: {sheet['student']}", "", body)
 
 
@@ -106,14 +170,46 @@ def key_rows(assignment: Assignment, check: bool = True, workers: int = 1) -> li
 
     pairs = [(exercise, student, variant) for exercise in assignment.exercises
              for student, variant in assignment.variants(exercise).items()]
-    if check:
+    if check:  # each distinct variant once (a symbolic question is one for the whole class)
+        distinct = {}
+        for exercise, student, variant in pairs:
+            distinct.setdefault((exercise, variant.values), (exercise, student, variant))
         for (exercise, student, variant), (passed, text) in zip(
-                pairs, parallel_map(_checked, [v for _, _, v in pairs], workers)):
+                distinct.values(), parallel_map(_checked, [v for _, _, v in distinct.values()], workers)):
             if not passed:
                 raise DerivationError(f"the key of question {exercise.name} for {student} ({variant.shown()}) fails "
                                       f"its claim's check, so no sheet is written: {' '.join(text.split())[:300]}")
-    return [{"student": student, "question": exercise.name, "claim": exercise.claim, "quantity": exercise.quantity,
+    rows = [{"student": student, "question": exercise.name, "claim": exercise.claim, "quantity": exercise.quantity,
              "numbers": variant.shown(), "key": sp.sstr(variant.key)} for exercise, student, variant in pairs]
+    for design in assignment.designs:
+        key = _design_key(design, check)
+        given = ", ".join(f"{n} = {v}" for n, v in design.given)
+        rows += [{"student": student, "question": design.name, "claim": DESIGN, "quantity": design.name,
+                  "numbers": given, "key": key} for student in assignment.students]
+    order = {name: i for i, name in enumerate(assignment.order)}
+    return sorted(rows, key=lambda r: order.get(r["question"], 0))  # stable: students keep their order
+
+
+def _design_key(design, check: bool) -> str:
+    """A design's key: its requirements, and the instructor's example answer, judged right first.
+
+    Raises
+    ------
+    DerivationError
+        When the example does not meet every requirement: no sheet sets a question it would mark wrong.
+    """
+    from ..errors import DerivationError
+    from .design import judge_design
+
+    said = "; ".join(r.said() for r in design.requirements)
+    if not design.example:
+        return f"any numbers that meet: {said}"
+    if check:
+        verdict = judge_design(design, design.example)
+        if verdict.grade != "right":
+            raise DerivationError(f"the example answer of question {design.name} ({design.example}) is "
+                                  f"{verdict.grade}, so no sheet is written: {verdict.reason}")
+    return f"{design.example} (meets: {said})"
 
 
 def key_csv(rows: list) -> str:
@@ -131,8 +227,8 @@ def answers_template(assignment: Assignment) -> str:
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(["student", "claim", "quantity", "answer"])
     for student in assignment.students:
-        for exercise in assignment.exercises:
-            writer.writerow([student, exercise.claim, exercise.quantity, ""])
+        for _, claim, quantity in assignment.asked():
+            writer.writerow([student, claim, quantity, ""])
     return buffer.getvalue()
 
 

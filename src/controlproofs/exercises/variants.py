@@ -41,7 +41,8 @@ EXHAUSTIVE = 50_000
 
 @dataclass(frozen=True)
 class Exercise:
-    """A question: a claim's quantity, and the parameters that take each student's own numbers.
+    """A question: a claim's quantity, and the parameters that take each student's own numbers
+    (none: a symbolic question, the same for every student).
 
     >>> Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D")).numbers
     ('k_p', 'D')
@@ -58,7 +59,7 @@ class Exercise:
         if not isinstance(self.claim, str) or not isinstance(self.quantity, str):
             raise TypeError("an exercise names its claim and quantity as text")
         numbers = (self.numbers,) if isinstance(self.numbers, str) else tuple(self.numbers)
-        if not numbers or not all(isinstance(n, str) and n for n in numbers) or len(set(numbers)) != len(numbers):
+        if not all(isinstance(n, str) and n for n in numbers) or len(set(numbers)) != len(numbers):
             raise InputError(f"exercise {self.claim} {self.quantity}: numbers must name parameters once each, "
                              f"not {self.numbers!r}")
         object.__setattr__(self, "numbers", numbers)
@@ -207,20 +208,29 @@ def variant_claim(variant: Variant, claim=None):
     """The claim with the variant's numbers put in: its derived and claimed forms, its region and
     at those numbers, each numbered parameter drawn at its number alone; in an answer, a numbered
     parameter's name stands for the student's number."""
-    from ..claims import Claim
     from ..registry import get_claim
 
     claim = claim if claim is not None else get_claim(variant.exercise.claim)
+    return point_claim(claim, variant.exercise.quantity, variant.numbers)
+
+
+def point_claim(claim, quantity: str, numbers: dict):
+    """``claim``'s ``quantity`` alone with ``numbers`` (``{name: exact value}``) put in: in its
+    derived and claimed forms and its region, each numbered parameter drawn at its number alone,
+    and each numbered name defined as its number (so an answer may use it)."""
+    from ..claims import Claim
+
     if not isinstance(claim, Claim):
         raise TypeError(f"expected a Claim, not {type(claim).__name__}")
     by_name = {p.name: p.symbol for p in claim.parameters}
-    point = {by_name[n]: v for n, v in variant.values}
+    point = {by_name[n]: v for n, v in numbers.items() if n in by_name}
     quantities = tuple(dataclasses.replace(q, derived=sp.sympify(q.derived).xreplace(point),
                                            claimed=sp.sympify(q.claimed).xreplace(point))
-                       for q in claim.quantities if q.name == variant.exercise.quantity)
-    # a numbered name stands for the student's number in an answer, as a definition does; the
-    # simulations draw it at that number alone
-    definitions = tuple(sorted({**dict(claim.definitions), **dict(variant.values)}.items()))
+                       for q in claim.quantities if q.name == quantity)
+    # a numbered name stands for its number in an answer, as a definition does; the simulations
+    # draw it at that number alone
+    values = {n: v for n, v in numbers.items() if n in by_name}
+    definitions = tuple(sorted({**dict(claim.definitions), **values}.items()))
     parameters = tuple(dataclasses.replace(p, low=float(point[p.symbol]), high=float(point[p.symbol]))
                        if p.symbol in point else p for p in claim.parameters)
     return dataclasses.replace(claim, parameters=parameters, quantities=quantities,
@@ -258,7 +268,7 @@ def judge_variant(variant: Variant, answer: str, others: Sequence[Variant] = (),
     verdict = check_answer(special, variant.exercise.quantity, answer, seed=seed, draws=draws, exact=exact, rtol=rtol)
     if verdict.grade.value != "wrong" or not others:
         return verdict
-    fits = [o for o in others if o.student != variant.student and o.exercise == variant.exercise
+    fits = [o for o in others if o.student != variant.student and o.exercise == variant.exercise and o.values != variant.values
             and _fits(o, answer, claim)]
     if not fits:
         return verdict
@@ -303,6 +313,9 @@ def class_variants(exercise: Exercise, students: Sequence[str], seed: int, claim
         raise InputError("class list: every student needs an id of their own (one is empty or repeated)")
     claim = claim if claim is not None else get_claim(exercise.claim)
     parameters = _parameters(claim, exercise)
+    if not parameters:  # a symbolic question: one variant, the claim's own quantity, for everyone
+        shared = draw_variant(exercise, "", seed, claim)
+        return {s: dataclasses.replace(shared, student=s) for s in ids}
     room = int(np.prod([len(candidates(p.low, p.high)) for p in parameters.values()]))
     if room < len(ids):
         raise InputError(f"exercise {exercise.claim} {exercise.quantity}: at most {room} students can have numbers of "
