@@ -67,7 +67,7 @@ COMMAND_EPILOGS = {
                1: "a claim failed, or (with --check) the folder differs from a fresh build",
                2: "bad input: a folder that is not notes of ours, or that cannot be written; an unknown format"}),
     "exercises": (["controlproofs exercises homework.json --out homework",
-                   "controlproofs exercises homework.json --out homework --format html",
+                   "controlproofs exercises homework.json --out homework --format html,pdf",
                    "controlproofs exercises homework.json --out homework --autograder"],
                   {0: "the sheets, the key (every key checked) and the answers template are written",
                    2: "bad input: an assignment that cannot be read, an unknown claim, quantity or parameter, a "
@@ -189,15 +189,17 @@ def _parser() -> argparse.ArgumentParser:
                   help="each student's sheet, the key and the answers template of an assignment",
                   description="From an assignment (JSON: seed, students, exercises), write each student's sheet "
                   "with their own numbers (sheets/), the instructor's key (key.csv, every key checked by its claim "
-                  "symbolically and by simulation first) and the answers template that 'grade --assignment' "
-                  "reads (answers.csv).")
+                  "symbolically and by simulation first, and every design question's example answer judged right) "
+                  "and the answers template that 'grade --assignment' reads (answers.csv). An exercise names a "
+                  "claim's quantity and the parameters that take each student's numbers (none: a symbolic "
+                  "question); one with 'choose' is a design question, judged by its requirements.")
     xe.add_argument("assignment", metavar="ASSIGNMENT", help="the assignment, a .json file")
     xe.add_argument("--out", required=True, metavar="DIR", help="the folder of sheets: new, empty or written "
                     "before (a build replaces what it wrote and keeps every other file)")
-    xe.add_argument("--format", default=None, metavar="LIST", help="comma-separated sheet formats from md, html "
-                    "(default: both)")
-    xe.add_argument("--jobs", type=int, default=None, help="worker processes checking the keys (default: the cores "
-                    "available, up to 4)")
+    xe.add_argument("--format", default=None, metavar="LIST", help="comma-separated sheet formats from md, html, "
+                    "pdf (default: all three, pdf where a TeX engine, latexmk or pdflatex, is found)")
+    xe.add_argument("--jobs", type=int, default=None, help="worker processes checking the keys and compiling the "
+                    "PDF sheets (default: the cores available, up to 4)")
     xe.add_argument("--autograder", action="store_true", help="also write Gradescope's autograder (autograder/: "
                     "setup.sh, run_autograder and the assignment; zip the folder's files for Gradescope)")
 

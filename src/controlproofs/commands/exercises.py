@@ -4,9 +4,9 @@ template, every output checked before any work."""
 from __future__ import annotations
 
 from ..errors import InputError
-from .common import _out
+from .common import _err, _out
 
-FORMATS = ("md", "html")
+FORMATS = ("md", "html", "pdf")
 
 
 def build_with(files: dict, extra: dict) -> dict:
@@ -30,15 +30,27 @@ def _cmd_exercises(args) -> int:
 
     if args.jobs is not None and not 1 <= args.jobs <= 64:
         raise InputError(f"--jobs {args.jobs}: must be from 1 to 64")
+    from ..notes import tex_engine
+
     formats = tuple(f.strip() for f in (args.format or ",".join(FORMATS)).split(","))
     unknown = [f for f in formats if f not in FORMATS]
     if unknown or not formats:
         raise InputError(f"--format {args.format!r}: choose from {', '.join(FORMATS)} (comma-separated)")
+    if "pdf" in formats and tex_engine() is None:
+        if args.format is not None:
+            raise InputError("--format pdf: no TeX engine (latexmk or pdflatex) found; install one, or leave pdf out")
+        _err("controlproofs: notice: no TeX engine (latexmk or pdflatex) found, so no PDF sheet is built")
+        formats = tuple(f for f in formats if f != "pdf")
     out = validate_out(args.out)
     assignment = read_assignment(args.assignment)
     for exercise in assignment.exercises:  # every variant drawn, and every exercise checked, before any file
         assignment.variants(exercise)
-    files = build(assignment, formats, args.jobs or default_jobs())
+    from ..notes import NotesError
+
+    try:
+        files = build(assignment, formats, args.jobs or default_jobs())
+    except NotesError as err:  # TeX refused a sheet of ours: a fault of ours, not of the input
+        raise RuntimeError(str(err)) from None
     if args.autograder:
         from pathlib import Path
 

@@ -254,13 +254,17 @@ def file_names(students) -> dict:
 
 def build(assignment: Assignment, formats=("md", "html"), workers: int = 1) -> dict:
     """Every file of the sheets folder, ``{relative path: bytes}``: a sheet per student in each
-    format, ``key.csv`` (checked), ``answers.csv`` (the template) and the manifest."""
+    format (``md``, ``html``, ``pdf``: compiled by the notes' TeX engine), ``key.csv`` (checked),
+    ``answers.csv`` (the template) and the manifest."""
     import hashlib
     import json
 
     from ..writers.html import CSS, STYLESHEET
 
-    files = {}
+    from ..executor import parallel_map
+    from .pdf import compile_sheet, render_sheet_tex
+
+    files, texs = {}, {}
     names = file_names(assignment.students)
     for student in assignment.students:
         sheet = sheet_data(assignment, student)
@@ -268,6 +272,9 @@ def build(assignment: Assignment, formats=("md", "html"), workers: int = 1) -> d
             files[f"sheets/{names[student]}.md"] = render_sheet_md(sheet).encode()
         if "html" in formats:
             files[f"sheets/{names[student]}.html"] = render_sheet_html(sheet).encode()
+        if "pdf" in formats:
+            texs[f"sheets/{names[student]}.pdf"] = render_sheet_tex(sheet)
+    files.update(zip(texs, parallel_map(compile_sheet, list(texs.values()), workers)))
     if "html" in formats:
         files[f"sheets/{STYLESHEET}"] = CSS.lstrip().encode()
     files["key.csv"] = key_csv(key_rows(assignment, workers=workers)).encode()
