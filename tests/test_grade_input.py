@@ -249,3 +249,32 @@ def test_a_scheduler_that_does_not_answer_is_refused_before_the_work(answers, ca
     assert code == 2 and "no Dask scheduler answers there" in err and len(err.splitlines()) == 1
     code, _, err = run(capsys, "check", "first-order/p", "--executor", "dask", "--scheduler", "not a url")
     assert code == 2 and "not a Dask scheduler address" in err
+
+
+# --- several answers files: one per student, graded as one class ------------------------------------
+
+
+def test_several_answers_files_are_graded_as_one_class_each_message_naming_its_file(tmp_path, capsys):
+    ann = write_csv(tmp_path / "ann.csv", list(GOOD), list(GOOD.values()))
+    bob = write_csv(tmp_path / "bob.csv", list(GOOD), ["bob", GOOD["claim"], "bound", "D*k_p"],
+                    ["bob", "nope/x", "bound", "1"])
+    out, figures = tmp_path / "results.csv", tmp_path / "why"
+    code, _, err = run(capsys, "grade", str(ann), str(bob), "--out", str(out), "--figures", str(figures), "--jobs", "1")
+    assert code == 0, err
+    rows = list(csv.DictReader(out.open()))
+    assert [(r["student"], r["verdict"]) for r in rows] == [("ann", "right"), ("bob", "wrong"), ("bob", "invalid")]
+    assert rows[2]["reason"] == f"{bob} row 2: unknown claim id 'nope/x'"
+    assert sorted(p.name for p in figures.iterdir()) == ["bob-row-00001.svg"]  # named after its file and row
+
+
+def test_several_answers_files_are_refused_when_one_is_given_twice_or_is_an_output(tmp_path, capsys):
+    ann = write_csv(tmp_path / "ann.csv", list(GOOD), list(GOOD.values()))
+    other = tmp_path / "sub"
+    other.mkdir()
+    twin = write_csv(other / "ann.csv", list(GOOD), list(GOOD.values()))
+    code, out, err = run(capsys, "grade", str(ann), str(tmp_path / "." / "ann.csv"))
+    assert code == 2 and out == "" and "given twice" in err
+    code, out, err = run(capsys, "grade", str(ann), str(twin), "--out", str(twin))
+    assert code == 2 and "is one of the answers files" in err
+    code, out, err = run(capsys, "grade", str(ann), str(twin), "--figures", str(tmp_path / "why"))
+    assert code == 2 and "two answers files are named 'ann'" in err and not (tmp_path / "why").exists()

@@ -54,6 +54,41 @@ def read_answers(path, student: str | None = None) -> list:
     return rows
 
 
+def read_answer_files(paths) -> list:
+    """The rows of several answers files, in order (one student's file each, say): as
+    :func:`read_answers` reads each, every row with its ``"file"`` when there is more than one,
+    so that a message says ``ada.csv row 2``.
+
+    Raises
+    ------
+    InputError
+        As :func:`read_answers`, for the first file that cannot be read; when a file is given
+        twice, or the files hold more than :data:`MAX_ROWS` rows together.
+    """
+    import os
+
+    paths = [Path(p) for p in paths]
+    seen = {}
+    for p in paths:
+        key = os.path.realpath(p)
+        if key in seen:
+            also = f" (also as {str(seen[key])!r})" if str(seen[key]) != str(p) else ""
+            raise InputError(f"ANSWERS {str(p)!r}: given twice{also}")
+        seen[key] = p
+    if len(paths) == 1:
+        return read_answers(paths[0])
+    rows = []
+    for p in paths:
+        for row in read_answers(p):
+            row = {**row, "file": str(p)}
+            if "error" in row:
+                row["error"] = f"{p} {row['error']}"
+            rows.append(row)
+        if len(rows) > MAX_ROWS:
+            raise InputError(f"ANSWERS: the files hold more than {MAX_ROWS} rows; at most {MAX_ROWS} are graded at once")
+    return rows
+
+
 def _read_capped(path: Path) -> bytes:
     """The bytes of a regular file, read with a cap: never a pipe or a device, whatever a stat
     of its name reports (``/dev/zero`` behind a link, a FIFO that would block)."""

@@ -75,7 +75,8 @@ COMMAND_EPILOGS = {
     "grade": (["controlproofs grade answers.csv --out results.csv",
                "controlproofs grade answers.csv --weights rubric.csv --feedback diagnosis --figures why/",
                "controlproofs grade answers.csv --format gradescope --out results/",
-               "controlproofs grade answers.csv --assignment homework.json --out results.csv"],
+               "controlproofs grade answers.csv --assignment homework.json --out results.csv",
+               "controlproofs grade submissions/*.csv --assignment homework.json --out results.csv"],
               {0: "the class is graded: each row's verdict (right, wrong, unproved, invalid) is in the results",
                2: "bad input: a file that cannot be read, a column or claim that does not exist, an output that "
                   "is an input"}),
@@ -159,7 +160,8 @@ def _parser() -> argparse.ArgumentParser:
                         "--out, to stdout as CSV. A summary per student and per quantity goes to stdout (to "
                         "stderr when the results do). Each claim is derived once and each distinct answer judged "
                         "once.")
-    gr.add_argument("answers", metavar="ANSWERS", help="a .csv or .jsonl file with columns student, claim, quantity, answer")
+    gr.add_argument("answers", metavar="ANSWERS", nargs="+", help="a .csv or .jsonl file with columns student, claim, "
+                    "quantity, answer; or several (one per student, say), graded as one class")
     gr.add_argument("--out", metavar="RESULTS", help="the results file, .csv or .jsonl")
     gr.add_argument("--jobs", type=int, default=None, help="worker processes (default: the cores available, up to 4)")
     gr.add_argument("--seed", type=int, default=0, help="seed of the parameter draws (default 0)")

@@ -103,20 +103,26 @@ def _design_job(row: dict, assignment, seed: int, figures: bool, rubric, index: 
 
     design = assignment.design_named(row["quantity"])
     if design is None:
-        return _invalid_result(f"row {row['row']}: the assignment has no design question {row['quantity']!r}")
+        return _invalid_result(f"{where(row)}: the assignment has no design question {row['quantity']!r}")
     if row.get("student", "") not in assignment.students:
-        return _invalid_result(f"row {row['row']}: student {row.get('student', '')!r} is not on the assignment's "
+        return _invalid_result(f"{where(row)}: student {row.get('student', '')!r} is not on the assignment's "
                                "class list")
     try:
         chosen = read_choice(design, row["answer"])
     except InputError as err:
-        return _invalid_result(f"row {row['row']}: {' '.join(str(err).split())}")
+        return _invalid_result(f"{where(row)}: {' '.join(str(err).split())}")
     policy = rubric.policy(DESIGN, design.name)
     key = (DESIGN, design.name, tuple(sorted(chosen.items())), policy)
     if key not in index:
         index[key] = len(jobs)
         jobs.append((DESIGN, design, row["answer"], seed, figures, policy))
     return index[key]
+
+
+def where(row: dict) -> str:
+    """Where a row is, for a message: ``row 3``, or ``ada.csv row 3`` when answers came from
+    several files."""
+    return f"{row['file']} row {row['row']}" if row.get("file") else f"row {row['row']}"
 
 
 def _invalid_result(reason: str) -> dict:
@@ -148,15 +154,15 @@ def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figu
             keys.append(_design_job(row, assignment, seed, figures, rubric, index, jobs))
             continue
         if cid not in known:
-            keys.append(_invalid_result(f"row {row['row']}: unknown claim id {cid!r}"))
+            keys.append(_invalid_result(f"{where(row)}: unknown claim id {cid!r}"))
             continue
         try:
             if cid not in setups:
                 setups[cid] = prepare(get_claim(cid), seed, draws, {})
             _, parsed, decimals = parse_answer(setups[cid], name, row["answer"])
         except InputError as err:
-            message = " ".join(str(err).split()).replace("answer ", f"row {row['row']}: answer ", 1)
-            prefix = f"row {row['row']}: "
+            message = " ".join(str(err).split()).replace("answer ", f"{where(row)}: answer ", 1)
+            prefix = f"{where(row)}: "
             keys.append(_invalid_result(message if message.startswith(prefix) else prefix + message))
             continue
         exact, rtol = rubric.tolerance(cid, name)
@@ -167,7 +173,7 @@ def plan(rows: list, seed: int, draws: int, rubric: "Rubric | None" = None, figu
             try:
                 variant = assignment.variant(exercise, row.get("student", ""))
             except InputError as err:
-                keys.append(_invalid_result(f"row {row['row']}: {' '.join(str(err).split())}"))
+                keys.append(_invalid_result(f"{where(row)}: {' '.join(str(err).split())}"))
                 continue
             others = tuple(assignment.variants(exercise).values())
         key = (cid, name, _as_written(parsed, decimals), exact, rtol, policy, variant and variant.values)
@@ -198,7 +204,7 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
     out = []
     for row, key in zip(rows, keys):
         result = {**{c: row.get(c, "") for c in COLUMNS}, **(judged[key] if isinstance(key, int) else key),
-                  "row": row.get("row")}
+                  "row": row.get("row"), **({"file": row["file"]} if row.get("file") else {})}
         weight = rubric.weight(result["claim"], result["quantity"])
         result["policy"] = rubric.policy(result["claim"], result["quantity"])
         _echo(result)
@@ -214,8 +220,8 @@ def _echo(result: dict) -> None:
     from .policy import echo_line, joined
 
     name = result.get("quantity") or "answer"
-    if result.get("claim") == DESIGN and "typed" in result:  # a design's answer is its numbers
-        name, typed = "", result.pop("typed")
+    if result.get("claim") == DESIGN:  # a design's answer is its numbers, echoed without a name
+        name, typed = "", result.pop("typed", None) or typed_text("", result.get("answer") or "")
     else:
         typed = typed_text(name, result.get("answer") or "")
     for key, fmt in (("feedback", "text"), ("feedback_html", "html")):

@@ -21,17 +21,21 @@ def _same_file(a, b) -> bool:
     return a.resolve() == b.resolve()
 
 
-def _distinct_files(named: dict) -> None:
-    """No output is an input or another output: each pair of ``{option: path}`` named apart."""
-    items = [(k, v) for k, v in named.items() if v is not None]
+def _distinct_files(named: dict, answers=()) -> None:
+    """No output is an input or another output: each pair of ``{option: path}`` and each of the
+    ``answers`` files named apart (answers files among themselves are read, not written)."""
+    items = [("ANSWERS", a) for a in answers] + [(k, v) for k, v in named.items() if v is not None]
     for i, (what, path) in enumerate(items):
         for other, path2 in items[i + 1:]:
+            if what == other == "ANSWERS":
+                continue
             if _same_file(path, path2):
                 a, b = (other, what) if other != "ANSWERS" and what == "ANSWERS" or other == "--out" else (what, other)
+                shown = path2 if a == other else path
                 if b == "ANSWERS":
-                    raise InputError(f"{a} {str(named[a])!r}: is the answers file itself; give another file for the "
-                                     "results")
-                raise InputError(f"{a} {str(named[a])!r}: is also {b}; an output is never an input or another output: "
+                    itself = "the answers file itself" if len(answers) == 1 else "one of the answers files"
+                    raise InputError(f"{a} {str(shown)!r}: is {itself}; give another file for the results")
+                raise InputError(f"{a} {str(shown)!r}: is also {b}; an output is never an input or another output: "
                                  "give another name")
 
 
@@ -41,7 +45,7 @@ def _cmd_grade(args) -> int:
     from ..executor import connect_executor, default_jobs
     from ..policy import Policy
     from ..files import output_file, output_folder
-    from ..classfile import format_of, read_answers
+    from ..classfile import format_of, read_answer_files
     from ..gradescope import plan_gradescope, write_gradescope
     from ..grading import grade, render_summary, results_text, summary, write_results
     from ..rubric import read_rubric
@@ -51,8 +55,15 @@ def _cmd_grade(args) -> int:
     policy = Policy.read(args.feedback, args.visibility, args.answer_visibility, "--feedback")
     fmt = args.format
     folder_out = False
-    _distinct_files({"ANSWERS": args.answers, "--weights": args.weights, "--out": args.out, "--figures": args.figures,
-                     "--assignment": args.assignment})
+    answers = args.answers if isinstance(args.answers, list) else [args.answers]
+    _distinct_files({"--weights": args.weights, "--out": args.out, "--figures": args.figures,
+                     "--assignment": args.assignment}, answers)
+    if args.figures is not None and len(answers) > 1:  # a figure is named after its file
+        stems = [Path(a).stem for a in answers]
+        twice = sorted({s for s in stems if stems.count(s) > 1})
+        if twice:
+            raise InputError(f"--figures: two answers files are named {twice[0]!r}; each file's figures are named "
+                             "after it, so give files of distinct names")
     if args.out is not None:  # every output error before any work
         if fmt == "gradescope" and (Path(args.out).is_dir() or not str(args.out).endswith(".json")):
             out = output_folder(args.out, "--out")
@@ -74,7 +85,7 @@ def _cmd_grade(args) -> int:
     else:
         assignment = None
     connect_executor(args.executor, args.scheduler)
-    rows = read_answers(args.answers)
+    rows = read_answer_files(answers)
     files = None
     if fmt == "gradescope":
         students = list(dict.fromkeys(r.get("student") for r in rows if r.get("student")))
@@ -122,12 +133,16 @@ def write_results_as(results, path, fmt) -> None:
 
 
 def _write_figures(results, folder) -> None:
-    """Each wrong row's counterexample as ``row-N.svg``; the results name the file."""
+    """Each wrong row's counterexample (each design answer's response) as ``row-N.svg``, or
+    ``FILE-row-N.svg`` when the answers came from several files; the results name the file."""
+    from pathlib import Path
+
     from ..files import write_atomic
 
     for r in results:
         svg = r.pop("figure", None)
         if svg is not None:
-            path = folder / f"row-{r['row']:05d}.svg"
+            stem = f"{Path(r['file']).stem}-" if r.get("file") else ""
+            path = folder / f"{stem}row-{r['row']:05d}.svg"
             write_atomic(path, svg)
             r["figure"] = str(path)
