@@ -205,7 +205,7 @@ def test_grade_judges_design_rows_and_draws_each_as_its_evidence(homework, tmp_p
     assert "not on the assignment's class list" in rows[4]["reason"]
     assert "no number for k_i" in rows[5]["reason"]
     drawn = sorted(p.name for p in figures.iterdir())
-    assert drawn == ["row-00001.svg", "row-00002.svg", "row-00003.svg"]  # each judged design answer, right or wrong
+    assert drawn == ["row-00002.svg", "row-00003.svg"]  # the evidence of each design answer not right
 
 
 def test_the_same_numbers_are_judged_once_however_they_are_written(design):

@@ -58,6 +58,8 @@ _EXPORTS = {
     ".answers": ("AnswerVerdict", "Grade", "Kind", "Numeric", "check_answer",),
     ".errors": ("DerivationError", "ExpressionError", "InputError", "ModelError", "SimulationError",),
     ".expressions": ("parse_expression",),
+    ".exercises": ("Design", "Exercise", "design_feedback", "design_from", "draw_variant", "judge_design",
+                   "read_assignment", "variant_claim",),
     ".policy": ("Level", "Policy", "feedback_text",),
     ".model": ("Law", "Step", "delayed", "rate", "t",),
     ".portraits": ("ErrorSweep", "LinePlot", "PhasePortrait", "PoleLocus", "TimeResponses", "compare_responses",

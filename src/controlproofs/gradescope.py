@@ -22,15 +22,25 @@ def gradescope(results: list) -> dict:
     for r in results:
         policy = r.get("policy")
         visibility = policy.visibility if policy is not None else "visible"
-        tests.append({"name": f"{r['claim']} {r['quantity']}", "score": r["score"], "max_score": r["max_score"],
+        tests.append({"name": test_name(r), "score": r["score"], "max_score": r["max_score"],
                       "output": r.get("feedback_html") or html.escape(r.get("feedback") or r["verdict"]),
                       "output_format": "html", "visibility": visibility})
         if r.get("expected_html"):
-            tests.append({"name": f"{r['claim']} {r['quantity']}: the derived answer", "score": 0, "max_score": 0,
+            tests.append({"name": f"{test_name(r)}, the derived answer", "score": 0, "max_score": 0,
                           "output": r["expected_html"], "output_format": "html",
                           "visibility": policy.answer_visibility if policy is not None else "hidden"})
     return {"score": sum(t["score"] for t in tests), "tests": tests,
             "output": f"{sum(r['verdict'] == 'right' for r in results)} of {len(results)} answers right"}
+
+
+def test_name(r: dict) -> str:
+    """A row's test as Gradescope lists it: ``Question 2: bound`` (``Question 3: design``) for a
+    question of an assignment, else ``claim quantity``."""
+    from .exercises.assignment import DESIGN
+
+    if r.get("question"):
+        return f"Question {r['question']}: {'design' if r['claim'] == DESIGN else r['quantity']}"
+    return f"{r['claim']} {r['quantity']}"
 
 
 #: The map from each Gradescope results file to its student, written beside them.

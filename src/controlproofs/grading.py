@@ -73,7 +73,7 @@ def _judge(job) -> dict:
 def _judge_design(job) -> dict:
     """A design question's answer, judged in a worker (see :mod:`controlproofs.exercises.design`):
     its verdict, the requirements that fail (``diagnosis``), the feedback the policy allows, and
-    the loop simulated at the answer (``"figure"``, when asked for)."""
+    for an answer that is not right the loop simulated at it (``"figure"``, when asked for)."""
     from .exercises.design import design_feedback, failure_text, judge_design
     from .policy import joined
 
@@ -87,7 +87,7 @@ def _judge_design(job) -> dict:
            "diagnosis": "; ".join(failure_text(d, values=False) for d in failed),
            "feedback": joined(design_feedback(verdict, policy)), "feedback_html": joined(design_feedback(
                verdict, policy, "html"), "html"), "expected": "", "expected_html": "", "typed": verdict.typed}
-    if figure:
+    if figure and verdict.grade != "right":  # the evidence of what is not met, as a counterexample is
         from .exercises.evidence import design_svg
 
         try:
@@ -202,6 +202,7 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
         if progress:
             progress(f"{len(judged)} distinct answers judged", len(jobs))
     out = []
+    asked = {(claim, quantity): name for name, claim, quantity in assignment.asked()} if assignment else {}
     for row, key in zip(rows, keys):
         result = {**{c: row.get(c, "") for c in COLUMNS}, **(judged[key] if isinstance(key, int) else key),
                   "row": row.get("row"), **({"file": row["file"]} if row.get("file") else {})}
@@ -209,6 +210,8 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
         result["policy"] = rubric.policy(result["claim"], result["quantity"])
         _echo(result)
         result["max_score"] = weight
+        if (result["claim"], result["quantity"]) in asked:  # the assignment's name of the question
+            result["question"] = asked[(result["claim"], result["quantity"])]
         result["score"] = weight if result["verdict"] == "right" else 0
         out.append(result)
     return out

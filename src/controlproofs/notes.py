@@ -235,10 +235,11 @@ def _first_error(log: str, output: str) -> str:
     return lines[-1] if lines else "no log"
 
 
-def compile_pdf(files: dict, engine: list) -> tuple:
+def compile_pdf(files: dict, engine: list, passes: int | None = None) -> tuple:
     """``(pdf, log)``: ``notes.pdf`` compiled from the rendered LaTeX and the figures by
     ``engine``, and TeX's log; cached by the content of the inputs. The PDF carries no date
-    (``SOURCE_DATE_EPOCH``) and no random id.
+    (``SOURCE_DATE_EPOCH``) and no random id. ``passes`` runs the engine that many times
+    (default: latexmk once, which runs as often as it needs, pdflatex twice, for the contents).
 
     Raises
     ------
@@ -248,7 +249,7 @@ def compile_pdf(files: dict, engine: list) -> tuple:
     from .cache import cache_folder
 
     inputs = {p: b for p, b in files.items() if p.endswith(".tex") or (p.startswith("figures/") and p.endswith(".pdf"))}
-    key = hashlib.sha256(repr((engine[0], sorted((p, hashlib.sha256(b).hexdigest()) for p, b in inputs.items())))
+    key = hashlib.sha256(repr((engine[0], passes, sorted((p, hashlib.sha256(b).hexdigest()) for p, b in inputs.items())))
                          .encode()).hexdigest()[:20]
     cached = None if cache_folder() is None else cache_folder() / "pdf" / f"{key}.pdf"
     if cached is not None and cached.is_file() and cached.with_suffix(".log").is_file():
@@ -259,7 +260,7 @@ def compile_pdf(files: dict, engine: list) -> tuple:
             (work / path).parent.mkdir(parents=True, exist_ok=True)
             (work / path).write_bytes(body)
         env = dict(os.environ, SOURCE_DATE_EPOCH="0", FORCE_SOURCE_DATE="1")
-        for _ in range(1 if engine[0] == "latexmk" else 2):  # pdflatex twice, for the contents
+        for _ in range(passes or (1 if engine[0] == "latexmk" else 2)):  # pdflatex twice, for the contents
             try:
                 proc = subprocess.run(engine + ["notes.tex"], cwd=work, env=env, capture_output=True, text=True,
                                       errors="replace", timeout=TEX_SECONDS, stdin=subprocess.DEVNULL)

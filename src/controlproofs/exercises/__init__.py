@@ -4,9 +4,10 @@ variant; design questions judged by derivation and simulation (:mod:`.design`); 
 sheets (:mod:`.sheets`); Gradescope's autograder over them is :mod:`controlproofs.autograder`."""
 
 from .assignment import Assignment, assignment_from, read_assignment
-from .design import Design, DesignVerdict, Requirement, design_from, judge_design
+from .design import Design, DesignVerdict, Requirement, design_feedback, design_from, judge_design
 from .variants import Exercise, Variant, check_key, class_variants, draw_variant, judge_variant, variant_claim
 
-__all__ = ["Assignment", "assignment_from", "read_assignment", "Design", "DesignVerdict", "Requirement", "design_from",
+__all__ = ["Assignment", "assignment_from", "read_assignment", "Design", "DesignVerdict", "Requirement",
+           "design_feedback", "design_from",
            "judge_design", "Exercise", "Variant", "check_key", "class_variants",
            "draw_variant", "judge_variant", "variant_claim"]

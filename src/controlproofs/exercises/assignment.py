@@ -91,6 +91,19 @@ def read_assignment(path) -> Assignment:
         an empty or repeated id, an exercise without its claim, quantity or numbers, or two
         exercises on one quantity or with one name. Claims and quantities are checked when the
         variants are drawn.
+
+    Examples
+    --------
+    >>> import json, pathlib, tempfile
+    >>> import controlproofs as cp
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "homework.json"
+    >>> _ = path.write_text(json.dumps({"seed": 2027, "students": ["ada", "bo"], "exercises": [
+    ...     {"name": "1", "claim": "first-order/p/ultimate-bound", "quantity": "bound", "numbers": ["k_p", "D"]}]}))
+    >>> homework = cp.read_assignment(path)
+    >>> homework.students, [q.name for q in homework.questions()]
+    (('ada', 'bo'), ['1'])
+    >>> homework.variant(homework.exercises[0], "ada").shown()
+    'k_p = 31/10, D = 9/10'
     """
     where = f"--assignment {str(path)!r}"
     p = Path(path)

@@ -68,7 +68,16 @@ def _code(name: str, fmt: str) -> str:
 class Design:
     """A design question: the parameters chosen, the values given, the requirements, and
     optionally an ``example`` answer the instructor knows meets them (checked before a sheet is
-    written, so no question is set that no answer meets)."""
+    written, so no question is set that no answer meets). Made by :func:`design_from`.
+
+    Examples
+    --------
+    >>> import controlproofs as cp
+    >>> design = cp.design_from({"choose": ["k_p", "k_i"], "requirements": [
+    ...     {"claim": "first-order/pi/eigenvalues", "quantity": "hurwitz"}]})
+    >>> design.choose, design.claim
+    (('k_p', 'k_i'), 'first-order/pi/eigenvalues')
+    """
 
     name: str
     choose: tuple
@@ -198,6 +207,20 @@ def judge_design(design: Design, answer: str, seed: int = 0) -> DesignVerdict:
     ------
     InputError
         When the answer does not give each chosen parameter a number.
+
+    Examples
+    --------
+    Gains for a stable PI loop whose steady amplitude under ``d = sin(2 t)`` is at most 1/10:
+
+    >>> import controlproofs as cp
+    >>> design = cp.design_from({"name": "3", "choose": ["k_p", "k_i"], "given": {"D": 1, "omega": 2},
+    ...     "requirements": [{"claim": "first-order/pi/eigenvalues", "quantity": "hurwitz"},
+    ...                      {"claim": "first-order/pi/time-varying", "quantity": "amplitude", "at_most": "1/10"}]})
+    >>> cp.judge_design(design, "k_p = 10, k_i = 1").grade
+    'right'
+    >>> verdict = cp.judge_design(design, "k_p = 3, k_i = 2")
+    >>> verdict.grade, verdict.reason
+    ('wrong', 'not met at your numbers: amplitude ≤ 1/10 (amplitude = √10/10 ≈ 0.3162)')
     """
     chosen = read_choice(design, answer)
     point = {**dict(design.given), **chosen}
@@ -223,7 +246,19 @@ def judge_design(design: Design, answer: str, seed: int = 0) -> DesignVerdict:
 def design_feedback(verdict: DesignVerdict, policy=None, fmt: str = "text") -> list:
     """The lines a student reads of a design's verdict, as ``policy`` allows: at ``diagnosis``,
     which requirements fail; at ``counterexample`` (the default) and ``answer``, their values at
-    the student's numbers too (a design has no single derived answer to show)."""
+    the student's numbers too (a design has no single derived answer to show).
+
+    Examples
+    --------
+    >>> import controlproofs as cp
+    >>> design = cp.design_from({"choose": ["k_p", "k_i"], "given": {"D": 1, "omega": 2}, "requirements": [
+    ...     {"claim": "first-order/pi/time-varying", "quantity": "amplitude", "at_most": "1/10"}]})
+    >>> verdict = cp.judge_design(design, "k_p = 3, k_i = 2")
+    >>> cp.design_feedback(verdict, "diagnosis")
+    ['Not met: amplitude ≤ 1/10.']
+    >>> cp.design_feedback(verdict)
+    ['Not met at your numbers: amplitude ≤ 1/10 (amplitude = √10/10 ≈ 0.3162).']
+    """
     from ..policy import Level, _policy
 
     level = _policy(policy).level
@@ -235,7 +270,25 @@ def design_feedback(verdict: DesignVerdict, policy=None, fmt: str = "text") -> l
 
 
 def design_from(data: dict, where: str = "design") -> Design:
-    """A :class:`Design` from plain data: ``{"name", "choose", "given", "requirements", "prompt"}``."""
+    """A :class:`Design` from plain data, as an assignment's design question is written:
+    ``{"name", "choose", "given", "requirements", "prompt", "example"}``, each requirement
+    ``{"claim", "quantity"}`` and at most one of ``at_most``, ``at_least``, ``below``, ``above``
+    (a limit; none: the quantity is a condition that must hold) and optionally ``text``.
+
+    Raises
+    ------
+    InputError
+        Naming what is wrong: an unknown claim or quantity, a condition given a limit or a value
+        given none, a limit or a given value that is not a real number, text that does not parse.
+
+    Examples
+    --------
+    >>> import controlproofs as cp
+    >>> design = cp.design_from({"choose": ["k_p"], "requirements": [
+    ...     {"claim": "first-order/p/ultimate-bound", "quantity": "bound", "below": "1/2"}], "given": {"D": 1}})
+    >>> design.requirements[0].said()
+    'bound < 1/2'
+    """
     from ..expressions import parse_expression
 
     if not isinstance(data, dict) or set(data) - {"name", "choose", "given", "requirements", "prompt", "example"}:

@@ -37,8 +37,12 @@ def compile_sheet(tex: str) -> bytes:
     """
     from ..notes import NotesError, compile_pdf, tex_engine
 
-    engine = tex_engine()
-    if engine is None:
+    import shutil
+
+    if tex_engine() is None:
         raise NotesError("no TeX engine (latexmk or pdflatex) found, so no PDF sheet can be built")
-    pdf, _ = compile_pdf({"notes.tex": tex.encode()}, engine)
+    # a sheet has no contents nor references: one pass of pdflatex (latexmk's own checks cost twice that)
+    engine = ["pdflatex", "-interaction=nonstopmode", "-halt-on-error", "-file-line-error"] if shutil.which(
+        "pdflatex") else tex_engine()
+    pdf, _ = compile_pdf({"notes.tex": tex.encode()}, engine, passes=1)
     return pdf

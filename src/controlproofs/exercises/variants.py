@@ -44,7 +44,8 @@ class Exercise:
     """A question: a claim's quantity, and the parameters that take each student's own numbers
     (none: a symbolic question, the same for every student).
 
-    >>> Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D")).numbers
+    >>> import controlproofs as cp
+    >>> cp.Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D")).numbers
     ('k_p', 'D')
     """
 
@@ -162,6 +163,18 @@ def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken:
     InputError
         When the exercise names an unknown quantity or parameter, or no admissible numbers clear
         of the boundaries and degenerate cases are found.
+
+    Examples
+    --------
+    Ada's numbers for the P loop's ultimate bound, and her key, the bound derived at them:
+
+    >>> import controlproofs as cp
+    >>> bound = cp.Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D"))
+    >>> ada = cp.draw_variant(bound, "ada", 2027)
+    >>> ada.shown(), ada.key
+    ('k_p = 31/10, D = 9/10', 9/31)
+    >>> cp.draw_variant(bound, "ada", 2027) == ada  # from the id and the seed alone
+    True
     """
     from ..registry import get_claim
 
@@ -207,7 +220,21 @@ def draw_variant(exercise: Exercise, student: str, seed: int, claim=None, taken:
 def variant_claim(variant: Variant, claim=None):
     """The claim with the variant's numbers put in: its derived and claimed forms, its region and
     at those numbers, each numbered parameter drawn at its number alone; in an answer, a numbered
-    parameter's name stands for the student's number."""
+    parameter's name stands for the student's number.
+
+    Examples
+    --------
+    A teaching test of a student's answer against their own numbers (``D/k_p`` stands for Ada's
+    ``(9/10)/(31/10)``; another student's key is wrong for her):
+
+    >>> import controlproofs as cp
+    >>> ada = cp.draw_variant(cp.Exercise("first-order/p/ultimate-bound", "bound", ("k_p", "D")), "ada", 2027)
+    >>> mine = cp.variant_claim(ada)
+    >>> cp.check_answer(mine, "bound", "D/k_p", draws=2).grade.value
+    'right'
+    >>> cp.check_answer(mine, "bound", "9/30", draws=2).grade.value
+    'wrong'
+    """
     from ..registry import get_claim
 
     claim = claim if claim is not None else get_claim(variant.exercise.claim)
