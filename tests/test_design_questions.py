@@ -129,6 +129,9 @@ def test_the_evidence_is_the_loop_simulated_at_the_answer_with_the_limit_beside_
     ({"requirements": []}, "at least one"),
     ({"requirements": [{**QUIET, "at_most": "1", "above": "0"}]}, "one relation"),
     ({"colour": "red"}, "optionally name"),
+    ({"given": {"D": 1}}, "amplitude uses omega, which the design neither chooses nor gives"),
+    ({"given": {"D": -1, "omega": 2}}, "the given D = -1 lies outside where amplitude is derived"),
+    ({"choose": ["k_p", "k_i", "k_x"]}, "k_x is not a parameter of the requirements' claims"),
 ])
 def test_a_malformed_design_is_refused_in_one_line_before_the_work(tmp_path, capsys, change, message):
     path = _write(tmp_path / "homework.json", {"seed": 1, "students": ["ada"], "exercises": [{**DESIGN, **change}]})

@@ -319,19 +319,30 @@ def design_from(data: dict, where: str = "design") -> Design:
         text = r.get("text", "")
         if not isinstance(text, str) or len(text) > 200 or "\n" in text:
             raise InputError(f"{where}: requirement {i} text: one line of at most 200 characters")
-        _known(r["claim"], r["quantity"], relation, f"{where}: requirement {i}")
+        _known(r["claim"], r["quantity"], relation, f"{where}: requirement {i}", choose, dict(values))
         if limit is not None and (not limit.is_number or not limit.is_real):
             raise InputError(f"{where}: requirement {i}: the limit {limit} is not a real number")
         reqs.append(Requirement(r["claim"], r["quantity"], relation, limit, text))
+    named = set().union(*({p.name for p in _claim(r.claim).parameters} for r in reqs))
+    stray = [c for c in choose if c not in named]
+    if stray:
+        raise InputError(f"{where}: choose: {', '.join(stray)} is not a parameter of the requirements' claims")
     prompt, example = data.get("prompt", ""), data.get("example", "")
     if not isinstance(prompt, str) or len(prompt) > 2000 or not isinstance(example, str) or len(example) > 500:
         raise InputError(f"{where}: prompt (at most 2000 characters) and example (an answer) are text")
     return Design(str(data.get("name", "")), tuple(choose), values, tuple(reqs), prompt, example)
 
 
-def _known(cid, name, relation: str, where: str) -> None:
-    """A requirement's claim and quantity exist, and a condition is asked to hold, a value to
-    keep to a limit."""
+def _claim(cid):
+    from ..registry import get_claim
+
+    return get_claim(cid)
+
+
+def _known(cid, name, relation: str, where: str, choose=(), given=None) -> None:
+    """A requirement's claim and quantity exist, a condition is asked to hold and a value to
+    keep to a limit, every name the quantity uses is chosen or given, and the given values keep
+    to its hypothesis (a positive ``D``)."""
     from ..expressions import is_condition
     from ..registry import claim_ids, get_claim
 
@@ -345,3 +356,13 @@ def _known(cid, name, relation: str, where: str) -> None:
     if condition != (relation == "holds"):
         raise InputError(f"{where}: {name} is {'a condition: it holds' if condition else 'a value: give it a limit'}"
                          f"{', not ' + relation if condition else ''}")
+    q = claim.quantity(name)
+    used = {x.name: x for x in sp.sympify(q.derived).free_symbols}
+    missing = sorted(set(used) - set(choose) - set(given or {}))
+    if missing:
+        raise InputError(f"{where}: {name} uses {', '.join(missing)}, which the design neither chooses nor gives")
+    by_name = {p.name: p.symbol for p in claim.parameters}
+    point = {by_name.get(n, used.get(n)): v for n, v in (given or {}).items() if n in by_name or n in used}
+    outside = _outside(claim, q, point)
+    if outside:
+        raise InputError(f"{where}: the given {', '.join(outside)} lies outside where {name} is derived")
