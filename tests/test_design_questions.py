@@ -222,6 +222,16 @@ def test_the_same_numbers_are_judged_once_however_they_are_written(design):
     assert len(jobs) == 1 and keys == [0, 0]
 
 
+def test_gains_the_simulation_cannot_confirm_are_not_decided_and_the_student_is_told(design):
+    """k_p = 10^5, k_i = 10^-5: stable by the derivation, but its slow mode decays at about
+    10^-10, which no simulation of a bounded horizon confirms; the answer is not right, and not
+    called wrong."""
+    verdict = judge_design(design, "k_p = 1e5, k_i = 1e-5")
+    assert verdict.grade == "unproved" and verdict.details[0]["symbolic"] is True
+    assert design_feedback(verdict, "diagnosis")[0].startswith("Not decided at your numbers")
+    assert design_feedback(verdict, "verdict") == []
+
+
 def test_a_design_answer_gives_each_choice_one_finite_real_number(design):
     for answer in ("k_p = oo, k_i = 1", "k_p = zoo, k_i = 1", "k_p = 1 + I, k_i = 1", "k_p = k_i, k_i = 1"):
         with pytest.raises(InputError):

@@ -262,6 +262,10 @@ def design_feedback(verdict: DesignVerdict, policy=None, fmt: str = "text") -> l
     from ..policy import Level, _policy
 
     level = _policy(policy).level
+    if verdict.grade == "unproved" and level >= Level.DIAGNOSIS:  # say what could not be decided
+        unsure = [d["requirement"].said(fmt) for d in verdict.details if d["symbolic"] is None or not d["numeric"]]
+        return [f"Not decided at your numbers (the derivation and the simulation do not both confirm it): "
+                f"{'; '.join(unsure)}."]
     if verdict.grade != "wrong" or level < Level.DIAGNOSIS:
         return []
     failed = [d for d in verdict.details if d["symbolic"] is False]
