@@ -42,7 +42,7 @@ def instructor_feedback(monkeypatch):
     the level named, and with this run-wide setting taken away."""
     from controlproofs import testing
 
-    monkeypatch.setattr(testing, "FEEDBACK", ["answer"])
+    monkeypatch.setattr(testing.assertions, "FEEDBACK", ["answer"])
     monkeypatch.delenv("CONTROLPROOFS_FEEDBACK", raising=False)
 
 

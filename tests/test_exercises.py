@@ -396,3 +396,39 @@ def test_a_key_is_checked_on_its_own_quantity_and_numbers_keep_to_its_hypothesis
     assert ex.check_key(negative, claim).passed
     natural = ex.Exercise("double-integrator/pd/eigenvalues", "omega_n", ("k1", "k2"))
     assert all(ex.draw_variant(natural, f"s{i}", 2027, claim).numbers["k1"] > 0 for i in range(20))
+
+
+def test_the_testing_api_asserts_a_students_function_or_value_against_their_own_numbers(bound_claim, class_of_30):
+    """A student's Python function is called with their own numbers by name; a value, a SymPy
+    expression or a number is judged at them; another student's number fails."""
+    from controlproofs.testing import ClaimFailure, assert_variant
+
+    mine, theirs = class_of_30[CLASS[0]], class_of_30[CLASS[1]]
+    assert assert_variant(mine, lambda k_p, D: D / k_p).grade.value == "right"
+    assert assert_variant(mine, lambda **p: p["D"] / p["k_p"]).grade.value == "right"
+    assert assert_variant(mine, mine.key).grade.value == "right"
+    assert assert_variant(mine, float(mine.key)).grade.value == "right"  # a float read back as the exact key
+    with pytest.raises(ClaimFailure, match="is WRONG"):
+        assert_variant(mine, theirs.key)
+    with pytest.raises(ClaimFailure, match="half the right value"):
+        assert_variant(mine, lambda k_p, D: D / (2 * k_p), feedback="diagnosis")
+    with pytest.raises(TypeError, match="asks for k_x"):
+        assert_variant(mine, lambda k_x: 1)
+    with pytest.raises(TypeError, match="returned str"):
+        assert_variant(mine, lambda k_p, D: "D/k_p")
+
+
+def test_the_testing_api_asserts_a_design_and_names_what_it_misses():
+    from controlproofs.exercises import design_from
+    from controlproofs.testing import ClaimFailure, assert_design
+
+    design = design_from({"name": "3", "choose": ["k_p", "k_i"], "given": {"D": 1, "omega": 2}, "requirements": [
+        {"claim": "first-order/pi/eigenvalues", "quantity": "hurwitz", "text": "the loop is stable"},
+        {"claim": "first-order/pi/time-varying", "quantity": "amplitude", "at_most": "1/10"}]})
+    assert assert_design(design, {"k_p": 10, "k_i": 1}).grade == "right"
+    with pytest.raises(ClaimFailure) as failure:
+        assert_design(design, "k_p = -1, k_i = 2", feedback="counterexample")
+    assert str(failure.value).splitlines() == ["design 3: k_p = -1, k_i = 2 is WRONG",
+                                               "  Not met at your numbers: the loop is stable."]
+    with pytest.raises(ClaimFailure, match=r"amplitude ≤ 1/10: derived √10/10|amplitude ≤ 1/10: derived sqrt\(10\)/10"):
+        assert_design(design, "k_p = 3, k_i = 2", feedback="answer")

@@ -228,7 +228,7 @@ def test_a_policy_that_is_not_one_is_refused(tmp_path, capsys, argv, message):
 
 
 def test_the_testing_api_follows_the_policy(monkeypatch):
-    monkeypatch.setattr(testing, "FEEDBACK", [None])  # what a student's run gets: the default
+    monkeypatch.setattr(testing.assertions, "FEEDBACK", [None])  # what a student's run gets: the default
     with pytest.raises(ClaimFailure) as failure:
         assert_answer("first-order/pd/ultimate-bound", "bound", "D/(k_p*(1 + k_d))", draws=2)
     text = str(failure.value)
@@ -258,7 +258,7 @@ def test_the_plugin_option_sets_the_run_s_level(monkeypatch):
         def getoption(self, name):
             return self.options[name]
 
-    monkeypatch.setattr(testing, "FEEDBACK", [None])
+    monkeypatch.setattr(testing.assertions, "FEEDBACK", [None])
     pytest_plugin.pytest_configure(Config("diagnosis"))
     assert testing.feedback_level() is feedback.Level.DIAGNOSIS
     with pytest.raises(pytest.UsageError, match="--claims-feedback 'lots'"):

@@ -13,6 +13,8 @@ from pathlib import Path
 from .errors import InputError
 
 COLUMNS = ("student", "claim", "quantity", "answer")
+#: The claim column of an assignment's design question in an answers file (a claim id has a ``/``).
+DESIGN = "design"
 #: Bounds on an answers file: a class, not a denial of service.
 MAX_BYTES = 50_000_000
 MAX_ROWS = 200_000

@@ -36,7 +36,7 @@ def gradescope(results: list) -> dict:
 def test_name(r: dict) -> str:
     """A row's test as Gradescope lists it: ``Question 2: bound`` (``Question 3: design``) for a
     question of an assignment, else ``claim quantity``."""
-    from .exercises.assignment import DESIGN
+    from .classfile import DESIGN
 
     if r.get("question"):
         return f"Question {r['question']}: {'design' if r['claim'] == DESIGN else r['quantity']}"

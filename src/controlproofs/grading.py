@@ -17,10 +17,9 @@ import json
 from pathlib import Path
 from typing import Iterable
 
-from .classfile import (COLUMNS, MAX_BYTES, MAX_FIELD, MAX_LINE, MAX_ROWS, _read_capped, format_of,  # noqa: F401
+from .classfile import (COLUMNS, DESIGN, MAX_BYTES, MAX_FIELD, MAX_LINE, MAX_ROWS, _read_capped, format_of,  # noqa: F401
                         read_answers)
 from .errors import InputError
-from .exercises.assignment import DESIGN
 from .gradescope import STUDENTS_MAP, gradescope, plan_gradescope, student_file, write_gradescope  # noqa: F401
 from .rubric import MAX_WEIGHT, RUBRIC_COLUMNS, Rubric, read_rubric  # noqa: F401
 

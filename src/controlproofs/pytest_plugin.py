@@ -46,7 +46,7 @@ def pytest_configure(config):
     level = config.getoption("claims_feedback")
     if level is not None:
         from .policy import read_level
-        from .testing import FEEDBACK
+        from .testing.assertions import FEEDBACK
 
         try:
             FEEDBACK[0] = read_level(level, "--claims-feedback").name.lower()

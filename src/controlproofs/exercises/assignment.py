@@ -22,6 +22,7 @@ import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from ..classfile import DESIGN
 from ..errors import InputError
 from .variants import Exercise, Variant, class_variants
 
@@ -29,8 +30,6 @@ from .variants import Exercise, Variant, class_variants
 MAX_BYTES = 2_000_000
 _KEYS = {"seed", "students", "exercises", "feedback", "visibility", "answer_visibility"}
 _EXERCISE_KEYS = {"name", "claim", "quantity", "numbers", "prompt"}
-#: The claim column of a design question's rows in an answers file (a claim id has a ``/``).
-DESIGN = "design"
 
 
 @dataclass(frozen=True)

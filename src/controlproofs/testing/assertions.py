@@ -1,25 +1,4 @@
-"""Teaching assertions for tests: a claim holds, an answer is right, two expressions agree, a
-polynomial is Hurwitz exactly when a condition holds, a bound holds along simulated trajectories,
-a formula is the solution.
-
-Each ``assert_*`` returns its evidence when the assertion holds and raises :class:`ClaimFailure`
-(an ``AssertionError``) when it does not, with a message that says what was expected, what was
-derived or measured and, for a numeric failure, the counterexample: the parameters, the
-disturbance, the time and the size of the violation. What SymPy can neither prove nor refute
-fails with a message of its own (``unproved``), unless the test allows it with
-``allow_unproved=True``.
-
-Where teaching tests run on students' code, a failure message is what a student reads: the
-assertions about answers (:func:`assert_answer`, :func:`assert_equivalent`) follow a feedback
-:class:`~controlproofs.policy.Level`, set per call (``feedback="answer"``), for a run by the
-pytest option ``--claims-feedback`` or the environment variable ``CONTROLPROOFS_FEEDBACK``, and
-``counterexample`` by default: the verdict, what is wrong and a point that shows it, never the
-expected value. ``feedback="answer"`` adds the expected value and the evidence of both checks.
-
->>> from controlproofs.testing import assert_answer
->>> assert_answer("first-order/p/ultimate-bound", "bound", "D/k_p", draws=2).grade.value
-'right'
-"""
+"""The assertions on claims, answers, conditions, bounds and trajectories (see :mod:`controlproofs.testing`)."""
 
 from __future__ import annotations
 
@@ -30,7 +9,7 @@ from typing import Mapping, Sequence
 import numpy as np
 import sympy as sp
 
-from .prose import plain
+from ..prose import plain
 
 __all__ = ["ClaimFailure", "assert_answer", "assert_bound", "assert_claim", "assert_equivalent", "assert_hurwitz",
            "assert_trajectory"]
@@ -49,7 +28,7 @@ def feedback_level(feedback=None):
     option, then ``CONTROLPROOFS_FEEDBACK``), else ``counterexample``."""
     import os
 
-    from .policy import Level, read_level
+    from ..policy import Level, read_level
 
     chosen = feedback if feedback is not None else FEEDBACK[0] or os.environ.get("CONTROLPROOFS_FEEDBACK")
     return Level.COUNTEREXAMPLE if chosen in (None, "") else read_level(chosen, "feedback")
@@ -62,8 +41,8 @@ def _fail(lines: Sequence[str]) -> None:
 
 
 def _claim(cid, what: str = "cid"):
-    from .claims import Claim
-    from .registry import get_claim
+    from ..claims import Claim
+    from ..registry import get_claim
 
     if isinstance(cid, Claim):
         return cid
@@ -97,7 +76,7 @@ def _numbers(values, what: str, optional: bool = False) -> dict:
 
 
 def _loop(loop, what: str = "loop"):
-    from .model import ClosedLoop
+    from ..model import ClosedLoop
 
     if not isinstance(loop, ClosedLoop):
         raise TypeError(f"{what}: a ClosedLoop (close_loop(...), or a claim's .loop), not {type(loop).__name__}")
@@ -111,9 +90,9 @@ def assert_claim(cid, *, seed: int = 0, draws: int = 5, **fixed):
     """The claim ``cid`` (an id or a :class:`~controlproofs.Claim`) holds, symbolically and by
     simulation, with ``fixed`` parameters (``k_p=2``) and the others drawn. Returns the verdict."""
     __tracebackhide__ = True
-    from .claims import check_claim
-    from .render import render_check_entry
-    from .report import verdict_dict
+    from ..claims import check_claim
+    from ..render import render_check_entry
+    from ..report import verdict_dict
 
     verdict = check_claim(_claim(cid), seed, draws, _numbers(fixed, "fixed parameters"))
     if not verdict.passed:
@@ -129,8 +108,8 @@ def assert_answer(cid, quantity: str, expr, *, seed: int = 0, draws: int = 5, al
     the :class:`~controlproofs.claims.AnswerVerdict`. A failure says what ``feedback`` (a
     :class:`~controlproofs.policy.Level`, see :func:`feedback_level`) lets a student see."""
     __tracebackhide__ = True
-    from .answers import Grade, check_answer
-    from .policy import Level, Policy, feedback_lines
+    from ..answers import Grade, check_answer
+    from ..policy import Level, Policy, feedback_lines
 
     claim = _claim(cid)
     _text(quantity, "quantity")
@@ -179,7 +158,7 @@ def _said(value) -> str:
 def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = None):
     """A SymPy object from ``value``: as it is, or text parsed by the safe parser with ``symbols``
     (by default each name a real symbol; with ``decimals``, decimals kept as written)."""
-    from .expressions import parse_with_names
+    from ..expressions import parse_with_names
 
     if isinstance(value, (bool, sp.logic.boolalg.BooleanAtom)):
         return sp.true if value else sp.false
@@ -190,8 +169,8 @@ def _as_expr(value, symbols: Mapping | None, what: str, decimals: dict | None = 
     if not isinstance(value, str):
         raise TypeError(f"{what}: a SymPy expression or text, not {type(value).__name__}")
     parsed = parse_with_names(value, what, symbols, decimals)
-    from .errors import ExpressionError
-    from .expressions import is_condition
+    from ..errors import ExpressionError
+    from ..expressions import is_condition
 
     if isinstance(parsed, sp.Tuple) and any(is_condition(e) or isinstance(e, sp.Tuple) for e in parsed):
         raise ExpressionError(f"{what}: a list of expressions (eigenvalues, roots) is compared, not a list of "
@@ -228,8 +207,8 @@ def _rational_points(symbols, region: sp.Basic, count: int = 40, seed: int = 0) 
 def _boundary_points(condition: sp.Basic, region: sp.Basic, seed: int = 1) -> list:
     """Exact points on each boundary of ``condition`` (a relation made an equality, solved for one
     symbol with the others at small rationals): where ``>`` and ``>=`` differ."""
-    from .analysis.conditions import relational_atoms
-    from .checks.base import _boundary_roots
+    from ..analysis.conditions import relational_atoms
+    from ..checks.base import _boundary_roots
 
     out = []
     for base in _rational_points(sorted(condition.free_symbols, key=str), region, count=3, seed=seed):
@@ -259,12 +238,12 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
     as ``feedback`` allows (see :func:`feedback_level`: ``b`` is the expected value, shown only at
     ``"answer"``). Returns True when proved (None when unproved and allowed)."""
     __tracebackhide__ = True
-    from .analysis.conditions import positives_of
-    from .answers.counterexample import first_separating
-    from .answers.decimals import condition_values, exact_form, judge_precision, list_values, solve_decimals
-    from .expressions import is_condition
-    from .policy import Level, counterexample_line
-    from .symbolic import Comparison, Symbolic, brief, decide
+    from ..analysis.conditions import positives_of
+    from ..answers.counterexample import first_separating
+    from ..answers.decimals import condition_values, exact_form, judge_precision, list_values, solve_decimals
+    from ..expressions import is_condition
+    from ..policy import Level, counterexample_line
+    from ..symbolic import Comparison, Symbolic, brief, decide
 
     level = feedback_level(feedback)
 
@@ -323,15 +302,15 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
 
 
 def _plain_part(part) -> str:
-    from . import mathtext
+    from .. import mathtext
 
     return mathtext.point(part) if isinstance(part, dict) else mathtext.text(part)
 
 
 def _bounded_diagnosis(answer, derived, positive, points):
     """The diagnosis of a wrong answer, within its own time (None when it runs out)."""
-    from .answers.diagnosis import diagnosis_of
-    from .limits import DIAGNOSIS_SECONDS, LimitError, run_bounded
+    from ..answers.diagnosis import diagnosis_of
+    from ..limits import DIAGNOSIS_SECONDS, LimitError, run_bounded
 
     try:
         return run_bounded(diagnosis_of, answer, derived, positive, points, seconds=DIAGNOSIS_SECONDS,
@@ -350,9 +329,9 @@ def assert_hurwitz(poly_or_matrix, condition, *, s: sp.Symbol | None = None, reg
     symbolically with every parameter of either sign; ``region`` restricts them). A difference
     is shown at a point, with the roots there."""
     __tracebackhide__ = True
-    from .analysis.conditions import condition_clauses, positives_of
-    from .analysis.linear import derive_hurwitz, s as laplace_s
-    from .analysis.conditions import clauses_imply
+    from ..analysis.conditions import condition_clauses, positives_of
+    from ..analysis.linear import derive_hurwitz, s as laplace_s
+    from ..analysis.conditions import clauses_imply
 
     s = s or laplace_s
     where = _region_of(region)
@@ -397,7 +376,7 @@ def _state(loop, state) -> str:
 
 
 def _disturbance(d, params: Mapping):
-    from .model import t
+    from ..model import t
 
     if isinstance(d, str):
         return _as_expr(d, {"t": t, **{n: sp.Symbol(n, real=True) for n in params}}, "disturbance")
@@ -421,8 +400,8 @@ def assert_bound(loop, state: str, bound, params: Mapping[str, float], disturban
     disturbance must also reach the bound (to ``rtol``). Returns the largest value measured.
     A violation names the parameters, the disturbance, the time and by how much."""
     __tracebackhide__ = True
-    from .checks.base import SETTLE, candidate_value, slowest_rate
-    from .simulation import simulate_loop
+    from ..checks.base import SETTLE, candidate_value, slowest_rate
+    from ..simulation import simulate_loop
 
     loop = _loop(loop)
     _state(loop, state)
@@ -466,8 +445,8 @@ def assert_trajectory(loop, formula, params: Mapping[str, float], x0: Mapping[st
     ``x1_0``, ...) is the loop's solution for ``state`` (default: the first), to ``rtol`` of the
     solution's size. Returns the largest difference. A difference names the time and its size."""
     __tracebackhide__ = True
-    from .model import t
-    from .simulation import compile_expression, simulate_loop
+    from ..model import t
+    from ..simulation import compile_expression, simulate_loop
 
     loop = _loop(loop)
     state = _state(loop, state or loop.states[0].name)
