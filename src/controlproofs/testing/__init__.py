@@ -22,7 +22,7 @@ expected value. ``feedback="answer"`` adds the expected value and the evidence o
 'right'
 """
 
-from .assertions import (FEEDBACK, ClaimFailure, assert_answer, assert_bound, assert_claim, assert_equivalent,
+from .assertions import (ClaimFailure, assert_answer, assert_bound, assert_claim, assert_equivalent,
                          assert_hurwitz, assert_trajectory, feedback_level)
 from .homework import assert_design, assert_variant
 
