@@ -9,7 +9,7 @@ import time
 import pytest
 import sympy as sp
 
-from controlproofs.limits import GRACE_SECONDS, LimitError, run_bounded, step_of_dump, time_limit
+from controlproofs.limits import GRACE_SECONDS, WALL_FACTOR, LimitError, run_bounded, step_of_dump, time_limit
 
 needs_fork = pytest.mark.skipif(not hasattr(os, "fork"), reason="the killable limit needs fork")
 
@@ -63,7 +63,9 @@ def test_runaway_work_is_stopped_within_the_grace_and_named(work, message):
     start = time.monotonic()
     with pytest.raises(LimitError, match=message):
         run_bounded(work, seconds=1.0, what="the work")
-    assert time.monotonic() - start < 1.0 + GRACE_SECONDS + 3.0
+    # the limit counts the work's CPU time: on a loaded machine it takes longer on the clock, but
+    # never past the clock's own backstop
+    assert time.monotonic() - start < 1.0 * WALL_FACTOR + GRACE_SECONDS + 3.0
 
 
 @needs_fork
@@ -115,7 +117,7 @@ def test_a_runaway_decision_is_unproved_not_a_hang():
     start = time.monotonic()
     decision = decide(heavy, sp.Integer(0), Comparison.EXPRESSION, [], seconds=0.5)
     assert decision.status is Symbolic.UNPROVED and "could not decide within 0.5 s" in decision.reason
-    assert time.monotonic() - start < 0.5 + GRACE_SECONDS + 3.0
+    assert time.monotonic() - start < 0.5 * WALL_FACTOR + GRACE_SECONDS + 3.0
 
 
 def test_a_step_inside_the_standard_library_is_named_by_the_sympy_call_around_it():

@@ -5,12 +5,15 @@ integration that never finishes, ``while True`` at the top of a derivation file)
 bound in memory (an expansion that grows). Two mechanisms bound it, one inside the other:
 
 - :func:`time_limit` raises :class:`LimitError` (an input error: the input asked for too much)
-  from a ``SIGALRM`` in the main thread, naming what was being done and the SymPy function it
-  was in. It is cheap, but an alarm only fires between Python bytecodes: a long call into C (a
+  from a ``SIGPROF`` in the main thread when the work has used its seconds of CPU time (or a
+  ``SIGALRM`` at :data:`WALL_FACTOR` times them on the clock, for work that waits), naming what
+  was being done and the SymPy function it was in. Counting CPU time, a limit gives the same
+  verdict on a loaded machine as on a quiet one. It is cheap, but an alarm only fires between Python bytecodes: a long call into C (a
   huge integer power, a BLAS call) or code that catches every exception can outlast it.
 - :func:`run_bounded` runs the work in a forked child process under that alarm, with its address
   space capped (:data:`MEMORY_BYTES` beyond what the parent holds), and kills the child when it
-  has not answered within the limit plus :data:`GRACE_SECONDS`. Before it is killed the child's
+  has not answered within the limit plus :data:`GRACE_SECONDS` of its CPU time (read from
+  ``/proc``; elsewhere, and at :data:`WALL_FACTOR` times the limit in any case, of the clock). Before it is killed the child's
   stack is written out by :mod:`faulthandler` on ``SIGUSR1`` (a C signal handler, which needs no
   Python bytecode to run), so the message still names the step. Nothing can ignore this one.
 
@@ -67,6 +70,8 @@ _active: list = []
 def _forget_limits() -> None:
     """A forked child has no timer armed: the limits of its parent do not run there."""
     _active.clear()
+    _handlers.clear()
+    _generation[:] = [0, -1]
 
 
 if hasattr(os, "register_at_fork"):
@@ -144,9 +149,46 @@ def _message(what: str, seconds: float, step: str, killed: bool = False) -> str:
     return f"{what} took longer than {seconds:g} s; stopped{where}{how}"
 
 
+#: How many times its limit a piece of work may run on the clock. The limits count the CPU time
+#: the work itself takes, so that a verdict does not depend on what else the machine is doing; a
+#: block that waits rather than computes (a ``sleep``, a blocked read) is stopped by the clock at
+#: this multiple of its limit.
+WALL_FACTOR = 10.0
+#: The slack (s) in telling whether a limit's own deadline has passed when an alarm fires.
+_SLACK = 0.02
+_handlers: list = []
+#: ``[times armed, the arming an alarm was last raised for]``: one alarm per arming, so that the
+#: second timer (or a signal still pending when the first was handled) never raises again.
+_generation = [0, -1]
+
+
+def _fire(_signum, frame):
+    signal.setitimer(signal.ITIMER_PROF, 0)
+    signal.setitimer(signal.ITIMER_REAL, 0)
+    if not _active or _generation[1] == _generation[0]:
+        return  # a late or second signal of an alarm already raised, or of a limit that has ended
+    _generation[1] = _generation[0]
+    raise _Alarm(None, step_of(frame))
+
+
+def _arm() -> None:
+    """Set both timers to the earliest deadline of the limits that are active: the CPU time of
+    this process (``ITIMER_PROF``) and the clock (``ITIMER_REAL``)."""
+    _generation[0] += 1
+    if not _active:
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        return
+    cpu = min(e[0] for e in _active) - time.process_time()
+    wall = min(e[1] for e in _active) - time.monotonic()
+    signal.setitimer(signal.ITIMER_PROF, max(cpu, 1e-3))
+    signal.setitimer(signal.ITIMER_REAL, max(wall, 1e-3))
+
+
 @contextlib.contextmanager
 def time_limit(seconds: float, what: str):
-    """Run the block for at most ``seconds`` of wall-clock time, else raise :class:`LimitError`.
+    """Run the block for at most ``seconds`` of its own CPU time (and :data:`WALL_FACTOR` times
+    that on the clock), else raise :class:`LimitError`.
 
     Nested limits keep the earlier deadline. Outside the main thread the block runs unbounded:
     use :func:`run_bounded` for a limit that holds everywhere.
@@ -159,38 +201,28 @@ def time_limit(seconds: float, what: str):
     if not usable:
         yield
         return
-    now = time.monotonic()
-    deadline = now + seconds
-    outer = _active[-1] if _active else None
-    armed = signal.getitimer(signal.ITIMER_REAL)[0] > 0
-    if outer is not None and outer[0] <= deadline and armed:
-        _active.append(outer)
-        try:
-            yield
-        finally:
-            _active.pop()
-        return
-    token = object()
-
-    def _fire(_signum, frame):
-        raise _Alarm(token, step_of(frame))
-
-    previous = signal.signal(signal.SIGALRM, _fire)
-    _active.append((deadline, token))
-    signal.setitimer(signal.ITIMER_REAL, max(seconds, 1e-3))
+    entry = (time.process_time() + seconds, time.monotonic() + seconds * WALL_FACTOR, object())
+    if not _active:  # the outermost limit installs the handlers, and gives the previous ones back
+        _handlers.append((signal.signal(signal.SIGPROF, _fire), signal.signal(signal.SIGALRM, _fire)))
+    _active.append(entry)
+    _arm()
     try:
         yield
     except _Alarm as alarm:
-        if alarm.args and alarm.args[0] is token:
-            raise LimitError(_message(what, seconds, alarm.args[1] if len(alarm.args) > 1 else "")) from None
+        cpu_out = time.process_time() >= entry[0] - _SLACK
+        if cpu_out or time.monotonic() >= entry[1] - _SLACK:  # this limit's own deadline, not an outer one's
+            step = alarm.args[1] if len(alarm.args) > 1 else ""
+            raise LimitError(_message(what, seconds, step) if cpu_out else
+                             _message(what, seconds, step).replace(f"than {seconds:g} s", f"than {seconds:g} s "
+                                                                   f"({seconds * WALL_FACTOR:g} s on the clock)"))
         raise
     finally:
-        _active.pop()
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
-        if _active:
-            remaining = _active[-1][0] - time.monotonic()
-            signal.setitimer(signal.ITIMER_REAL, max(remaining, 1e-3))
+        _active.remove(entry)
+        _arm()
+        if not _active and _handlers:
+            prof, alrm = _handlers.pop()
+            signal.signal(signal.SIGPROF, prof)
+            signal.signal(signal.SIGALRM, alrm)
 
 
 # --- work in a child that can be killed --------------------------------------------------------------
@@ -290,18 +322,28 @@ def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dump
         os._exit(code)
 
 
-def _read_all(fd: int, deadline: float) -> bytes | None:
+def _cpu_of(pid: int) -> float | None:
+    """Seconds of CPU time (user and system) the process ``pid`` has used (Linux ``/proc``), else None."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as f:
+            fields = f.read().rsplit(b")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _read_all(fd: int, expired) -> bytes | None:
     """The child's message on ``fd`` (its length first): all of it, or what came before the
-    child closed ``fd``, or None at ``deadline``. It does not wait for the end of the pipe once the
-    message is whole: a process the work forked may hold the pipe open long after."""
+    child closed ``fd``, or None once ``expired()`` says so (asked at least every 0.2 s). It does
+    not wait for the end of the pipe once the message is whole: a process the work forked may hold
+    the pipe open long after."""
     import select
 
     chunks, size, wanted = [], 0, None
     while True:
-        left = deadline - time.monotonic()
-        if left <= 0:
+        if expired():
             return None
-        ready, _, _ = select.select([fd], [], [], min(left, 0.5))
+        ready, _, _ = select.select([fd], [], [], 0.2)
         if not ready:
             continue
         chunk = os.read(fd, 1 << 20)
@@ -393,8 +435,19 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
         os.close(write_fd)
         status = None
         try:
-            # the stack is asked for within the grace, so that the kill comes at limit + grace
-            body = _read_all(read_fd, time.monotonic() + seconds + max(grace - STACK_SECONDS, grace / 2))
+            # the stack is asked for within the grace, so that the kill comes at limit + grace of
+            # the child's CPU time (the clock where it cannot be read, and at WALL_FACTOR times
+            # the limit in any case: work that waits)
+            allowed = seconds + max(grace - STACK_SECONDS, grace / 2)
+            wall_end = time.monotonic() + seconds * WALL_FACTOR + grace
+            start = time.monotonic()
+
+            def expired() -> bool:
+                now = time.monotonic()
+                used = _cpu_of(pid)
+                return now >= wall_end or (used if used is not None else now - start) >= allowed
+
+            body = _read_all(read_fd, expired)
             if body is None:  # it did not answer its alarm: ask for its stack, then kill it
                 _ask_for_stack(pid, dump, STACK_SECONDS)
             status = _reap(pid, kill=body is None)

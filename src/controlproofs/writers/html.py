@@ -66,7 +66,7 @@ def _html_document(title: str, nav: str, body: list) -> str:
                       '<meta name="viewport" content="width=device-width, initial-scale=1">',
                       f"<title>{h(title)}</title>", f'<link rel="stylesheet" href="{STYLESHEET}">', "</head>",
                       "<body>",
-                      f"<nav>{nav}</nav>", "<main>", *body, "</main>", "</body>", "</html>"]) + "\n"
+                      *([f"<nav>{nav}</nav>"] if nav else []), "<main>", *body, "</main>", "</body>", "</html>"]) + "\n"
 
 
 def _html_audit(c: dict, title: str, page: str = "") -> list:
