@@ -72,6 +72,7 @@ def _forget_limits() -> None:
     _active.clear()
     _handlers.clear()
     _generation[:] = [0, -1]
+    _armed_for.clear()
 
 
 if hasattr(os, "register_at_fork"):
@@ -154,21 +155,22 @@ def _message(what: str, seconds: float, step: str, killed: bool = False) -> str:
 #: block that waits rather than computes (a ``sleep``, a blocked read) is stopped by the clock at
 #: this multiple of its limit.
 WALL_FACTOR = 10.0
-#: The slack (s) in telling whether a limit's own deadline has passed when an alarm fires.
-_SLACK = 0.02
 _handlers: list = []
 #: ``[times armed, the arming an alarm was last raised for]``: one alarm per arming, so that the
 #: second timer (or a signal still pending when the first was handled) never raises again.
 _generation = [0, -1]
+#: ``{signal: the limit whose deadline its timer is armed for}``: an alarm belongs to the limit
+#: that armed it (the kernel's CPU timer and ``process_time`` may disagree by a tick or more).
+_armed_for: dict = {}
 
 
-def _fire(_signum, frame):
+def _fire(signum, frame):
     signal.setitimer(signal.ITIMER_PROF, 0)
     signal.setitimer(signal.ITIMER_REAL, 0)
     if not _active or _generation[1] == _generation[0]:
         return  # a late or second signal of an alarm already raised, or of a limit that has ended
     _generation[1] = _generation[0]
-    raise _Alarm(None, step_of(frame))
+    raise _Alarm(_armed_for.get(signum), step_of(frame), signum == signal.SIGALRM)
 
 
 def _arm() -> None:
@@ -179,10 +181,11 @@ def _arm() -> None:
         signal.setitimer(signal.ITIMER_PROF, 0)
         signal.setitimer(signal.ITIMER_REAL, 0)
         return
-    cpu = min(e[0] for e in _active) - time.process_time()
-    wall = min(e[1] for e in _active) - time.monotonic()
-    signal.setitimer(signal.ITIMER_PROF, max(cpu, 1e-3))
-    signal.setitimer(signal.ITIMER_REAL, max(wall, 1e-3))
+    cpu = min(_active, key=lambda e: e[0])
+    wall = min(_active, key=lambda e: e[1])
+    _armed_for.update({signal.SIGPROF: cpu[2], signal.SIGALRM: wall[2]})
+    signal.setitimer(signal.ITIMER_PROF, max(cpu[0] - time.process_time(), 1e-3))
+    signal.setitimer(signal.ITIMER_REAL, max(wall[1] - time.monotonic(), 1e-3))
 
 
 @contextlib.contextmanager
@@ -209,12 +212,12 @@ def time_limit(seconds: float, what: str):
     try:
         yield
     except _Alarm as alarm:
-        cpu_out = time.process_time() >= entry[0] - _SLACK
-        if cpu_out or time.monotonic() >= entry[1] - _SLACK:  # this limit's own deadline, not an outer one's
+        if alarm.args and alarm.args[0] is entry[2]:  # this limit's own deadline, not an outer one's
             step = alarm.args[1] if len(alarm.args) > 1 else ""
-            raise LimitError(_message(what, seconds, step) if cpu_out else
-                             _message(what, seconds, step).replace(f"than {seconds:g} s", f"than {seconds:g} s "
-                                                                   f"({seconds * WALL_FACTOR:g} s on the clock)"))
+            on_clock = len(alarm.args) > 2 and alarm.args[2]
+            raise LimitError(_message(what, seconds, step).replace(
+                f"than {seconds:g} s", f"than {seconds:g} s ({seconds * WALL_FACTOR:g} s on the clock)", 1)
+                if on_clock else _message(what, seconds, step)) from None
         raise
     finally:
         _active.remove(entry)
