@@ -8,14 +8,16 @@ bound in memory (an expansion that grows). Two mechanisms bound it, one inside t
   from a ``SIGPROF`` in the main thread when the work has used its seconds of CPU time (or a
   ``SIGALRM`` at :data:`WALL_FACTOR` times them on the clock, for work that waits), naming what
   was being done and the SymPy function it was in. Counting CPU time, a limit gives the same
-  verdict on a loaded machine as on a quiet one. It is cheap, but an alarm only fires between Python bytecodes: a long call into C (a
-  huge integer power, a BLAS call) or code that catches every exception can outlast it.
+  verdict on a loaded machine as on a quiet one. It is cheap, but an alarm only fires between
+  Python bytecodes: a long call into C (a huge integer power, a BLAS call) or code that catches
+  every exception can outlast it.
 - :func:`run_bounded` runs the work in a forked child process under that alarm, with its address
   space capped (:data:`MEMORY_BYTES` beyond what the parent holds), and kills the child when it
   has not answered within the limit plus :data:`GRACE_SECONDS` of its CPU time (read from
-  ``/proc``; elsewhere, and at :data:`WALL_FACTOR` times the limit in any case, of the clock). Before it is killed the child's
-  stack is written out by :mod:`faulthandler` on ``SIGUSR1`` (a C signal handler, which needs no
-  Python bytecode to run), so the message still names the step. Nothing can ignore this one.
+  ``/proc``; elsewhere, and at :data:`WALL_FACTOR` times the limit in any case, of the clock).
+  Before it is killed the child's stack is written out by :mod:`faulthandler` on ``SIGUSR1`` (a
+  C signal handler, which needs no Python bytecode to run), so the message still names the step.
+  Nothing can ignore this one.
 
 Where ``fork`` is not available the work runs in process under :func:`time_limit` alone.
 """

@@ -17,7 +17,7 @@ import sympy as sp
 MAX_HORIZON = 200.0
 
 
-def _disturbance(check, point: dict, loop) -> sp.Basic:
+def _disturbance(check, point: dict) -> sp.Basic:
     from ..checks.smooth import SteadyAmplitude
 
     given = getattr(check, "disturbance", None)
@@ -67,7 +67,7 @@ def design_plot(design, verdict, index: int = -1):
     state = getattr(state, "name", str(state))
     x0 = {x.name: 1.0 if i == 0 else 0.0 for i, x in enumerate(loop.states)}
     horizon = _horizon(loop, params, params.get("omega"))
-    disturbance = _disturbance(q.check, params, loop)
+    disturbance = _disturbance(q.check, params)
     try:
         traj = simulate_loop(loop, params, x0, disturbance, horizon, 1201)
         note = ""

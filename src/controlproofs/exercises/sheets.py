@@ -87,7 +87,7 @@ def _said(requirement, given: dict) -> str:
 
     claim = get_claim(requirement.claim)
     q = claim.quantity(requirement.quantity)
-    d = _disturbance(q.check, given, claim.loop) if requirement.relation != "holds" else sp.Integer(0)
+    d = _disturbance(q.check, given) if requirement.relation != "holds" else sp.Integer(0)
     under = f", under ${claim.loop.disturbance} = {sp.sstr(d)}$" if d != 0 else ""
     if requirement.text:
         return requirement.text + under
