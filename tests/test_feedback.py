@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -312,7 +311,10 @@ def test_a_parse_error_is_one_line_in_our_words_with_the_place(text, message, ca
 
 
 def _slow(*args, **kwargs):
-    time.sleep(60)
+    """Work that computes past any limit (the limits count CPU time: work that only waited would
+    be stopped by the clock's backstop, at ten times the limit)."""
+    while True:
+        pass
 
 
 def test_a_diagnosis_that_runs_out_leaves_the_verdict(monkeypatch):
