@@ -95,7 +95,7 @@ def test_claim_holds(cid):
 
 @pytest.mark.parametrize("cid,name,expr", [(c, n, e) for c, vs in FALSE_VARIANTS.items() for n, e in vs])
 def test_false_variant_rejected_by_both_checks(cid, name, expr):
-    answer = cp.check_answer(cp.get_claim(cid), name, expr)
+    answer = cp.check_answer(cp.get_claim(cid), name, expr, diagnose=False)  # the verdict's two halves, not its words
     assert not answer.right
     assert answer.symbolic.status is cp.Symbolic.REFUTED, answer.symbolic.reason
     assert answer.numeric.status is cp.Numeric.FAILED, answer.numeric.detail
@@ -107,6 +107,17 @@ def test_claimed_quantities_use_lecture_names():
     assert names["first-order/pd/ultimate-bound"] == ["bound", "decay_rate", "amplitude"]
     assert names["first-order/pi/constant-disturbance"] == ["v_inf", "z_inf"]
     assert names["first-order/high-gain/control-peak"] == ["u_peak"]
+
+
+def test_a_verdict_is_the_same_with_or_without_its_diagnosis():
+    claim = cp.get_claim("first-order/pd/ultimate-bound")
+    full = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
+    bare = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2, diagnose=False)
+    assert full.diagnosis and full.hint is not None
+    assert bare.diagnosis == "" and bare.hint is None
+    assert (bare.grade, bare.reason, bare.counterexample) == (full.grade, full.reason, full.counterexample)
+    with pytest.raises(TypeError, match="diagnose: True or False"):
+        cp.check_answer(claim, "bound", "D/k_p", diagnose="no")
 
 
 def test_equivalent_answer_is_right():

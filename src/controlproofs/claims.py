@@ -474,7 +474,7 @@ def check_claim(claim: Claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRA
         parsed.append((*parse_answer(setup, name, text, readings), typed_text(name, text), tuple(readings)))
     results = []
     for q in claim.quantities:
-        judged = judge_candidate(setup, q, q.claimed)
+        judged = judge_candidate(setup, q, q.claimed, diagnose=False)  # a claim's verdict has no diagnosis
         results.append(QuantityVerdict(q.name, q.derived, q.claimed, judged.symbolic, judged.numeric))
     verdicts = tuple(judge_answer(setup, q, expr, decimals, exact, rtol, typed, readings)
                      for q, expr, decimals, typed, readings in parsed)

@@ -258,20 +258,20 @@ def _counterexample(setup: _Setup, q, candidate, decision: Decision, numeric: Nu
 
 
 def judge_candidate(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
-                    rtol: float | None = None, typed: str = "") -> AnswerVerdict:
+                    rtol: float | None = None, typed: str = "", diagnose: bool = True) -> AnswerVerdict:
     """The verdict on ``expr`` (a statement or an answer) for the quantity ``q``, in this process.
 
     ``decimals`` maps the symbols that stand for the decimals written in the answer to their
     :class:`~controlproofs.expressions.Decimal`: an answer whose form is right is then right to
     the figures given (or within ``rtol``, relative), unless ``exact`` asks for an exact answer.
-    A wrong answer carries its diagnosis and its counterexample (a point that separates it from
-    the derived value, or none).
+    A wrong answer carries its diagnosis (unless ``diagnose`` is False) and its counterexample (a
+    point that separates it from the derived value, or none).
     """
     decimals = dict(decimals or {})
     decision, candidate = _decision(setup, q, expr, decimals, exact, rtol)
     numeric = _run_numeric(setup, q, candidate)
     return _verdict(setup, q, expr, decimals, decision, candidate, numeric, typed,
-                    lambda: _diagnosis(setup, q, expr, decimals, decision))
+                    (lambda: _diagnosis(setup, q, expr, decimals, decision)) if diagnose else (lambda: None))
 
 
 def _verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, diagnose_it) -> AnswerVerdict:
@@ -411,7 +411,7 @@ def validate_answers(claim, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS
 
 def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: int = DEFAULT_DRAWS,
                  fixed: Mapping[str, float] | None = None, exact: bool = False,
-                 rtol: float | None = None) -> AnswerVerdict:
+                 rtol: float | None = None, diagnose: bool = True) -> AnswerVerdict:
     """Check a user's expression for the quantity ``name`` of ``claim``, as the claim's own is checked.
 
     Raises
@@ -424,7 +424,9 @@ def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: 
         When an argument is not of the documented type.
 
     A decimal answer is judged at the figures it was written with, unless ``exact`` asks for an
-    exact one or ``rtol`` sets a relative tolerance.
+    exact one or ``rtol`` sets a relative tolerance. A wrong answer is diagnosed (what kind of
+    mistake it is) unless ``diagnose`` is False: where only the verdict is wanted, the diagnosis is
+    work no one reads; the grade, the reasons and the counterexample are the same either way.
 
     Examples
     --------
@@ -434,9 +436,11 @@ def check_answer(claim, name: str, given: str, seed: int = DEFAULT_SEED, draws: 
     """
     setup = prepare(claim, seed, draws, fixed)
     _check_tolerance(exact, rtol)
+    if not isinstance(diagnose, bool):
+        raise TypeError(f"diagnose: True or False, not {type(diagnose).__name__}")
     readings = []
     q, expr, decimals = parse_answer(setup, name, given, readings)
-    return judge_answer(setup, q, expr, decimals, exact, rtol, typed_text(name, given), tuple(readings))
+    return judge_answer(setup, q, expr, decimals, exact, rtol, typed_text(name, given), tuple(readings), diagnose)
 
 
 def _check_tolerance(exact, rtol) -> None:
@@ -447,14 +451,16 @@ def _check_tolerance(exact, rtol) -> None:
 
 
 def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
-                 rtol: float | None = None, typed: str = "", readings: tuple = ()) -> AnswerVerdict:
+                 rtol: float | None = None, typed: str = "", readings: tuple = (),
+                 diagnose: bool = True) -> AnswerVerdict:
     """A user's answer judged in bounded children, one stage at a time, each with its own budget:
     the verdict's symbolic half (:data:`~controlproofs.limits.VERDICT_SECONDS`), the simulations
     (:data:`~controlproofs.limits.NUMERIC_SECONDS`) and, for a wrong answer, the diagnosis
     (:data:`~controlproofs.limits.DIAGNOSIS_SECONDS`), each under a memory limit. A stage that
     runs out of time says so and leaves what came before it: a symbolic decision that ran out is
     ``unproved``, simulations that ran out leave the symbolic verdict (a proof unchecked by
-    simulation is ``unproved``), a diagnosis that ran out is not given.
+    simulation is ``unproved``), a diagnosis that ran out is not given, nor one that ``diagnose``
+    (False) does not ask for.
     """
     from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
@@ -473,6 +479,8 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
                                  detail=f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
 
     def diagnosed():
+        if not diagnose:
+            return None
         try:
             return run_bounded(_diagnosis, setup, q, expr, decimals, decision, seconds=DIAGNOSIS_SECONDS,
                                what=f"diagnosing {what}")
