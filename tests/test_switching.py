@@ -94,6 +94,32 @@ def test_fixed_step_is_first_order():
     assert 8 < errors[0] / errors[1] < 12
 
 
+def test_a_fixed_step_run_continued_from_its_end_is_one_run_over_both_spans():
+    claim = cp.get_claim("double-integrator/super-twisting")
+    params, x0, d = {"c": 1.0, "k1": 3.0, "k2": 1.5, "L": 1.0}, {"x1": 1.0, "x2": -0.5}, sp.sin(2 * cp.t)
+    whole = simulate_fixed_step(claim.loop, params, x0, d, 2.0, 1e-3)
+    first = simulate_fixed_step(claim.loop, params, x0, d, 1.0, 1e-3)
+    rest = simulate_fixed_step(claim.loop, params, {n: first[n][-1] for n in first.names}, d, 2.0, 1e-3,
+                               t_start=1.0)
+    assert rest.t[0] == 1.0 and rest.t[-1] == pytest.approx(2.0)
+    assert np.allclose(np.concatenate([first.t, rest.t[1:]]), whole.t, rtol=0, atol=1e-12)
+    for name in whole.names:
+        assert np.allclose(np.concatenate([first[name], rest[name][1:]]), whole[name], rtol=0, atol=1e-9)
+    with pytest.raises(cp.ModelError, match="t_end a number after t_start"):
+        simulate_fixed_step(claim.loop, params, x0, d, 1.0, 1e-3, t_start=1.0)
+
+
+def test_a_sliding_limit_names_the_window_it_measured():
+    claim = cp.get_claim("double-integrator/super-twisting")
+    q = claim.quantity("phi_inf")
+    at = {"c": 1.25, "L": 0.6, "k1": 6.5, "k2": 1.55}
+    wrong = q.check.measure(claim.loop, 2 * q.derived, at, np.random.default_rng(0))
+    last = q.check.t_end * 2 ** q.check.MAX_DOUBLINGS
+    assert wrong.error > q.check.tolerance and f"on [{last / 2:g}, {last:g}]" in wrong.detail
+    right = q.check.measure(claim.loop, q.derived, at, np.random.default_rng(0))
+    assert right.error <= q.check.tolerance and f"on [{q.check.t_end / 2:g}, {q.check.t_end:g}]" in right.detail
+
+
 def test_popular_super_twisting_tuning_converges_in_simulation_only():
     """k1 = 1.5 sqrt(L), k2 = 1.1 L lies outside Levant's condition (the audit says so), yet it converges here."""
     claim = cp.get_claim("double-integrator/super-twisting")

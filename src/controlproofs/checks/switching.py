@@ -210,7 +210,8 @@ class SlidingLimit(NumericCheck):
     ``max(1, max |d|)``. The scheme is accurate to ``O(h)`` there, so the tolerance is
     ``STEP_FACTOR * h``. The convergence time grows without bound as the gains approach the
     boundary of the hypothesis, so the horizon starts at ``t_end`` and doubles (up to
-    ``MAX_DOUBLINGS`` times) while the error is above the tolerance: a true claim passes at every
+    ``MAX_DOUBLINGS`` times, the run going on from where it stopped) while the error is above the
+    tolerance: a true claim passes at every
     draw, and a false one keeps its error however long it runs. Draws where ``given`` (the
     hypothesis) fails are skipped.
 
@@ -253,18 +254,25 @@ class SlidingLimit(NumericCheck):
         x0 = {x.name: rng.uniform(-1, 1) for x in loop.states}
         fn = compile_expression(sp.sympify(candidate), [t, loop.disturbance] + [sp.Symbol(n) for n in params],
                                 vectorized=True)
-        horizon = self.t_end
-        for _ in range(self.MAX_DOUBLINGS + 1):
-            traj = simulate_fixed_step(loop, dict(params, d_amplitude=L / w, d_frequency=w), x0,
-                                       amplitude * sp.sin(frequency * t), horizon, self.h)
-            late = traj.t >= horizon / 2
-            ts = traj.t[late]
+        at = dict(params, d_amplitude=L / w, d_frequency=w)
+        reached, times, values = 0.0, [], []
+        for doubling in range(self.MAX_DOUBLINGS + 1):
+            horizon = self.t_end * 2 ** doubling
+            # the run goes on from where the last one stopped: the same steps as a run from 0
+            traj = simulate_fixed_step(loop, at, x0, amplitude * sp.sin(frequency * t), horizon, self.h,
+                                       t_start=reached)
+            x0 = {name: float(traj[name][-1]) for name in traj.names}
+            times.append(traj.t[1:] if times else traj.t)
+            values.append(traj[self.state.name][1:] if values else traj[self.state.name])
+            reached = float(traj.t[-1])
+            ts, state = np.concatenate(times), np.concatenate(values)
+            late = ts >= horizon / 2
+            ts = ts[late]
             dv = (L / w) * np.sin(w * ts)
             want = np.broadcast_to(fn(ts, dv, *params.values()), ts.shape)
-            err = float(np.max(np.abs(traj[self.state.name][late] - want)) / max(1.0, L / w))
+            err = float(np.max(np.abs(state[late] - want)) / max(1.0, L / w))
             if err <= self.tolerance:
                 break
-            horizon *= 2
         return Measurement(err, f"max |{self.state} - candidate| {err:.3g} on [{horizon / 2:g}, {horizon:g}] "
                            f"(explicit Euler, h = {self.h:g})")
 

@@ -24,7 +24,7 @@ from .smooth import Trajectory, _initial_state, _values, compile_expression
 @functools.lru_cache(maxsize=64)
 def _compiled_run(loop: ClosedLoop, disturbance: sp.Expr):
     """The whole Euler loop as one generated Python function (no call per step):
-    ``run(x0, p, h, steps, every) -> (times, states)``; None when an expression has no plain
+    ``run(x0, p, t0, h, steps, every) -> (times, states)``; None when an expression has no plain
     Python form, and the step-by-step path runs instead."""
     from sympy.printing.pycode import PythonCodePrinter
 
@@ -42,15 +42,15 @@ def _compiled_run(loop: ClosedLoop, disturbance: sp.Expr):
     if any("# Not supported" in term for term in terms) or printer.module_imports.keys() - {"math"}:
         return None
     xs = ", ".join(f"_x{i}" for i in range(len(rhs)))
-    lines = ["def run(x0, p, h, steps, every):",
+    lines = ["def run(x0, p, t0, h, steps, every):",
              f"    {xs}, = x0",
              *(f"    _p{i} = p[{i}]" for i in range(len(params))),
-             "    times, states = [0.0], [x0]",
+             "    times, states = [t0], [x0]",
              "    for k in range(steps):",
-             "        _t = k * h",
+             "        _t = t0 + k * h",
              f"        {xs}, = " + ", ".join(f"_x{i} + h*({term})" for i, term in enumerate(terms)) + ",",
              "        if (k + 1) % every == 0 or k + 1 == steps:",
-             "            times.append((k + 1) * h)",
+             "            times.append(t0 + (k + 1) * h)",
              f"            states.append(({xs},))",
              "    return times, states"]
     namespace = {"math": math}
@@ -71,10 +71,13 @@ def _compiled_step(loop: ClosedLoop, disturbance: sp.Expr):
 
 def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[str, float] | None = None,
                         disturbance: sp.Expr = sp.Integer(0), t_end: float = 10.0, h: float = 1e-4,
-                        every: int = 10) -> Trajectory:
-    """Integrate by explicit Euler with step ``h``; keep every ``every``-th point.
+                        every: int = 10, t_start: float = 0.0) -> Trajectory:
+    """Integrate by explicit Euler with step ``h`` from ``t_start`` (state ``x0``) to ``t_end``;
+    keep every ``every``-th point and the last.
 
-    ``disturbance`` may depend on ``t``, the states and the parameters.
+    ``disturbance`` may depend on ``t``, the states and the parameters. A run continued from the
+    last point of another (``t_start`` its end, ``x0`` its last state) takes the same steps as one
+    run over both spans.
 
     Examples
     --------
@@ -89,22 +92,24 @@ def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mappi
     >>> traj.method, len(traj.t)
     ('explicit Euler, h = 0.001', 6)
     """
-    if not (h > 0 and math.isfinite(h)) or not (t_end > 0 and math.isfinite(t_end)):
-        raise ModelError(f"h and t_end must be positive numbers, not {h}, {t_end}")
+    if not (h > 0 and math.isfinite(h)) or not (math.isfinite(t_start) and math.isfinite(t_end)
+                                                 and t_end > t_start):
+        raise ModelError(f"h must be a positive number and t_end a number after t_start, not h = {h}, "
+                         f"t_start = {t_start}, t_end = {t_end}")
     x = tuple(float(v) for v in _initial_state(loop.states, params, x0))
-    steps = int(round(t_end / h))
+    steps = int(round((t_end - t_start) / h))
     fused = _compiled_run(loop, sp.sympify(disturbance))
     if fused is not None:
         run, names = fused
-        out_t, out_y = run(x, _values(names, params, loop.name), h, steps, every)
+        out_t, out_y = run(x, _values(names, params, loop.name), float(t_start), h, steps, every)
     else:
         step, names = _compiled_step(loop, sp.sympify(disturbance))
         p = _values(names, params, loop.name)
-        out_t, out_y = [0.0], [x]
+        out_t, out_y = [float(t_start)], [x]
         for k in range(steps):
-            x = step(k * h, *x, *p, h)
+            x = step(t_start + k * h, *x, *p, h)
             if (k + 1) % every == 0 or k + 1 == steps:
-                out_t.append((k + 1) * h)
+                out_t.append(t_start + (k + 1) * h)
                 out_y.append(x)
     return Trajectory(np.array(out_t), tuple(s.name for s in loop.states), np.array(out_y).T,
                       f"explicit Euler, h = {h:g}", 0.0, 0.0, steps)
