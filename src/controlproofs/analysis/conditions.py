@@ -304,10 +304,9 @@ def implies(premises: Iterable, atom: tuple) -> bool:
             if x in forward or isinstance(x, sp.Dummy) or not h.is_polynomial(x) or sp.degree(h, x) != 1:
                 continue
             fresh = sp.Dummy(f"p_{x.name}", positive=True) if hop == ">" else sp.Dummy(f"n_{x.name}", nonnegative=True)
-            solved = sp.solve(sp.Eq(h, fresh), x)
-            if len(solved) == 1:
-                forward[x] = solved[0]
-                break
+            slope, rest = sp.Poly(h, x).all_coeffs()  # h = slope x + rest, solved for x at h = fresh
+            forward[x] = (fresh - rest) / slope
+            break
     inside = sp.factor(sp.cancel(g.subs(forward)))
     return bool(inside.is_positive) if op == ">" else bool(inside.is_nonnegative)
 
