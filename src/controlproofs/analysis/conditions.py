@@ -9,6 +9,8 @@ condition into a set of atoms ``(g, op)`` meaning ``g op 0`` with ``op`` one of 
 
 from __future__ import annotations
 
+import functools
+
 from typing import Iterable
 
 import sympy as sp
@@ -289,9 +291,15 @@ def implies(premises: Iterable, atom: tuple) -> bool:
     Each premise ``g > 0`` (``>= 0``) linear in a symbol is solved for it with a fresh positive
     (non-negative) symbol, simplest premises first; ``atom`` is implied when its ``g`` is then
     positive (non-negative) by SymPy's assumptions. ``False`` means "not shown", not "false".
+    The answer is remembered: a decision asks the same question of its clauses several times.
     """
+    return _implies(frozenset(premises), atom)
+
+
+@functools.lru_cache(maxsize=4096)
+def _implies(premises: frozenset, atom: tuple) -> bool:
     g, op = atom
-    if (g, op) in set(premises) or (op == ">=" and (g, ">") in set(premises)):
+    if (g, op) in premises or (op == ">=" and (g, ">") in premises):
         return True
     if op not in (">", ">="):
         return False
