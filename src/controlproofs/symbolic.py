@@ -149,6 +149,11 @@ def _restrict(points, *exprs) -> list:
     return [{k: v for k, v in p.items() if k in used} for p in points]
 
 
+#: How many of the sample points are tried before SymPy seeks an identity: a wrong answer is then
+#: refuted without the work of failing to prove it.
+EARLY_POINTS = 3
+
+
 def _differ_at(a, b, points) -> tuple:
     """The first point where ``a`` and ``b`` have clearly different values, with both values."""
     for point in _restrict(points, a, b):
@@ -256,9 +261,12 @@ def _decide_expression(a, b, points, positive):
         shown_a, shown_b = _show(complex(sp.N(va, 30))), _show(complex(sp.N(vb, 30)))
         exactly = f" (exactly, they differ by {brief(va - vb)})" if shown_a == shown_b else ""
         return _refuted(f"differs from {brief(b)}: {_at(point)}it is {shown_a}, not {shown_b}{exactly}", point)
-    if identity is None and (_is_zero(a - b, positive) or equal_constants(a, b)):
+    # a wrong answer differs at one of the first points as a rule: it is refuted there before an
+    # identity is sought (the same first point as the search of every point finds)
+    found = _differ_at(a, b, points[:EARLY_POINTS]) if identity is None else None
+    if identity is None and not found and (_is_zero(a - b, positive) or equal_constants(a, b)):
         return Decision(Symbolic.PROVED, f"SymPy shows it equals the derived {brief(b)}")
-    found = _differ_at(a, b, points)
+    found = found or _differ_at(a, b, points)
     if found:
         point, va, vb = found
         return _refuted(f"differs from {brief(b)}: {_at(point)}it is {_show(va)}, not {_show(vb)}", point)
@@ -392,6 +400,16 @@ def _decide_series(a, b, points, positive, small, order):
                     "not show to be zero or not")
 
 
+def _truths_differ(a, b, a_, b_, candidates) -> Decision | None:
+    """Refuted at the first point of ``candidates`` where the conditions (``a_``, ``b_``: with
+    ``Min``/``Max`` written out) have different truths; None when no point tells them apart."""
+    for point in _restrict(candidates, a, b):
+        ta, tb = _truth(a_, point), _truth(b_, point)
+        if ta is not None and tb is not None and ta != tb:
+            return _refuted(f"differs from {brief(b)}: {_at(point)}it is {ta}, the derived condition is {tb}", point)
+    return None
+
+
 def _univariate(a, b, positive) -> Decision | None:
     """Conditions in one symbol, compared as sets of the real line: proved, or refuted at a point
     of their difference; None when SymPy cannot say."""
@@ -476,6 +494,13 @@ def _decide_condition(a, b, points, positive, admissible):
     if isinstance(a, sp.logic.boolalg.BooleanAtom) and isinstance(b, sp.logic.boolalg.BooleanAtom):
         return Decision(Symbolic.PROVED if a == b else Symbolic.REFUTED,
                         f"{'is' if a == b else 'is not'} the derived {brief(b)}")
+    a_, b_ = expand_min_max(a), expand_min_max(b)
+    if len(sp.sympify(a).free_symbols | sp.sympify(b).free_symbols) != 1:  # one symbol: compared as sets first
+        # a wrong condition differs at one of the first points as a rule: refuted there before any
+        # proof is sought (the same first point as the search of every point finds)
+        differs = _truths_differ(a, b, a_, b_, points[:EARLY_POINTS])
+        if differs is not None:
+            return differs
     try:
         ca, cb = condition_clauses(a, positive), condition_clauses(b, positive)
         if ca == cb:
@@ -489,11 +514,9 @@ def _decide_condition(a, b, points, positive, admissible):
     single = _univariate(a, b, positive)
     if single is not None:
         return single
-    a_, b_ = expand_min_max(a), expand_min_max(b)
     candidates = list(points) + boundary_points([a_, b_], list(points), admissible)
-    for point in _restrict(candidates, a, b):
-        ta, tb = _truth(a_, point), _truth(b_, point)
-        if ta is not None and tb is not None and ta != tb:
-            return _refuted(f"differs from {brief(b)}: {_at(point)}it is {ta}, the derived condition is {tb}", point)
+    differs = _truths_differ(a, b, a_, b_, candidates)
+    if differs is not None:
+        return differs
     return Decision(Symbolic.UNPROVED, f"SymPy could not show it equivalent to {brief(b)}, and no point tried (boundaries "
                     "included) tells them apart")

@@ -327,4 +327,4 @@ def clauses_imply(a: frozenset, b: frozenset) -> bool:
 def relational_atoms(cond: sp.Basic) -> list:
     """The relationals inside a condition (after :func:`expand_min_max`)."""
     cond = expand_min_max(sp.sympify(cond))
-    return [r for r in sp.preorder_traversal(cond) if isinstance(r, sp.core.relational.Relational)]
+    return [r for r in sp.preorder_traversal(cond, keys=True) if isinstance(r, sp.core.relational.Relational)]

@@ -137,7 +137,7 @@ def derive_modal_coordinates(loop: ClosedLoop) -> Result:
     T = sp.Matrix.vstack(coords[0][1], coords[1][1])
     det = sp.factor(sp.simplify(T.det()))
     steps.append(Step("The change of coordinates to $xi_1$, $xi_2$ has the determinant", det))
-    radicand = [b for b in sp.preorder_traversal(det) if isinstance(b, sp.Pow) and b.exp == sp.S.Half]
+    radicand = [b for b in sp.preorder_traversal(det, keys=True) if isinstance(b, sp.Pow) and b.exp == sp.S.Half]
     repeated = sp.Eq(radicand[0].base, 0) if radicand else sp.Eq(det, 0)
     steps.append(Step("It vanishes, and the coordinates coincide, exactly when the root is repeated:", repeated))
     notes = []

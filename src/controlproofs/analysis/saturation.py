@@ -18,7 +18,7 @@ def _clips(exprs) -> list:
     """The ``Min``/``Max`` terms of ``exprs``, innermost first."""
     found = []
     for e in exprs:
-        for node in sp.postorder_traversal(sp.sympify(e)):
+        for node in sp.postorder_traversal(sp.sympify(e), keys=True):
             if isinstance(node, (sp.Min, sp.Max)) and node not in found:
                 found.append(node)
     return found
