@@ -16,10 +16,10 @@ from typing import Sequence
 
 import sympy as sp
 
-from .analysis.conditions import (chain_substitution, clauses_imply, condition_clauses, expand_min_max, is_positive_given,
-                                  region_substitution, relational_atoms, simplify_given)
+from .analysis.conditions import clauses_imply, condition_clauses, expand_min_max, is_positive_given, relational_atoms
 from .analysis.cases import equivalent_by_cases, same_set
 from .pieces import approximately, resolve_pieces
+from .zeros import is_zero as _is_zero
 from .identities import brief, equal_constants, numbers_apart, polynomial_identity, same_zero_set
 from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
@@ -94,53 +94,6 @@ def _value(expr, point):
     except (TypeError, ValueError, ZeroDivisionError, AttributeError):
         return None
     return value if value == value and abs(value) != float("inf") else None
-
-
-def _is_zero(expr, positive) -> bool:
-    """SymPy shows ``expr == 0``: by ``cancel``, by ``simplify`` inside the admissible region, or by
-    ``Expr.equals`` (which ``simplify`` alone does not always settle for nested radicals)."""
-    expr = sp.sympify(expr)
-    try:
-        if sp.cancel(sp.together(expr)) == 0:
-            return True
-    except sp.polys.polyerrors.BasePolynomialError:  # CRootOf - CRootOf has no generators to cancel over
-        pass
-    try:
-        if simplify_given(expr, positive) == 0:
-            return True
-        inside, _ = region_substitution(positive)
-        inner = expr.subs(inside)
-        if inner.has(sp.Min, sp.Max):  # Max(a, b) = (a + b + |a - b|)/2
-            inner = inner.rewrite(sp.Abs)
-            if sp.simplify(inner) == 0:
-                return True
-        # sqrt(x**2) is Abs(x), radicals denested, denominators rationalised
-        for form in (sp.radsimp(sp.powdenest(inner, force=False)), sp.sqrtdenest(inner)):
-            if sp.simplify(form) == 0:
-                return True
-        chained = expr.subs(chain_substitution(positive))
-        if chained != inner and sp.simplify(chained) == 0:
-            return True
-        if inner.has(*_TRANSCENDENTAL):  # identities of sums of angles, of exponentials
-            for form in _transcendental_forms(inner):
-                if sp.simplify(form) == 0:
-                    return True
-        return bool(inner.equals(0))
-    except (ValueError, TypeError, NotImplementedError, AttributeError, sp.polys.polyerrors.BasePolynomialError):
-        return False
-
-
-_TRANSCENDENTAL = (sp.sin, sp.cos, sp.tan, sp.cot, sp.sec, sp.csc, sp.sinh, sp.cosh, sp.tanh, sp.exp, sp.log)
-
-
-def _transcendental_forms(expr):
-    """``expr`` as the simplifications of trigonometric and exponential identities see it:
-    angles of sums expanded, everything in exponentials, logarithms expanded."""
-    yield sp.expand_trig(expr)
-    yield sp.trigsimp(sp.expand(sp.expand_trig(expr)))
-    yield sp.expand(expr.rewrite(sp.exp))
-    yield sp.expand_log(expr, force=False)
-    yield sp.powsimp(sp.expand(sp.expand_power_exp(expr)))
 
 
 def _restrict(points, *exprs) -> list:

@@ -293,11 +293,11 @@ def implies(premises: Iterable, atom: tuple) -> bool:
     positive (non-negative) by SymPy's assumptions. ``False`` means "not shown", not "false".
     The answer is remembered: a decision asks the same question of its clauses several times.
     """
-    return _implies(frozenset(premises), atom)
+    return _implies(tuple(premises), atom)
 
 
 @functools.lru_cache(maxsize=4096)
-def _implies(premises: frozenset, atom: tuple) -> bool:
+def _implies(premises: tuple, atom: tuple) -> bool:
     g, op = atom
     if (g, op) in premises or (op == ">=" and (g, ">") in premises):
         return True
