@@ -18,7 +18,10 @@ SIXTH = 1520 * s**6 + 3 * s**5 + 7 * s**4 + 11 * s**3 + 2 * s**2 + 5 * s + 1
 def test_every_root_is_given_exactly_and_agrees_with_numpy(poly):
     roots = cp.derive_eigenvalues(poly)["eigenvalues"]
     assert len(roots) == sp.degree(poly, s)
-    numeric = sorted((complex(sp.N(r, 20)) for r in roots), key=lambda z: (round(z.real, 9), z.imag))
+    # a CRootOf by SymPy's root finder inside its isolating interval (sp.N refines the interval
+    # with rationals to 20 digits, seconds a root); numpy's roots are the reference
+    numeric = sorted((complex(r.eval_approx(20) if isinstance(r, sp.CRootOf) else sp.N(r, 20)) for r in roots),
+                     key=lambda z: (round(z.real, 9), z.imag))
     expected = sorted(np.roots([float(c) for c in sp.Poly(poly, s).all_coeffs()]),
                       key=lambda z: (round(z.real, 9), z.imag))
     assert np.allclose(numeric, expected, atol=1e-8)
