@@ -135,3 +135,13 @@ def test_a_step_inside_the_standard_library_is_named_by_the_sympy_call_around_it
     mine = "Current thread 0x1 (most recent call first):\n" + dump.split("\n", 1)[1].split("\n", 2)[0] + "\n" + \
         '  File "/u/good.py", line 5 in spin\n'
     assert step_of_dump(mine) == "spin (good.py:5)"  # the user's own call into it: the user's line
+
+
+def test_a_bounded_child_leaves_the_objects_it_inherits_to_the_parent_and_the_parent_collects_them():
+    import gc
+
+    from controlproofs.limits import run_bounded
+
+    before = gc.get_freeze_count()
+    assert run_bounded(gc.get_freeze_count, seconds=5, what="counting") > before  # frozen in the child
+    assert gc.get_freeze_count() == before  # and given back to this process's collector

@@ -149,7 +149,10 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=N
     order = list(range(len(items)))
     if cost is not None:
         order.sort(key=lambda i: -cost(items[i]))
-    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
+    from .limits import shared_heap
+
+    with shared_heap():  # the workers are forked here, each sharing what this process derived
+        pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
     try:
         done, next_index = {}, 0
         for index, result in pool.imap_unordered(_Indexed(fn), [(i, items[i]) for i in order], chunksize=1):

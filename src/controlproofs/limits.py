@@ -241,6 +241,22 @@ def can_fork() -> bool:
     return hasattr(os, "fork") and sys.platform != "win32"
 
 
+@contextlib.contextmanager
+def shared_heap():
+    """Fork inside this block: the children's garbage collector leaves the objects they inherit
+    alone (:func:`gc.freeze`), so that it does not copy every page of the parent's heap that it
+    would walk; this process's collector has them back when the block ends."""
+    import gc
+
+    parent = os.getpid()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if os.getpid() == parent:  # a child keeps them frozen
+            gc.unfreeze()
+
+
 def _address_space() -> int | None:
     """Bytes of address space this process holds now (Linux), else None."""
     try:
@@ -433,7 +449,8 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     with tempfile.TemporaryFile() as dump:
         sys.stdout.flush()
         sys.stderr.flush()
-        pid = os.fork()
+        with shared_heap():
+            pid = os.fork()
         if pid == 0:  # pragma: no cover - runs in the child, which ends with os._exit
             os.close(read_fd)
             _child(fn, args, kwargs, seconds, what, memory, grace, write_fd, dump, dumps)
