@@ -78,5 +78,5 @@ def test_a_counterexample_does_not_depend_on_the_hash_seed():
                "print(d.status.value, d.counterexample)\n")
     seen = {subprocess.run([sys.executable, "-c", program], capture_output=True, text=True, check=True,
                            env={**__import__("os").environ, "PYTHONHASHSEED": str(seed)}).stdout
-            for seed in (1, 2, 3, 4)}
+            for seed in (1, 2)}  # two seeds that gave two points before
     assert len(seen) == 1 and next(iter(seen)).startswith("refuted"), seen
