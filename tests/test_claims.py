@@ -201,3 +201,27 @@ def test_a_check_whose_every_draw_is_skipped_fails():
     import numpy as np
     out = never.run(claim.loop, phi_inf.claimed, draws, [np.random.default_rng(i) for i in range(3)])
     assert all(m.skipped for m in out[:3]) and max(m.error for m in out) == math.inf
+
+
+def test_the_answers_to_a_claim_share_its_draws_made_once_and_before_the_children():
+    from controlproofs import sampling
+    from controlproofs.answers import judge
+
+    claim = cp.get_claim("first-order/p/ultimate-bound")
+    setup = judge.prepare(claim, 7, 3, {})
+    assert judge.prepare(claim, 7, 3, {}) is setup and judge.prepare(claim, 8, 3, {}) is not setup
+    made = []
+    real = sampling.draw_parameters
+
+    def counted(*args, **kwargs):
+        made.append(args[2])
+        return real(*args, **kwargs)
+
+    import unittest.mock
+
+    with unittest.mock.patch.object(sampling, "draw_parameters", counted):
+        first = cp.check_answer(claim, "bound", "2*D/k_p", seed=5, draws=3, diagnose=False)
+        drawn = len(made)
+        second = cp.check_answer(claim, "bound", "D/(3*k_p)", seed=5, draws=3, diagnose=False)
+    assert drawn >= 1 and len(made) == drawn  # drawn in this process for the first answer, not again
+    assert first.numeric.draws == second.numeric.draws

@@ -205,5 +205,8 @@ class _Setup:
         return self._samples[given]
 
     def extra_draws(self, q, count: int) -> list:
-        rng = claim_rng(self.claim, self.seed, q.name, "extra")
-        return draw_parameters(self.claim, rng, count, self.fixed, q.given)
+        key = ("extra", q.name, count)
+        if key not in self._samples:
+            rng = claim_rng(self.claim, self.seed, q.name, "extra")
+            self._samples[key] = draw_parameters(self.claim, rng, count, self.fixed, q.given)
+        return self._samples[key]

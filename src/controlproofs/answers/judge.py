@@ -139,13 +139,20 @@ class AnswerVerdict:
 
 
 
+def _sample(setup: _Setup, q) -> list:
+    """The draws of ``q``'s numeric check (with its extra draws), and its exact points: made once
+    per setup, and kept by it."""
+    draws = setup.sample(q.given).draws
+    if q.check is None or q.check.draw_factor <= 1:
+        return list(draws)
+    return list(draws) + setup.extra_draws(q, len(draws) * (q.check.draw_factor - 1))
+
+
 def _run_numeric(setup: _Setup, q, candidate) -> NumericVerdict:
     claim, seed = setup.claim, setup.seed
     if q.check is None:
         return NumericVerdict(Numeric.SKIPPED, seed=seed)
-    draws = setup.sample(q.given).draws
-    extra = setup.extra_draws(q, len(draws) * (q.check.draw_factor - 1)) if q.check.draw_factor > 1 else []
-    samples = list(draws) + extra
+    samples = _sample(setup, q)
     rngs = [np.random.default_rng([seed, zlib.crc32(claim.id.encode()), i]) for i in range(len(samples))]
     measurements: list[Measurement] = q.check.run(claim.loop, candidate, samples, rngs)
 
@@ -360,12 +367,25 @@ def _answer_text(name, given) -> None:
         raise TypeError(f"the answer for {name} must be text, not {type(given).__name__}")
 
 
+#: The setups of the latest runs, by claim, seed, draws and fixed values: the answers to one claim
+#: share its draws and points (a setup only ever adds to what it has made).
+_SETUPS: dict = {}
+
+
 def prepare(claim, seed, draws, fixed) -> _Setup:
     """The draws and points of one run of ``claim``, its seed, draws and fixed values checked."""
     if not (hasattr(claim, "quantities") and hasattr(claim, "parse")):
         raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
     validate_run(seed, draws)
-    return _Setup(claim, int(seed), int(draws), validate_fixed(claim, dict(fixed or {}), strict=True))
+    fixed = validate_fixed(claim, dict(fixed or {}), strict=True)
+    key = (id(claim), int(seed), int(draws), tuple(sorted(fixed.items())))
+    kept = _SETUPS.pop(key, None)
+    if kept is None or kept.claim is not claim:  # the claim itself is kept with it: its id is not reused
+        kept = _Setup(claim, int(seed), int(draws), fixed)
+    _SETUPS[key] = kept
+    while len(_SETUPS) > 64:
+        del _SETUPS[next(iter(_SETUPS))]
+    return kept
 
 
 def parse_answer(setup: _Setup, name: str, given: str, readings: list | None = None) -> tuple:
@@ -466,6 +486,7 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
 
     decimals = dict(decimals or {})
     what = f"judging the answer {q.name} = {brief(expr)}"
+    _sample(setup, q)  # here, once for every answer to the claim: each child inherits the draws
     try:
         decision, candidate = run_bounded(_decision, setup, q, expr, decimals, exact, rtol, seconds=VERDICT_SECONDS,
                                           what=what)
