@@ -19,6 +19,7 @@ import sympy as sp
 
 from .analysis.conditions import describe
 from .checks.base import condition_at, near_boundary
+from .draws import validate_run
 from .errors import InputError
 from .model import t
 
@@ -210,3 +211,24 @@ class _Setup:
             rng = claim_rng(self.claim, self.seed, q.name, "extra")
             self._samples[key] = draw_parameters(self.claim, rng, count, self.fixed, q.given)
         return self._samples[key]
+
+
+#: The setups of the latest runs, by claim, seed, draws and fixed values: the answers to one claim
+#: share its draws and points (a setup only ever adds to what it has made).
+_SETUPS: dict = {}
+
+
+def prepare(claim, seed, draws, fixed) -> _Setup:
+    """The draws and points of one run of ``claim``, its seed, draws and fixed values checked."""
+    if not (hasattr(claim, "quantities") and hasattr(claim, "parse")):
+        raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
+    validate_run(seed, draws)
+    fixed = validate_fixed(claim, dict(fixed or {}), strict=True)
+    key = (id(claim), int(seed), int(draws), tuple(sorted(fixed.items())))
+    kept = _SETUPS.pop(key, None)
+    if kept is None or kept.claim is not claim:  # the claim itself is kept with it: its id is not reused
+        kept = _Setup(claim, int(seed), int(draws), fixed)
+    _SETUPS[key] = kept
+    while len(_SETUPS) > 64:
+        del _SETUPS[next(iter(_SETUPS))]
+    return kept

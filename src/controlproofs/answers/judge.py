@@ -23,8 +23,8 @@ import sympy as sp
 from ..analysis.conditions import positives_of
 from ..analysis.linear import s as laplace_s
 from ..checks import Measurement
-from ..draws import DEFAULT_DRAWS, DEFAULT_SEED, validate_run
-from ..sampling import _condition, _exact_point_ok, _Setup, validate_fixed
+from ..draws import DEFAULT_DRAWS, DEFAULT_SEED
+from ..sampling import _condition, _exact_point_ok, _Setup, prepare  # noqa: F401 - prepare: imported from here too
 from ..identities import brief
 from ..symbolic import Decision, Symbolic, decide
 from ..symbolic import decide as symbolic_decide
@@ -365,27 +365,6 @@ def _answer_text(name, given) -> None:
         raise TypeError(f"the quantity name must be text, not {type(name).__name__}")
     if not isinstance(given, str):
         raise TypeError(f"the answer for {name} must be text, not {type(given).__name__}")
-
-
-#: The setups of the latest runs, by claim, seed, draws and fixed values: the answers to one claim
-#: share its draws and points (a setup only ever adds to what it has made).
-_SETUPS: dict = {}
-
-
-def prepare(claim, seed, draws, fixed) -> _Setup:
-    """The draws and points of one run of ``claim``, its seed, draws and fixed values checked."""
-    if not (hasattr(claim, "quantities") and hasattr(claim, "parse")):
-        raise TypeError(f"expected a Claim (from get_claim), not {type(claim).__name__}")
-    validate_run(seed, draws)
-    fixed = validate_fixed(claim, dict(fixed or {}), strict=True)
-    key = (id(claim), int(seed), int(draws), tuple(sorted(fixed.items())))
-    kept = _SETUPS.pop(key, None)
-    if kept is None or kept.claim is not claim:  # the claim itself is kept with it: its id is not reused
-        kept = _Setup(claim, int(seed), int(draws), fixed)
-    _SETUPS[key] = kept
-    while len(_SETUPS) > 64:
-        del _SETUPS[next(iter(_SETUPS))]
-    return kept
 
 
 def parse_answer(setup: _Setup, name: str, given: str, readings: list | None = None) -> tuple:
