@@ -83,3 +83,43 @@ def test_a_sympy_feedback_has_the_states_of_its_blocks_and_no_more(sign):
     theirs = control.feedback(control.tf([1], [1, 1]), control.tf([3], [1, 2, 5]), sign)
     assert np.allclose(_eigenvalues(plant), sorted((complex(p) for p in theirs.poles()),
                                                    key=lambda z: (round(z.real, 9), z.imag)), atol=1e-9)
+
+
+def test_the_common_factors_of_sympys_own_sixth_order_case_are_decided_quickly():
+    """SymPy's ``test_TransferFunction_functions`` builds this function; seeking a shared factor by
+    the gcd in ``s`` over the field of its five parameters ran past 90 s. There is none: the
+    denominator is realised as given, all eight states."""
+    a2, p, k_, wn, zeta = sp.symbols("a2 p k wn zeta")
+    quad = s**2 + 2 * s * wn * zeta + wn**2
+    G = TransferFunction(k_**2 * (a2 * s + p)**2 * quad**2 + (a2 * p - s)**2 * quad**2 + (a2 * s + p)**2,
+                         (a2 * s + p)**2 * quad**3, s)
+    with cp.limits.time_limit(20, "the test's own bound"):
+        plant = cp.Plant.from_transfer_function(G)
+    assert len(plant.states) == 8
+    assert not any("common to" in step.text for step in plant.steps)
+
+
+@pytest.mark.parametrize("shared,other", [
+    (sp.Symbol("a2") * s + sp.Symbol("p"), s**2 + 3 * s + 1),                          # linear, two parameters
+    (s**2 + 2 * sp.Symbol("zeta") * sp.Symbol("w") * s + sp.Symbol("w")**2, s + 4),   # a parametric pair
+    (s + sp.sqrt(2), s + 1),                                                           # a radical: the field's gcd
+    (s + sp.Rational(1, 3) * sp.Symbol("q"), (s + 1) / sp.Symbol("q")),                # a ratio of parameters
+])
+def test_a_shared_factor_with_parameters_is_found_whatever_its_coefficients(shared, other):
+    G = TransferFunction(sp.expand(shared * (s - 7)), sp.expand(shared * other * (s + 9)), s)
+    plant = cp.Plant.from_transfer_function(G)
+    hidden = [step.text for step in plant.steps if "common to numerator and denominator" in step.text]
+    assert len(hidden) == 1
+    degree = sp.Poly(sp.expand(shared * other * (s + 9)), s).degree()
+    assert len(plant.states) == degree
+    values = {x: sp.Rational(3, 2) for x in (shared * other).free_symbols - {s}}
+    J = sp.Matrix([[sp.diff(f, x) for x in plant.states] for f in plant.rhs]).subs(plant.disturbance, 0)
+    ours = sp.Poly(J.subs(values).charpoly(s).as_expr(), s)
+    theirs = sp.Poly(sp.expand(shared * other * (s + 9)).subs(values), s)
+    assert sp.simplify(ours.as_expr() - (theirs.monic()).as_expr()) == 0
+
+
+def test_a_coprime_function_is_not_given_a_shared_factor_by_its_parameters():
+    a, b = sp.symbols("a b")
+    plant = cp.Plant.from_transfer_function(TransferFunction(a * (s + b), a * (s + 2) * (s + b + 1), s))
+    assert not any("common to" in step.text for step in plant.steps)
