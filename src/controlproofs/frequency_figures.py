@@ -48,7 +48,7 @@ def bode_figures(name: str, title: str, loop, params: Mapping[str, float], omega
     """
     parts = open_loop_parts(loop, params)
     w = _grid(parts, omega_range)
-    L = np.array([loop_gain(parts, x) for x in w])
+    L = loop_gain(parts, w)
     phase = np.degrees(np.unwrap(np.angle(L)))
     found = numeric_margins(parts)
     mag_lines = [(r"$|L(j\omega)|$", tuple(w), tuple(np.abs(L)), "line"),
@@ -100,7 +100,7 @@ def nyquist_figure(name: str, title: str, loop, params: Mapping[str, float], ome
     """
     parts = open_loop_parts(loop, params)
     w = _grid(parts, omega_range)
-    L = np.array([loop_gain(parts, x) for x in w])
+    L = loop_gain(parts, w)
     peak, at = numeric_sensitivity_peak(parts)
     theta = np.linspace(0, 2 * math.pi, 200)
     shown = np.where(np.abs(L) <= NYQUIST_WINDOW * (1 + 1 / peak), L, complex(np.nan, np.nan))
@@ -131,13 +131,13 @@ def gang_of_four_figure(name: str, title: str, loop, params: Mapping[str, float]
     """
     parts = open_loop_parts(loop, params)
     w = _grid(parts, omega_range)
-    L = np.array([loop_gain(parts, x) for x in w])
+    L = loop_gain(parts, w)
     load = numeric_response_parts(loop, params, output, loop.disturbance.name)
     noise = numeric_response_parts(loop, params, loop.plant.input.name, reference)
     rated = _rated(loop, params, loop.plant.input.name, reference)  # a derivative on the error: its s r
     lines = [("$|S|$", tuple(w), tuple(np.abs(1 / (1 + L))), "line"),
              ("$|T|$", tuple(w), tuple(np.abs(L / (1 + L))), "line"),
-             ("$|PS|$", tuple(w), tuple(abs(response(load, x)) for x in w), "dashed"),
-             ("$|CS|$", tuple(w), tuple(abs(response(noise, x, rated)) for x in w), "dashed")]
+             ("$|PS|$", tuple(w), tuple(np.abs(response(load, w)).tolist()), "dashed"),
+             ("$|CS|$", tuple(w), tuple(np.abs(response(noise, w, rated)).tolist()), "dashed")]
     return LinePlot(name, f"The Gang of Four of {title}", r"frequency $\omega$", "magnitude", tuple(lines),
                     logx=True, logy=True)

@@ -111,16 +111,21 @@ def log_grid(parts, widen: float, points: int) -> np.ndarray:
     return np.logspace(np.log10(low), np.log10(high), points)
 
 
-def response(parts, omega: float, rated=None) -> complex:
+def response(parts, omega, rated=None):
     """``C (j omega I - A)^{-1} B + D``, plus ``j omega`` times the channel ``rated`` (from a
-    reference's rate) when given."""
+    reference's rate) when given: a complex number at one frequency, an array at an array of them
+    (one batched solve, not one per frequency)."""
     A, B, C, D = parts
     n = A.shape[0]
+    w = np.asarray(omega, dtype=float)
     if n == 0:
-        value = complex(D[0, 0])
+        value = np.full(w.shape, complex(D[0, 0]))
     else:
-        value = complex((C @ np.linalg.solve(1j * omega * np.eye(n) - A, B))[0, 0] + D[0, 0])
-    return value + (1j * omega * response(rated, omega) if rated is not None else 0)
+        M = 1j * w[..., None, None] * np.eye(n) - A
+        value = (C @ np.linalg.solve(M, np.broadcast_to(B, M.shape[:-1] + (1,))))[..., 0, 0] + D[0, 0]
+    if rated is not None:
+        value = value + 1j * w * response(rated, w)
+    return complex(value) if np.ndim(value) == 0 else value
 
 
 @dataclass(frozen=True)
@@ -211,8 +216,8 @@ def open_loop_parts(loop, params) -> tuple:
     return numeric_response_parts(broken, dict(params, **{w.name: 0.0}), out.name, w.name)
 
 
-def loop_gain(parts, omega: float) -> complex:
-    """``L(j omega)`` of :func:`open_loop_parts`."""
+def loop_gain(parts, omega):
+    """``L(j omega)`` of :func:`open_loop_parts` (an array at an array of frequencies)."""
     return -response(parts, omega)
 
 
@@ -228,7 +233,7 @@ def numeric_margins(parts) -> dict:
     from scipy.optimize import brentq
 
     grid = log_grid(parts, 1e3, GRID)
-    L = np.array([loop_gain(parts, w) for w in grid])
+    L = loop_gain(parts, grid)
     phase = np.unwrap(np.angle(L))
     found = {}
     mag = np.log(np.abs(L))
@@ -407,7 +412,7 @@ def numeric_sensitivity_peak(parts) -> tuple:
     from scipy.optimize import minimize_scalar
 
     grid = log_grid(parts, 1e3, GRID)
-    S = np.array([abs(1 / (1 + loop_gain(parts, w))) for w in grid])
+    S = np.abs(1 / (1 + loop_gain(parts, grid)))
     i = int(np.argmax(S))
     if i in (0, len(grid) - 1):
         return float(S[i]), float(grid[i])
