@@ -145,3 +145,34 @@ def test_a_bounded_child_leaves_the_objects_it_inherits_to_the_parent_and_the_pa
     before = gc.get_freeze_count()
     assert run_bounded(gc.get_freeze_count, seconds=5, what="counting") > before  # frozen in the child
     assert gc.get_freeze_count() == before  # and given back to this process's collector
+
+
+def _imported(name: str) -> bool:
+    import sys
+
+    return name in sys.modules
+
+
+@pytest.mark.parametrize("fork", ["bounded", "workers"])
+def test_what_a_child_would_import_is_imported_once_before_the_fork(tmp_path, monkeypatch, fork):
+    """A module named in ``imports`` is in the parent when the children start, each child finding it
+    there (not importing it again); one not named is not. The modules every child would import
+    (SymPy's simplify imports sympy.physics.units) are imported before any fork."""
+    import sys
+
+    from controlproofs.executor import parallel_map
+    from controlproofs.limits import CHILD_IMPORTS
+
+    for name in ("probe_named", "probe_unnamed"):
+        (tmp_path / f"{name}.py").write_text("VALUE = 1\n")
+        monkeypatch.delitem(sys.modules, name, raising=False)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    if fork == "bounded":
+        found = [run_bounded(_imported, name, seconds=5, what="probing", imports=("probe_named",))
+                 for name in ("probe_named", "probe_unnamed", *CHILD_IMPORTS)]
+    else:
+        found = list(parallel_map(_imported, ["probe_named", "probe_unnamed", *CHILD_IMPORTS], workers=2,
+                                  imports=("probe_named",)))
+    assert found == [True, False] + [True] * len(CHILD_IMPORTS)
+    assert "probe_named" in sys.modules and "probe_unnamed" not in sys.modules
+    monkeypatch.delitem(sys.modules, "probe_named")

@@ -131,12 +131,13 @@ def _dask_map(fn, items: list, scheduler: str | None, ordered: bool) -> Iterator
 
 
 def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=None, executor: str = "local",
-                 scheduler: str | None = None) -> Iterator:
+                 scheduler: str | None = None, imports: tuple = ()) -> Iterator:
     """``fn`` of each item, in ``workers`` forked processes when ``workers > 1``: in the items'
     order when ``ordered`` (each as soon as it and those before it are done), else as they finish.
     ``cost(item)`` estimates each item's time: the costly ones are started first, so that no
     worker is left with a long item at the end. ``fn`` must be a module-level function. The
-    workers ignore Ctrl-C (the parent ends them) and die with the parent. ``executor="dask"``
+    workers ignore Ctrl-C (the parent ends them) and die with the parent; the modules ``imports``
+    are imported before they are forked, once for all of them. ``executor="dask"``
     sends the work to the Dask cluster at ``scheduler`` instead."""
     if executor == "dask":
         yield from _dask_map(fn, items, scheduler, ordered)
@@ -151,7 +152,7 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=N
         order.sort(key=lambda i: -cost(items[i]))
     from .limits import shared_heap
 
-    with shared_heap():  # the workers are forked here, each sharing what this process derived
+    with shared_heap(imports):  # the workers are forked here, each sharing what this process derived
         pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)
     try:
         done, next_index = {}, 0
@@ -167,8 +168,6 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=N
     finally:
         pool.terminate()
         pool.join()
-
-
 
 
 def default_jobs() -> int:

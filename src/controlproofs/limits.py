@@ -241,13 +241,26 @@ def can_fork() -> bool:
     return hasattr(os, "fork") and sys.platform != "win32"
 
 
+#: Modules that every forked child would import for itself, each child again, were they not
+#: imported before the fork: SymPy's ``simplify`` imports ``sympy.physics.units`` on its first call.
+CHILD_IMPORTS = ("sympy.physics.units",)
+
+#: What a child that simulates imports (0.4 s in a new process): for the forks of numeric work.
+SIMULATION_IMPORTS = ("scipy.integrate",)
+
+
 @contextlib.contextmanager
-def shared_heap():
+def shared_heap(imports: tuple = ()):
     """Fork inside this block: the children's garbage collector leaves the objects they inherit
     alone (:func:`gc.freeze`), so that it does not copy every page of the parent's heap that it
-    would walk; this process's collector has them back when the block ends."""
+    would walk; this process's collector has them back when the block ends. The modules
+    :data:`CHILD_IMPORTS` and ``imports`` are imported first, here once rather than in every
+    child."""
     import gc
+    import importlib
 
+    for name in CHILD_IMPORTS + tuple(imports):
+        importlib.import_module(name)
     parent = os.getpid()
     gc.freeze()
     try:
@@ -418,14 +431,17 @@ def _reap(pid: int, kill: bool) -> int:
 
 
 def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMORY_BYTES,
-                grace: float = GRACE_SECONDS, dumps=None, in_process_fallback: bool = True, **kwargs):
+                grace: float = GRACE_SECONDS, dumps=None, in_process_fallback: bool = True, imports: tuple = (),
+                **kwargs):
     """``fn(*args, **kwargs)``, in a forked child limited to ``seconds`` and ``memory`` bytes
     beyond the parent's: its value, or the exception it raised (of its own type). A child that
     does not answer within ``seconds + grace`` is killed, and :class:`LimitError` names where its
     stack stood. Inside a bounded child, work runs there under its alarm (the child's own kill
     backs it). A value that cannot be pickled back (with ``dumps``, by default
     :func:`controlproofs.pickling.dumps`, which keeps SymPy's relations as they are) is computed again in this process under :func:`time_limit`, having been
-    shown to end in time, unless ``in_process_fallback`` is False.
+    shown to end in time, unless ``in_process_fallback`` is False. The modules ``imports`` are
+    imported before the fork (:func:`shared_heap`), so that a parent that forks many children
+    imports them once.
 
     Raises
     ------
@@ -449,7 +465,7 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     with tempfile.TemporaryFile() as dump:
         sys.stdout.flush()
         sys.stderr.flush()
-        with shared_heap():
+        with shared_heap(imports):
             pid = os.fork()
         if pid == 0:  # pragma: no cover - runs in the child, which ends with os._exit
             os.close(read_fd)

@@ -17,7 +17,7 @@ from .analysis.conditions import describe
 
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import DerivationError, InputError
-from .limits import LimitError
+from .limits import SIMULATION_IMPORTS, LimitError
 from .prose import plain as plain_prose
 from .registry import claim_ids, get_claim, resolve
 from .typeset import latex
@@ -232,7 +232,7 @@ def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler:
                 kept[i] = dict(found, reused=True)
     todo = [job for i, job in enumerate(jobs) if i not in kept]
     checked = parallel_map(_check_one, todo, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
-                           scheduler=scheduler)
+                           scheduler=scheduler, imports=SIMULATION_IMPORTS)
     for i in range(len(jobs)):
         yield kept[i] if i in kept else next(checked)
 

@@ -461,7 +461,8 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     simulation is ``unproved``), a diagnosis that ran out is not given, nor one that ``diagnose``
     (False) does not ask for.
     """
-    from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
+    from ..limits import (DIAGNOSIS_SECONDS, NUMERIC_SECONDS, SIMULATION_IMPORTS, VERDICT_SECONDS, LimitError,
+                          run_bounded)
 
     decimals = dict(decimals or {})
     what = f"judging the answer {q.name} = {brief(expr)}"
@@ -473,7 +474,8 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
         decision = Decision(Symbolic.UNPROVED, f"SymPy could not decide within {VERDICT_SECONDS:g} s")
         candidate = exact_form(expr, decimals)
     try:
-        numeric = run_bounded(_run_numeric, setup, q, candidate, seconds=NUMERIC_SECONDS, what=f"simulating {what}")
+        numeric = run_bounded(_run_numeric, setup, q, candidate, seconds=NUMERIC_SECONDS, what=f"simulating {what}",
+                              imports=SIMULATION_IMPORTS)
     except LimitError:
         numeric = NumericVerdict(Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
                                  detail=f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
