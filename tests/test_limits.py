@@ -161,7 +161,7 @@ def test_what_a_child_would_import_is_imported_once_before_the_fork(tmp_path, mo
     import sys
 
     from controlproofs.executor import parallel_map
-    from controlproofs.limits import CHILD_IMPORTS
+    from controlproofs.forks import CHILD_IMPORTS
 
     for name in ("probe_named", "probe_unnamed"):
         (tmp_path / f"{name}.py").write_text("VALUE = 1\n")

@@ -150,7 +150,7 @@ def parallel_map(fn, items: list, workers: int = 1, ordered: bool = True, cost=N
     order = list(range(len(items)))
     if cost is not None:
         order.sort(key=lambda i: -cost(items[i]))
-    from .limits import shared_heap
+    from .forks import shared_heap
 
     with shared_heap(imports):  # the workers are forked here, each sharing what this process derived
         pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker_start)

@@ -192,7 +192,7 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
     (:mod:`controlproofs.exercises`), each answer to one of its exercises judged against the
     student's own numbers."""
     from .executor import parallel_map
-    from .limits import SIMULATION_IMPORTS
+    from .forks import SIMULATION_IMPORTS
 
     rubric = rubric or Rubric()
     jobs, keys = plan(rows, seed, draws, rubric, figures, assignment)

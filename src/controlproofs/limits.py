@@ -35,6 +35,7 @@ import threading
 import time
 
 from .errors import InputError
+from .forks import can_fork, shared_heap
 
 #: Seconds a symbolic decision of one answer may take.
 DECISION_SECONDS = 8.0
@@ -237,39 +238,6 @@ class _Unpicklable(Exception):
     """The child's result could not be sent back (a lambda in it, say)."""
 
 
-def can_fork() -> bool:
-    return hasattr(os, "fork") and sys.platform != "win32"
-
-
-#: Modules that every forked child would import for itself, each child again, were they not
-#: imported before the fork: SymPy's ``simplify`` imports ``sympy.physics.units`` on its first call.
-CHILD_IMPORTS = ("sympy.physics.units",)
-
-#: What a child that simulates imports (0.4 s in a new process): for the forks of numeric work.
-SIMULATION_IMPORTS = ("scipy.integrate",)
-
-
-@contextlib.contextmanager
-def shared_heap(imports: tuple = ()):
-    """Fork inside this block: the children's garbage collector leaves the objects they inherit
-    alone (:func:`gc.freeze`), so that it does not copy every page of the parent's heap that it
-    would walk; this process's collector has them back when the block ends. The modules
-    :data:`CHILD_IMPORTS` and ``imports`` are imported first, here once rather than in every
-    child."""
-    import gc
-    import importlib
-
-    for name in CHILD_IMPORTS + tuple(imports):
-        importlib.import_module(name)
-    parent = os.getpid()
-    gc.freeze()
-    try:
-        yield
-    finally:
-        if os.getpid() == parent:  # a child keeps them frozen
-            gc.unfreeze()
-
-
 def _address_space() -> int | None:
     """Bytes of address space this process holds now (Linux), else None."""
     try:
@@ -440,7 +408,7 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     backs it). A value that cannot be pickled back (with ``dumps``, by default
     :func:`controlproofs.pickling.dumps`, which keeps SymPy's relations as they are) is computed again in this process under :func:`time_limit`, having been
     shown to end in time, unless ``in_process_fallback`` is False. The modules ``imports`` are
-    imported before the fork (:func:`shared_heap`), so that a parent that forks many children
+    imported before the fork (:func:`~controlproofs.forks.shared_heap`), so that a parent that forks many children
     imports them once.
 
     Raises

@@ -163,7 +163,7 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
         return cached
     from .outline import topics
     from .executor import parallel_map
-    from .limits import SIMULATION_IMPORTS
+    from .forks import SIMULATION_IMPORTS
 
     found = topics()
     tasks = [("claim", cid, seed, draws) for t in found for cid in t["claims"]]

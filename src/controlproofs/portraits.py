@@ -140,7 +140,8 @@ def get_figure(name: str) -> PhasePortrait:
     """
     from .discovery import is_own
     from .errors import DerivationError
-    from .limits import SIMULATION_IMPORTS, LimitError, run_bounded
+    from .forks import SIMULATION_IMPORTS
+    from .limits import LimitError, run_bounded
 
     figure_names()
     build = _FIGURES[name]

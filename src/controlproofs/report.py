@@ -17,7 +17,8 @@ from .analysis.conditions import describe
 
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import DerivationError, InputError
-from .limits import SIMULATION_IMPORTS, LimitError
+from .forks import SIMULATION_IMPORTS
+from .limits import LimitError
 from .prose import plain as plain_prose
 from .registry import claim_ids, get_claim, resolve
 from .typeset import latex

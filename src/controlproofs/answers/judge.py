@@ -461,8 +461,8 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     simulation is ``unproved``), a diagnosis that ran out is not given, nor one that ``diagnose``
     (False) does not ask for.
     """
-    from ..limits import (DIAGNOSIS_SECONDS, NUMERIC_SECONDS, SIMULATION_IMPORTS, VERDICT_SECONDS, LimitError,
-                          run_bounded)
+    from ..forks import SIMULATION_IMPORTS
+    from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
     decimals = dict(decimals or {})
     what = f"judging the answer {q.name} = {brief(expr)}"

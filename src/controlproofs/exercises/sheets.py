@@ -167,7 +167,7 @@ def key_rows(assignment: Assignment, check: bool = True, workers: int = 1) -> li
     """
     from ..errors import DerivationError
     from ..executor import parallel_map
-    from ..limits import SIMULATION_IMPORTS
+    from ..forks import SIMULATION_IMPORTS
 
     pairs = [(exercise, student, variant) for exercise in assignment.exercises
              for student, variant in assignment.variants(exercise).items()]

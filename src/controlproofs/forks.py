@@ -1,0 +1,44 @@
+"""Forking: what a forked process inherits, and what it would otherwise make again.
+
+:func:`shared_heap` is where :mod:`controlproofs.limits` forks a bounded child and
+:mod:`controlproofs.executor` its pool of workers: the modules each child would import for itself
+are imported there once, and the parent's objects are frozen for the children's collector.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import sys
+
+def can_fork() -> bool:
+    return hasattr(os, "fork") and sys.platform != "win32"
+
+
+#: Modules that every forked child would import for itself, each child again, were they not
+#: imported before the fork: SymPy's ``simplify`` imports ``sympy.physics.units`` on its first call.
+CHILD_IMPORTS = ("sympy.physics.units",)
+
+#: What a child that simulates imports (0.4 s in a new process): for the forks of numeric work.
+SIMULATION_IMPORTS = ("scipy.integrate",)
+
+
+@contextlib.contextmanager
+def shared_heap(imports: tuple = ()):
+    """Fork inside this block: the children's garbage collector leaves the objects they inherit
+    alone (:func:`gc.freeze`), so that it does not copy every page of the parent's heap that it
+    would walk; this process's collector has them back when the block ends. The modules
+    :data:`CHILD_IMPORTS` and ``imports`` are imported first, here once rather than in every
+    child."""
+    import gc
+    import importlib
+
+    for name in CHILD_IMPORTS + tuple(imports):
+        importlib.import_module(name)
+    parent = os.getpid()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if os.getpid() == parent:  # a child keeps them frozen
+            gc.unfreeze()
