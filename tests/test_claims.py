@@ -120,6 +120,58 @@ def test_a_verdict_is_the_same_with_or_without_its_diagnosis():
         cp.check_answer(claim, "bound", "D/k_p", diagnose="no")
 
 
+def _record_pid(stage, folder):
+    """``stage`` that leaves the pid of the process it ran in as a file in ``folder``."""
+    import os
+
+    def recorded(*args, **kwargs):
+        (folder / f"{stage.__name__}-{os.getpid()}").touch()
+        return stage(*args, **kwargs)
+
+    return recorded
+
+
+def test_the_stages_of_an_answer_share_one_child(tmp_path, monkeypatch):
+    import os
+
+    from controlproofs.answers import judge
+
+    for name in ("_decision", "_run_numeric", "_diagnosis"):
+        monkeypatch.setattr(judge, name, _record_pid(getattr(judge, name), tmp_path))
+    answer = cp.check_answer(cp.get_claim("first-order/pd/ultimate-bound"), "bound", "D/(k_p*(1 + k_d))", draws=2)
+    assert answer.grade is cp.Grade.WRONG and answer.diagnosis
+    ran = {path.name.rsplit("-", 1)[0]: int(path.name.rsplit("-", 1)[1]) for path in tmp_path.iterdir()}
+    assert set(ran) == {"_decision", "_run_numeric", "_diagnosis"}
+    assert len(set(ran.values())) == 1 and os.getpid() not in ran.values()
+
+
+def test_a_shared_child_that_is_stopped_leaves_each_stage_to_a_child_of_its_own(tmp_path, monkeypatch):
+    """The simulations kill the process they run in, the first time only (a stage that never yields to
+    its alarm, say, stopped from outside): the answer is judged again stage by stage, with the same
+    verdict as the undisturbed one."""
+    import os
+    import signal
+
+    from controlproofs.answers import judge
+
+    claim = cp.get_claim("first-order/pd/ultimate-bound")
+    undisturbed = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
+    simulate = judge._run_numeric
+
+    def killed_once(*args, **kwargs):
+        marker = tmp_path / "killed"
+        if not marker.exists():
+            marker.touch()
+            os.kill(os.getpid(), signal.SIGKILL)
+        return simulate(*args, **kwargs)
+
+    monkeypatch.setattr(judge, "_run_numeric", killed_once)
+    again = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
+    assert (tmp_path / "killed").exists()
+    assert (again.grade, again.reason, again.counterexample, again.diagnosis) == \
+        (undisturbed.grade, undisturbed.reason, undisturbed.counterexample, undisturbed.diagnosis)
+
+
 def test_equivalent_answer_is_right():
     claim = cp.get_claim("first-order/pi/time-varying")
     answer = cp.check_answer(claim, "amplitude", "D*omega/sqrt(k_i**2 - 2*k_i*omega**2 + omega**4 + k_p**2*omega**2)")

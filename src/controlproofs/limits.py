@@ -266,6 +266,12 @@ def _cap_memory(extra: int | None) -> None:
 _IN_CHILD = [False]
 
 
+def forks_children() -> bool:
+    """Whether :func:`run_bounded` forks a child here (it cannot fork, or this is a bounded child
+    already, where bounded work runs under an alarm of its own)."""
+    return can_fork() and not _IN_CHILD[0]
+
+
 def _child(fn, args, kwargs, seconds, what, memory, grace, result_fd, dump, dumps) -> None:
     """In the forked child: run, send ``(ok, value)`` back, and end without running any cleanup
     of the parent's (``os._exit``)."""
@@ -421,7 +427,7 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     >>> run_bounded(sum, [1, 2, 3], seconds=5, what="a sum")
     6
     """
-    if not can_fork() or _IN_CHILD[0]:
+    if not forks_children():
         with time_limit(seconds, what):
             return fn(*args, **kwargs)
     import tempfile

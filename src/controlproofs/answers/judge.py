@@ -452,21 +452,41 @@ def _check_tolerance(exact, rtol) -> None:
 def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact: bool = False,
                  rtol: float | None = None, typed: str = "", readings: tuple = (),
                  diagnose: bool = True) -> AnswerVerdict:
-    """A user's answer judged in bounded children, one stage at a time, each with its own budget:
+    """A user's answer judged in a bounded child, one stage at a time, each with its own budget:
     the verdict's symbolic half (:data:`~controlproofs.limits.VERDICT_SECONDS`), the simulations
     (:data:`~controlproofs.limits.NUMERIC_SECONDS`) and, for a wrong answer, the diagnosis
-    (:data:`~controlproofs.limits.DIAGNOSIS_SECONDS`), each under a memory limit. A stage that
-    runs out of time says so and leaves what came before it: a symbolic decision that ran out is
+    (:data:`~controlproofs.limits.DIAGNOSIS_SECONDS`), under a memory limit. A stage that runs out
+    of time says so and leaves what came before it: a symbolic decision that ran out is
     ``unproved``, simulations that ran out leave the symbolic verdict (a proof unchecked by
     simulation is ``unproved``), a diagnosis that ran out is not given, nor one that ``diagnose``
     (False) does not ask for.
+
+    The stages share one child, each under its own alarm there; where that child is stopped (a
+    stage that never yields to its alarm, or that runs out of memory), each stage is judged again in
+    a child of its own, so that what the others found stands.
     """
+    from ..forks import SIMULATION_IMPORTS
+    from ..limits import ANSWER_SECONDS, LimitError, forks_children, run_bounded
+
+    decimals = dict(decimals or {})
+    _sample(setup, q)  # here, once for every answer to the claim: each child inherits the draws
+    arguments = (setup, q, expr, decimals, exact, rtol, typed, tuple(readings), diagnose)
+    if forks_children():
+        try:
+            return run_bounded(_judge_stages, *arguments, seconds=ANSWER_SECONDS,
+                               what=f"judging the answer {q.name} = {brief(expr)}", imports=SIMULATION_IMPORTS)
+        except LimitError:
+            pass
+    return _judge_stages(*arguments)
+
+
+def _judge_stages(setup: _Setup, q, expr, decimals: dict, exact: bool, rtol, typed: str, readings: tuple,
+                  diagnose: bool) -> AnswerVerdict:
+    """The stages of :func:`judge_answer`, each bounded (in a bounded child: under its own alarm)."""
     from ..forks import SIMULATION_IMPORTS
     from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
-    decimals = dict(decimals or {})
     what = f"judging the answer {q.name} = {brief(expr)}"
-    _sample(setup, q)  # here, once for every answer to the claim: each child inherits the draws
     try:
         decision, candidate = run_bounded(_decision, setup, q, expr, decimals, exact, rtol, seconds=VERDICT_SECONDS,
                                           what=what)
