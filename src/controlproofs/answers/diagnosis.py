@@ -149,8 +149,14 @@ def diagnosis_of_expression(answer: sp.Expr, derived: sp.Expr, positive=(), poin
         if zero(answer * derived - 1, positive) or _reciprocal(answer, derived, positive):
             return Diagnosis("reciprocal", f"the reciprocal of the right value {derived}",
                              ("the reciprocal of the right value",))
-    power = _power_of(sp.powsimp(sp.cancel(written / derived)) if decimal else
-                      _shown(ratio, positive) if sp.count_ops(ratio) <= 2 * SMALL else ratio)
+    readable = []  # the ratio as a reader writes it, made once: the power and the last resort both read it
+
+    def shown_ratio():
+        if not readable:
+            readable.append(_shown(ratio, positive) if sp.count_ops(ratio) <= 2 * SMALL else ratio)
+        return readable[0]
+
+    power = _power_of(sp.powsimp(sp.cancel(written / derived)) if decimal else shown_ratio())
     if power is not None:
         x, n, coeff = power
         near = coeff == 1 or (decimal and abs(complex(coeff) - 1) < 1e-4)
@@ -191,7 +197,7 @@ def diagnosis_of_expression(answer: sp.Expr, derived: sp.Expr, positive=(), poin
             if zero(answer - derived.xreplace({a: b, b: a}), positive):
                 return Diagnosis("swap", f"swaps {a} and {b} (it is the right value with {a} and {b} exchanged)",
                                  ("swaps ", a, " and ", b))
-    shown = _shown(ratio, positive) if sp.count_ops(ratio) <= 2 * SMALL else ratio
+    shown = shown_ratio()
     if sp.count_ops(shown) <= 12 and not shown.has(sp.Abs, sp.sign):
         return Diagnosis("factor", f"off by the factor {shown} (it is {shown} times {derived})",
                          ("off by the factor ", shown))
