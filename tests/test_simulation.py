@@ -62,3 +62,41 @@ def test_csv_columns():
 def test_bad_simulation_input(call, message):
     with pytest.raises(ModelError, match=message):
         call()
+
+
+def test_the_method_of_steps_is_the_exact_solution_of_a_delayed_decay():
+    """``v' = -v(t - 1)`` from the history ``v = 1``: on ``[k, k + 1]`` the solution is the
+    polynomial ``sum_j (-1)**j (t - j + 1)**j / j!`` over ``j <= k + 1`` (integrated interval by
+    interval); the run agrees to 1e-9 over five delays, where each interval reads the last."""
+    from controlproofs.model import delayed
+    from controlproofs.simulation.delay import simulate_delay
+
+    v, u, d, h = sp.symbols("v u d h", real=True)
+    y, entry = delayed(v, h)
+    loop = close_loop(Plant((v,), (u + d,), u, d), Law(-y, (h,), delays=(entry,)))
+    traj = simulate_delay(loop, {"h": 1.0}, {"v": 1.0}, t_end=5.0, samples=101)
+    time = sp.Symbol("t")
+    exact = lambda tm: float(sum((-1) ** j * (time - j + 1) ** j / sp.factorial(j)  # noqa: E731
+                                 for j in range(int(tm) + 2) if j <= tm + 1).subs(time, tm))
+    errors = [abs(traj.y[0, k] - exact(tk)) for k, tk in enumerate(traj.t)]
+    assert max(errors) < 1e-9, max(errors)
+    assert abs(traj.y[0, -1] - exact(5.0)) < 1e-9 and abs(exact(5.0) - 1.0) > 0.1  # it moved
+
+
+def test_a_delayed_state_is_read_from_the_dense_output_as_the_integrator_gives_it():
+    from scipy.integrate import solve_ivp
+
+    from controlproofs.simulation.delay import _component
+
+    rng = np.random.default_rng(7)
+    print("seed 7")
+    for _ in range(10):
+        A = rng.normal(size=(3, 3))
+        sol = solve_ivp(lambda tm, z: A @ z + np.sin(tm), (0.3, 2.1), rng.normal(size=3), method="DOP853",
+                        rtol=1e-10, atol=1e-12, dense_output=True).sol
+        for i in range(3):
+            read = _component(sol, i)
+            for tm in [*rng.uniform(0.3, 2.1, 20), *sol.ts]:
+                assert read(float(tm)) == sol(tm)[i]
+    sol = solve_ivp(lambda tm, z: -z, (0.0, 1.0), [1.0], method="RK45", dense_output=True).sol  # another's output
+    assert _component(sol, 0)(0.5) == sol(0.5)[0]

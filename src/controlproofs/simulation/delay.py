@@ -57,7 +57,7 @@ def simulate_delay(loop: ClosedLoop, params: Mapping[str, float], x0: Mapping[st
         pieces.append((start, stop, sol.sol))
         if stop_above is not None and np.max(np.abs(sol.y)) > stop_above:
             _diverged(loop, pieces, sol, start, stop, samples, t_end, stop_above, rtol, atol, nfev)
-        previous = (lambda tm, s=sol.sol, a=start, prev=past: s(tm)[i] if tm >= a else prev(tm))
+        previous = (lambda tm, s=_component(sol.sol, i), a=start, prev=past: s(tm) if tm >= a else prev(tm))
         state, start = sol.y[:, -1], stop
     ts = np.linspace(0.0, t_end, samples)
     Y = sample_arcs(pieces, ts, len(loop.states))
@@ -78,3 +78,31 @@ def _diverged(loop, pieces, sol, start, stop, samples, t_end, bound, rtol, atol,
     partial = Trajectory(ts, tuple(s.name for s in loop.states), sample_arcs(pieces, ts, len(loop.states)),
                          "method of steps, DOP853", rtol, atol, nfev)
     raise divergence(partial, name, high)
+
+
+def _component(solution, i: int):
+    """``t -> x_i(t)`` on one interval's dense output, as ``solution(t)[i]`` gives it: for
+    ``DOP853``'s interpolants the same arithmetic in floats, in the same order, without NumPy's
+    cost per call (the delayed state is read at every evaluation of the right-hand side)."""
+    import bisect
+
+    pieces = []
+    for interpolant in solution.interpolants:
+        F, y_old = getattr(interpolant, "F", None), getattr(interpolant, "y_old", None)
+        if F is None or y_old is None or not hasattr(interpolant, "h"):
+            return lambda tm: solution(tm)[i]  # another integrator's dense output: read it as it is
+        pieces.append((float(interpolant.t_old), float(interpolant.h), tuple(float(f) for f in reversed(F[:, i])),
+                       float(y_old[i])))
+    ts, last = [float(x) for x in solution.ts], len(pieces) - 1
+
+    def value(tm: float) -> float:
+        t_old, h, F, y_old = pieces[min(max(bisect.bisect_left(ts, tm) - 1, 0), last)]
+        x = (tm - t_old) / h
+        y = 0.0
+        for k, f in enumerate(F):  # as scipy's Dop853DenseOutput._call_impl
+            y += f
+            y *= x if k % 2 == 0 else 1 - x
+        return y + y_old
+
+    return value
+
