@@ -39,7 +39,7 @@ AT_START = ("PYTHONHASHSEED", "PYTHONPATH", "PYTHONHOME", "PYTHONSAFEPATH", "PYT
 
 SERVER = r'''
 import json, os, runpy, sys
-import numpy, scipy.integrate, scipy.optimize, sympy, matplotlib  # what every command imports
+import numpy, scipy.integrate, scipy.optimize, sympy, sympy.physics.units, matplotlib  # what commands import
 requests = os.fdopen(int(sys.argv[1]), "rb", buffering=0)
 replies = os.fdopen(int(sys.argv[2]), "w")
 

@@ -156,12 +156,10 @@ def _imported(name: str) -> bool:
 @pytest.mark.parametrize("fork", ["bounded", "workers"])
 def test_what_a_child_would_import_is_imported_once_before_the_fork(tmp_path, monkeypatch, fork):
     """A module named in ``imports`` is in the parent when the children start, each child finding it
-    there (not importing it again); one not named is not. The modules every child would import
-    (SymPy's simplify imports sympy.physics.units) are imported before any fork."""
+    there (not importing it again); one not named is imported by no fork."""
     import sys
 
     from controlproofs.executor import parallel_map
-    from controlproofs.forks import CHILD_IMPORTS
 
     for name in ("probe_named", "probe_unnamed"):
         (tmp_path / f"{name}.py").write_text("VALUE = 1\n")
@@ -169,10 +167,24 @@ def test_what_a_child_would_import_is_imported_once_before_the_fork(tmp_path, mo
     monkeypatch.syspath_prepend(str(tmp_path))
     if fork == "bounded":
         found = [run_bounded(_imported, name, seconds=5, what="probing", imports=("probe_named",))
-                 for name in ("probe_named", "probe_unnamed", *CHILD_IMPORTS)]
+                 for name in ("probe_named", "probe_unnamed")]
     else:
-        found = list(parallel_map(_imported, ["probe_named", "probe_unnamed", *CHILD_IMPORTS], workers=2,
-                                  imports=("probe_named",)))
-    assert found == [True, False] + [True] * len(CHILD_IMPORTS)
+        found = list(parallel_map(_imported, ["probe_named", "probe_unnamed"], workers=2, imports=("probe_named",)))
+    assert found == [True, False]
     assert "probe_named" in sys.modules and "probe_unnamed" not in sys.modules
     monkeypatch.delitem(sys.modules, "probe_named")
+
+
+def test_a_fork_that_names_nothing_imports_nothing():
+    """A fork imports only what its caller names: a pack's files are loaded in bounded children,
+    and a warm check of the pack, which reads its verdicts, has no symbolic or numeric work to
+    import SymPy's units or SciPy's integrators for (0.6 s of a 0.7 s check)."""
+    import subprocess
+    import sys
+
+    code = ("import sys, controlproofs.discovery as d, controlproofs.forks as f\n"
+            "from controlproofs.limits import run_bounded\n"
+            "run_bounded(len, (), seconds=5, what='a fork')\n"
+            "print(any(m in sys.modules for m in f.CHECK_IMPORTS))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.stdout.strip() == "False", out.stdout + out.stderr

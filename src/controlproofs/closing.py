@@ -63,10 +63,11 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
                          "function, or an expression in s) or Plant.from_state_space(A, B)")
     if not isinstance(law, Law):
         raise ModelError(f"close_loop takes a Law as its second argument, not {type(law).__name__}")
+    from .forks import SYMBOLIC_IMPORTS
     from .limits import run_bounded
 
     return run_bounded(_close, plant, law, name, seconds=LOOP_SECONDS,
-                       what=f"closing the loop of the {plant.name} under the {law.name}")
+                       what=f"closing the loop of the {plant.name} under the {law.name}", imports=SYMBOLIC_IMPORTS)
 
 
 def _check_names(plant: Plant, law: Law) -> None:

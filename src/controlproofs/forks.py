@@ -15,12 +15,18 @@ def can_fork() -> bool:
     return hasattr(os, "fork") and sys.platform != "win32"
 
 
-#: Modules that every forked child would import for itself, each child again, were they not
-#: imported before the fork: SymPy's ``simplify`` imports ``sympy.physics.units`` on its first call.
-CHILD_IMPORTS = ("sympy.physics.units",)
+# What a child imports for itself, each child again, unless the process that forks it has: named
+# by the forks whose children do that work, for shared_heap to import once before them.
 
-#: What a child that simulates imports (0.4 s in a new process): for the forks of numeric work.
+#: What symbolic work imports: SymPy's ``simplify`` imports ``sympy.physics.units`` (0.2 s) on its
+#: first call.
+SYMBOLIC_IMPORTS = ("sympy.physics.units",)
+
+#: What a simulation imports (0.4 s in a new process).
 SIMULATION_IMPORTS = ("scipy.integrate",)
+
+#: What checking a claim or judging an answer imports: both.
+CHECK_IMPORTS = SYMBOLIC_IMPORTS + SIMULATION_IMPORTS
 
 
 @contextlib.contextmanager
@@ -28,12 +34,11 @@ def shared_heap(imports: tuple = ()):
     """Fork inside this block: the children's garbage collector leaves the objects they inherit
     alone (:func:`gc.freeze`), so that it does not copy every page of the parent's heap that it
     would walk; this process's collector has them back when the block ends. The modules
-    :data:`CHILD_IMPORTS` and ``imports`` are imported first, here once rather than in every
-    child."""
+    ``imports`` are imported first, here once rather than in every child."""
     import gc
     import importlib
 
-    for name in CHILD_IMPORTS + tuple(imports):
+    for name in imports:
         importlib.import_module(name)
     parent = os.getpid()
     gc.freeze()

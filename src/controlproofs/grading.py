@@ -192,13 +192,13 @@ def grade(rows: list, seed: int = 0, draws: int = 5, workers: int = 1, executor:
     (:mod:`controlproofs.exercises`), each answer to one of its exercises judged against the
     student's own numbers."""
     from .executor import parallel_map
-    from .forks import SIMULATION_IMPORTS
+    from .forks import CHECK_IMPORTS
 
     rubric = rubric or Rubric()
     jobs, keys = plan(rows, seed, draws, rubric, figures, assignment)
     judged = []
     for result in parallel_map(_judge, jobs, workers, executor=executor, scheduler=scheduler,
-                               imports=SIMULATION_IMPORTS):
+                               imports=CHECK_IMPORTS):
         judged.append(result)
         if progress:
             progress(f"{len(judged)} distinct answers judged", len(jobs))

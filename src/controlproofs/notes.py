@@ -163,14 +163,14 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
         return cached
     from .outline import topics
     from .executor import parallel_map
-    from .forks import SIMULATION_IMPORTS
+    from .forks import CHECK_IMPORTS
 
     found = topics()
     tasks = [("claim", cid, seed, draws) for t in found for cid in t["claims"]]
     tasks += [("figure", name) for t in found for name in t["figures"]]
     results = {}
     for kind, name, value in parallel_map(_task, tasks, jobs, ordered=False,
-                                          imports=SIMULATION_IMPORTS + ("controlproofs.plotting",)):
+                                          imports=CHECK_IMPORTS + ("controlproofs.plotting",)):
         results[kind, name] = value
         if progress:
             progress(name, len(tasks))

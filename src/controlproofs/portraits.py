@@ -140,7 +140,7 @@ def get_figure(name: str) -> PhasePortrait:
     """
     from .discovery import is_own
     from .errors import DerivationError
-    from .forks import SIMULATION_IMPORTS
+    from .forks import CHECK_IMPORTS
     from .limits import LimitError, run_bounded
 
     figure_names()
@@ -149,7 +149,7 @@ def get_figure(name: str) -> PhasePortrait:
     where = f"{code.co_filename}:{code.co_firstlineno}" if code else build.__module__
     try:
         return run_bounded(_draw, build, is_own(build.__module__), where, seconds=FIGURE_SECONDS,
-                           what=f"the figure {name}", imports=SIMULATION_IMPORTS + ("controlproofs.plotting",))
+                           what=f"the figure {name}", imports=CHECK_IMPORTS + ("controlproofs.plotting",))
     except LimitError as err:
         if is_own(build.__module__):
             raise DerivationError(f"the figure {name} at {where}: {err}") from None

@@ -176,10 +176,11 @@ def get_claim(cid: str):
 
 def _build(cid: str):
     """Run the builder of ``cid`` in a bounded child (:data:`DERIVE_SECONDS`)."""
+    from .forks import SYMBOLIC_IMPORTS
     from .limits import LimitError, run_bounded
 
     try:
-        return run_bounded(_run_builder, cid, seconds=DERIVE_SECONDS, what=f"deriving {cid}")
+        return run_bounded(_run_builder, cid, seconds=DERIVE_SECONDS, what=f"deriving {cid}", imports=SYMBOLIC_IMPORTS)
     except LimitError as err:
         if is_own(cid):
             raise DerivationError(f"{cid}: its derivation at {_place(_BUILDERS[cid])}: {err}") from None

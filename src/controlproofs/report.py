@@ -17,7 +17,7 @@ from .analysis.conditions import describe
 
 from .claims import DEFAULT_DRAWS, DEFAULT_SEED, Claim, Verdict, check_claim, validate_answers, validate_run
 from .errors import DerivationError, InputError
-from .forks import SIMULATION_IMPORTS
+from .forks import CHECK_IMPORTS
 from .limits import LimitError
 from .prose import plain as plain_prose
 from .registry import claim_ids, get_claim, resolve
@@ -233,7 +233,7 @@ def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler:
                 kept[i] = dict(found, reused=True)
     todo = [job for i, job in enumerate(jobs) if i not in kept]
     checked = parallel_map(_check_one, todo, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
-                           scheduler=scheduler, imports=SIMULATION_IMPORTS)
+                           scheduler=scheduler, imports=CHECK_IMPORTS)
     for i in range(len(jobs)):
         yield kept[i] if i in kept else next(checked)
 

@@ -21,6 +21,7 @@ from .analysis.cases import equivalent_by_cases, same_set
 from .pieces import approximately, resolve_pieces
 from .zeros import is_zero as _is_zero
 from .identities import brief, equal_constants, numbers_apart, polynomial_identity, same_zero_set
+from .forks import SYMBOLIC_IMPORTS
 from .limits import DECISION_SECONDS, MEMORY_BYTES, LimitError, run_bounded, time_limit
 
 
@@ -174,7 +175,8 @@ def decide(candidate: sp.Basic, derived: sp.Basic, comparison: Comparison, point
         if not isolated:
             with time_limit(seconds, "the symbolic decision"):
                 return _decide_now(*arguments)
-        return run_bounded(_decide_now, *arguments, seconds=seconds, what="the symbolic decision")
+        return run_bounded(_decide_now, *arguments, seconds=seconds, what="the symbolic decision",
+                           imports=SYMBOLIC_IMPORTS)
     except LimitError as err:
         if "memory" in str(err) or "ended the process" in str(err):
             return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {MEMORY_BYTES / 2 ** 30:.3g} GiB of "

@@ -361,7 +361,7 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     stage that never yields to its alarm, or that runs out of memory), each stage is judged again in
     a child of its own, so that what the others found stands.
     """
-    from ..forks import SIMULATION_IMPORTS
+    from ..forks import CHECK_IMPORTS
     from ..limits import ANSWER_SECONDS, LimitError, forks_children, run_bounded
 
     decimals = dict(decimals or {})
@@ -370,7 +370,7 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     if forks_children():
         try:
             return run_bounded(_judge_stages, *arguments, seconds=ANSWER_SECONDS,
-                               what=f"judging the answer {q.name} = {brief(expr)}", imports=SIMULATION_IMPORTS)
+                               what=f"judging the answer {q.name} = {brief(expr)}", imports=CHECK_IMPORTS)
         except LimitError:
             pass
     return _judge_stages(*arguments)

@@ -167,7 +167,7 @@ def key_rows(assignment: Assignment, check: bool = True, workers: int = 1) -> li
     """
     from ..errors import DerivationError
     from ..executor import parallel_map
-    from ..forks import SIMULATION_IMPORTS
+    from ..forks import CHECK_IMPORTS
 
     pairs = [(exercise, student, variant) for exercise in assignment.exercises
              for student, variant in assignment.variants(exercise).items()]
@@ -177,7 +177,7 @@ def key_rows(assignment: Assignment, check: bool = True, workers: int = 1) -> li
             distinct.setdefault((exercise, variant.values), (exercise, student, variant))
         for (exercise, student, variant), (passed, text) in zip(
                 distinct.values(), parallel_map(_checked, [v for _, _, v in distinct.values()], workers,
-                                                           imports=SIMULATION_IMPORTS)):
+                                                           imports=CHECK_IMPORTS)):
             if not passed:
                 raise DerivationError(f"the key of question {exercise.name} for {student} ({variant.shown()}) fails "
                                       f"its claim's check, so no sheet is written: {' '.join(text.split())[:300]}")
