@@ -204,7 +204,9 @@ def test_list_needs_no_sympy_once_the_cache_is_warm():
 
 
 def _pytest(tmp_path, *args):
-    proc = python("-m", "pytest", "-p", "no:cacheprovider", "--rootdir", str(tmp_path), *args, cwd=tmp_path, timeout=900)
+    """pytest as a user runs it on a folder of their own (Hypothesis's plugin, which imports
+    Hypothesis at every session's end, left out: nothing here uses it)."""
+    proc = python("-m", "pytest", "-p", "no:cacheprovider", "-p", "no:hypothesispytest", "--rootdir", str(tmp_path), *args, cwd=tmp_path, timeout=900)
     return proc.returncode, proc.stdout
 
 

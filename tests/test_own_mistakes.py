@@ -196,7 +196,7 @@ def test_the_reduction_layer_variable_avoids_a_plants_g():
 
 
 def _pytest(tmp_path, *args):
-    proc = python("-m", "pytest", "-p", "no:cacheprovider", *args, cwd=tmp_path, timeout=600, env=dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "c")))
+    proc = python("-m", "pytest", "-p", "no:cacheprovider", "-p", "no:hypothesispytest", *args, cwd=tmp_path, timeout=600, env=dict(os.environ, CONTROLPROOFS_CACHE=str(tmp_path / "c")))
     return proc.returncode, proc.stdout + proc.stderr
 
 

@@ -159,8 +159,8 @@ def test_the_guides_notes_build_as_one_topic(tmp_path):
 
 
 def test_the_guides_teaching_test_passes_and_catches_the_mistake(tmp_path):
-    proc = _run("-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "--rootdir", str(GUIDE), "-c",
-                os.devnull, "--claims-dir", "course", "test_motor.py", cwd=GUIDE)
+    proc = _run("-m", "pytest", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", "-p", "no:hypothesispytest",
+                "--rootdir", str(GUIDE), "-c", os.devnull, "--claims-dir", "course", "test_motor.py", cwd=GUIDE)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "3 passed" in proc.stdout
 
