@@ -12,8 +12,9 @@ import controlproofs as cp
 from controlproofs import Law, close_loop, rate
 from controlproofs.bridge import compensator, dc_gain, feedback, parallel, pid, series, transfer_function
 from controlproofs.errors import DerivationError, InputError, ModelError
+from optional import Optional
 
-control = pytest.importorskip("control", reason="python-control is an optional extra: pip install 'controlproofs[control]'")
+control = Optional("control", reason="python-control is an optional extra: pip install 'controlproofs[control]'")
 s = sp.Symbol("s")
 
 
@@ -149,19 +150,27 @@ def test_the_rate_of_a_feedthrough_output_is_refused_with_the_fix():
         close_loop(plant, Law(-rate(y), ()))
 
 
-@pytest.mark.parametrize("G,H", [
-    (control.tf([1, 2], [1, 2, 3]), 2.5),
-    (control.tf([1, 2], [1, 2, 3]), control.tf([1, 2], [1, 2, 3])),
-    (control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]]), -3.0),
-    (control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]]),
-     control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]])),
-    (control.ss([[-1.]], [[1.]], [[1.]], [[0.]]), control.tf([1], [1, 1])),
-    (control.tf(2.5, 1), -3.0),  # scalar with scalar (bdalg testScalarScalar)
-    (control.tf(2.5, 1), control.ss([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]])),
+def _pair(make_g, make_h):
+    """A case of (G, H), made when its test runs (python-control is imported by the first)."""
+    return lambda: (make_g(), make_h())
+
+
+_A2 = ([[1., 4.], [3., 2.]], [[1.], [-4.]], [[1., 0.]], [[0.]])
+
+
+@pytest.mark.parametrize("case", [
+    pytest.param(_pair(lambda: control.tf([1, 2], [1, 2, 3]), lambda: 2.5), id="tf-gain"),
+    pytest.param(_pair(lambda: control.tf([1, 2], [1, 2, 3]), lambda: control.tf([1, 2], [1, 2, 3])), id="tf-tf"),
+    pytest.param(_pair(lambda: control.ss(*_A2), lambda: -3.0), id="ss-gain"),
+    pytest.param(_pair(lambda: control.ss(*_A2), lambda: control.ss(*_A2)), id="ss-ss"),
+    pytest.param(_pair(lambda: control.ss([[-1.]], [[1.]], [[1.]], [[0.]]), lambda: control.tf([1], [1, 1])), id="ss-tf"),
+    pytest.param(_pair(lambda: control.tf(2.5, 1), lambda: -3.0), id="scalar-scalar"),  # bdalg testScalarScalar
+    pytest.param(_pair(lambda: control.tf(2.5, 1), lambda: control.ss(*_A2)), id="scalar-ss"),
 ])
 @pytest.mark.parametrize("sign", [-1, 1])
-def test_feedback_agrees_with_python_control(G, H, sign):
+def test_feedback_agrees_with_python_control(case, sign):
     """bdalg_test.py's TestFeedback cases: r -> y of our loop is control.feedback(G, H, sign)."""
+    G, H = case()
     plant = cp.Plant.from_state_space(G) if isinstance(G, control.StateSpace) else cp.Plant.from_transfer_function(G)
     H_ours = float(H) if isinstance(H, float) else (H if isinstance(H, control.TransferFunction) else control.tf(H))
     loop = feedback(plant, H_ours, sign=sign)

@@ -10,10 +10,11 @@ import sympy as sp
 from sympy.physics.control import TransferFunction
 
 import controlproofs as cp
+from optional import Optional
 
 s = sp.Symbol("s")
 k = sp.Symbol("k", real=True)
-control = pytest.importorskip("control")
+control = Optional("control", reason="python-control is an optional extra: pip install 'controlproofs[control]'")
 
 
 def _eigenvalues(plant):
