@@ -145,10 +145,11 @@ def test_the_stages_of_an_answer_share_one_child(tmp_path, monkeypatch):
     assert len(set(ran.values())) == 1 and os.getpid() not in ran.values()
 
 
-def test_a_shared_child_that_is_stopped_leaves_each_stage_to_a_child_of_its_own(tmp_path, monkeypatch):
-    """The simulations kill the process they run in, the first time only (a stage that never yields to
-    its alarm, say, stopped from outside): the answer is judged again stage by stage, with the same
-    verdict as the undisturbed one."""
+@pytest.mark.parametrize("stage", ["_decision", "_run_numeric"])
+def test_a_judging_child_that_is_stopped_keeps_the_stages_it_finished(tmp_path, monkeypatch, stage):
+    """A stage kills the process it runs in (one that never yields to its alarm, stopped from
+    outside, say): the stages before it stand, it ran out, and those after it did not run; the
+    verdict comes at once, within the answer's budget."""
     import os
     import signal
 
@@ -156,20 +157,19 @@ def test_a_shared_child_that_is_stopped_leaves_each_stage_to_a_child_of_its_own(
 
     claim = cp.get_claim("first-order/pd/ultimate-bound")
     undisturbed = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
-    simulate = judge._run_numeric
 
-    def killed_once(*args, **kwargs):
-        marker = tmp_path / "killed"
-        if not marker.exists():
-            marker.touch()
-            os.kill(os.getpid(), signal.SIGKILL)
-        return simulate(*args, **kwargs)
+    def killed(*args, **kwargs):
+        os.kill(os.getpid(), signal.SIGKILL)
 
-    monkeypatch.setattr(judge, "_run_numeric", killed_once)
-    again = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
-    assert (tmp_path / "killed").exists()
-    assert (again.grade, again.reason, again.counterexample, again.diagnosis) == \
-        (undisturbed.grade, undisturbed.reason, undisturbed.counterexample, undisturbed.diagnosis)
+    monkeypatch.setattr(judge, stage, killed)
+    stopped = cp.check_answer(claim, "bound", "D/(k_p*(1 + k_d))", draws=2)
+    assert stopped.numeric.status is cp.Numeric.UNFINISHED and stopped.hint is None
+    if stage == "_decision":
+        assert stopped.grade is cp.Grade.UNPROVED and "could not decide" in stopped.symbolic.reason
+        assert "did not run" in stopped.numeric.detail
+    else:  # the refutation stands
+        assert stopped.grade is cp.Grade.WRONG and stopped.symbolic == undisturbed.symbolic
+        assert "did not finish" in stopped.numeric.detail
 
 
 def test_equivalent_answer_is_right():

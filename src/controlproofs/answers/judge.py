@@ -357,28 +357,70 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
     simulation is ``unproved``), a diagnosis that ran out is not given, nor one that ``diagnose``
     (False) does not ask for.
 
-    The stages share one child, each under its own alarm there; where that child is stopped (a
-    stage that never yields to its alarm, or that runs out of memory), each stage is judged again in
-    a child of its own, so that what the others found stands.
+    The stages share one child, each under its own alarm there, the child itself stopped at
+    :data:`~controlproofs.limits.ANSWER_SECONDS`: where it is (a stage that never yields to its
+    alarm, or runs out of memory), the stages it finished stand, the one it was in ran out, and
+    those after it did not run.
     """
+    import tempfile
+
     from ..forks import CHECK_IMPORTS
     from ..limits import ANSWER_SECONDS, LimitError, forks_children, run_bounded
 
     decimals = dict(decimals or {})
     _sample(setup, q)  # here, once for every answer to the claim: each child inherits the draws
     arguments = (setup, q, expr, decimals, exact, rtol, typed, tuple(readings), diagnose)
-    if forks_children():
+    if not forks_children():
+        return _judge_stages(*arguments)
+    with tempfile.TemporaryFile() as progress:  # the stages the child finished, should it be stopped
         try:
-            return run_bounded(_judge_stages, *arguments, seconds=ANSWER_SECONDS,
+            return run_bounded(_judge_stages, *arguments, progress, seconds=ANSWER_SECONDS,
                                what=f"judging the answer {q.name} = {brief(expr)}", imports=CHECK_IMPORTS)
-        except LimitError:
-            pass
-    return _judge_stages(*arguments)
+        except LimitError as err:
+            return _stopped(progress, err, *arguments)
+
+
+def _record(progress, stage: str, value) -> None:
+    """One finished stage, appended to ``progress`` (its length first)."""
+    import struct
+
+    from ..pickling import dumps
+
+    if progress is not None:
+        body = dumps((stage, value))
+        progress.write(struct.pack("<Q", len(body)) + body)
+        progress.flush()
+
+
+def _stopped(progress, err, setup: _Setup, q, expr, decimals: dict, exact, rtol, typed: str, readings: tuple,
+             diagnose) -> AnswerVerdict:
+    """The verdict of a judging child that was stopped, from the stages it finished."""
+    import pickle
+    import struct
+
+    from ..limits import NUMERIC_SECONDS, VERDICT_SECONDS
+
+    progress.seek(0)
+    body, done = progress.read(), {}
+    while len(body) >= 8 and len(body) - 8 >= struct.unpack("<Q", body[:8])[0]:
+        size = struct.unpack("<Q", body[:8])[0]
+        stage, value = pickle.loads(body[8:8 + size])
+        done[stage], body = value, body[8 + size:]
+    budget = "memory" if "memory" in str(err) else f"{VERDICT_SECONDS:g} s"
+    decision, candidate = done.get("decision") or (
+        Decision(Symbolic.UNPROVED, f"SymPy could not decide within {budget}"), exact_form(expr, decimals))
+    numeric = done.get("numeric") or NumericVerdict(
+        Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
+        detail=(f"the simulations did not finish within {NUMERIC_SECONDS:g} s" if "decision" in done
+                else "the simulations did not run: the symbolic decision did not end"))
+    return replace(_verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, lambda: None),
+                   readings=tuple(readings))
 
 
 def _judge_stages(setup: _Setup, q, expr, decimals: dict, exact: bool, rtol, typed: str, readings: tuple,
-                  diagnose: bool) -> AnswerVerdict:
-    """The stages of :func:`judge_answer`, each bounded (in a bounded child: under its own alarm)."""
+                  diagnose: bool, progress=None) -> AnswerVerdict:
+    """The stages of :func:`judge_answer`, each bounded (in a bounded child: under its own alarm),
+    each finished one recorded in ``progress``."""
     from ..forks import SIMULATION_IMPORTS
     from ..limits import DIAGNOSIS_SECONDS, NUMERIC_SECONDS, VERDICT_SECONDS, LimitError, run_bounded
 
@@ -389,12 +431,14 @@ def _judge_stages(setup: _Setup, q, expr, decimals: dict, exact: bool, rtol, typ
     except LimitError:
         decision = Decision(Symbolic.UNPROVED, f"SymPy could not decide within {VERDICT_SECONDS:g} s")
         candidate = exact_form(expr, decimals)
+    _record(progress, "decision", (decision, candidate))
     try:
         numeric = run_bounded(_run_numeric, setup, q, candidate, seconds=NUMERIC_SECONDS, what=f"simulating {what}",
                               imports=SIMULATION_IMPORTS)
     except LimitError:
         numeric = NumericVerdict(Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
                                  detail=f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
+    _record(progress, "numeric", numeric)
 
     def diagnosed():
         if not diagnose:
