@@ -172,6 +172,32 @@ def test_a_judging_child_that_is_stopped_keeps_the_stages_it_finished(tmp_path, 
         assert "did not finish" in stopped.numeric.detail
 
 
+def test_a_record_cut_short_by_the_stop_is_not_a_finished_stage(tmp_path):
+    """The judge reads back what a stopped child recorded: a whole record is a finished stage, a
+    record the stop cut short is not; a child stopped for its memory says so."""
+    import tempfile
+
+    from controlproofs.answers import judge
+    from controlproofs.limits import VERDICT_SECONDS
+    from controlproofs.pickling import dumps
+
+    claim = cp.get_claim("first-order/pd/ultimate-bound")
+    setup = judge.prepare(claim, 0, 2, {})
+    q, expr, decimals = judge.parse_answer(setup, "bound", "D/(k_p*(1 + k_d))")
+    decided = judge._decision(setup, q, expr, decimals, False, None)
+    with tempfile.TemporaryFile(dir=tmp_path) as progress:
+        judge._record(progress, "decision", decided)
+        numeric = dumps(("numeric", judge._run_numeric(setup, q, decided[1])))
+        progress.write(numeric[: len(numeric) // 2])  # the stop came while it was written
+        verdict = judge._stopped(progress, True, setup, q, expr, decimals, "", ())
+    assert verdict.symbolic == decided[0] and verdict.grade is cp.Grade.WRONG
+    assert verdict.numeric.status is cp.Numeric.UNFINISHED and "GiB of memory" in verdict.numeric.detail
+    with tempfile.TemporaryFile(dir=tmp_path) as progress:  # stopped before the decision ended
+        verdict = judge._stopped(progress, False, setup, q, expr, decimals, "", ())
+    assert verdict.grade is cp.Grade.UNPROVED and f"within {VERDICT_SECONDS:g} s" in verdict.symbolic.reason
+    assert "did not run" in verdict.numeric.detail
+
+
 def test_equivalent_answer_is_right():
     claim = cp.get_claim("first-order/pi/time-varying")
     answer = cp.check_answer(claim, "amplitude", "D*omega/sqrt(k_i**2 - 2*k_i*omega**2 + omega**4 + k_p**2*omega**2)")

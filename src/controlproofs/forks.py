@@ -11,7 +11,9 @@ import contextlib
 import os
 import sys
 
+
 def can_fork() -> bool:
+    """Whether this process can fork (not on Windows)."""
     return hasattr(os, "fork") and sys.platform != "win32"
 
 

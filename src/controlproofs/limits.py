@@ -414,8 +414,8 @@ def run_bounded(fn, *args, seconds: float, what: str, memory: int | None = MEMOR
     backs it). A value that cannot be pickled back (with ``dumps``, by default
     :func:`controlproofs.pickling.dumps`, which keeps SymPy's relations as they are) is computed again in this process under :func:`time_limit`, having been
     shown to end in time, unless ``in_process_fallback`` is False. The modules ``imports`` are
-    imported before the fork (:func:`~controlproofs.forks.shared_heap`), so that a parent that forks many children
-    imports them once.
+    imported before the fork (:func:`~controlproofs.forks.shared_heap`), so that a parent that
+    forks many children imports them once.
 
     Raises
     ------

@@ -10,7 +10,6 @@ condition into a set of atoms ``(g, op)`` meaning ``g op 0`` with ``op`` one of 
 from __future__ import annotations
 
 import functools
-
 from typing import Iterable
 
 import sympy as sp

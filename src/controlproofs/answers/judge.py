@@ -377,42 +377,52 @@ def judge_answer(setup: _Setup, q, expr, decimals: Mapping | None = None, exact:
             return run_bounded(_judge_stages, *arguments, progress, seconds=ANSWER_SECONDS,
                                what=f"judging the answer {q.name} = {brief(expr)}", imports=CHECK_IMPORTS)
         except LimitError as err:
-            return _stopped(progress, err, *arguments)
+            return _stopped(progress, "memory" in str(err), setup, q, expr, decimals, typed, readings)
 
 
 def _record(progress, stage: str, value) -> None:
-    """One finished stage, appended to ``progress`` (its length first)."""
-    import struct
-
+    """One finished stage, appended to ``progress`` (a pickle each: the stream delimits them)."""
     from ..pickling import dumps
 
     if progress is not None:
-        body = dumps((stage, value))
-        progress.write(struct.pack("<Q", len(body)) + body)
+        progress.write(dumps((stage, value)))
         progress.flush()
 
 
-def _stopped(progress, err, setup: _Setup, q, expr, decimals: dict, exact, rtol, typed: str, readings: tuple,
-             diagnose) -> AnswerVerdict:
-    """The verdict of a judging child that was stopped, from the stages it finished."""
-    import pickle
-    import struct
+def _undecided(expr, decimals: Mapping, within: str) -> tuple:
+    """``(decision, candidate)`` of a symbolic decision that ran out of ``within``."""
+    return Decision(Symbolic.UNPROVED, f"SymPy could not decide within {within}"), exact_form(expr, decimals)
 
-    from ..limits import NUMERIC_SECONDS, VERDICT_SECONDS
+
+def _unfinished(setup: _Setup, detail: str) -> NumericVerdict:
+    """The numeric half of simulations that did not finish, ``detail`` saying why."""
+    return NumericVerdict(Numeric.UNFINISHED, draws=setup.count, seed=setup.seed, detail=detail)
+
+
+def _stopped(progress, out_of_memory: bool, setup: _Setup, q, expr, decimals: dict, typed: str,
+             readings: tuple) -> AnswerVerdict:
+    """The verdict of a judging child that was stopped, from the stages it recorded as finished (a
+    record cut short by the stop is not one)."""
+    import pickle
+
+    from ..limits import MEMORY_BYTES, NUMERIC_SECONDS, VERDICT_SECONDS
 
     progress.seek(0)
-    body, done = progress.read(), {}
-    while len(body) >= 8 and len(body) - 8 >= struct.unpack("<Q", body[:8])[0]:
-        size = struct.unpack("<Q", body[:8])[0]
-        stage, value = pickle.loads(body[8:8 + size])
-        done[stage], body = value, body[8 + size:]
-    budget = "memory" if "memory" in str(err) else f"{VERDICT_SECONDS:g} s"
-    decision, candidate = done.get("decision") or (
-        Decision(Symbolic.UNPROVED, f"SymPy could not decide within {budget}"), exact_form(expr, decimals))
-    numeric = done.get("numeric") or NumericVerdict(
-        Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
-        detail=(f"the simulations did not finish within {NUMERIC_SECONDS:g} s" if "decision" in done
-                else "the simulations did not run: the symbolic decision did not end"))
+    done = {}
+    while True:
+        try:
+            stage, value = pickle.load(progress)
+        except (EOFError, pickle.UnpicklingError):
+            break
+        done[stage] = value
+    memory = f"{MEMORY_BYTES / 2 ** 30:.3g} GiB of memory"
+    if "decision" not in done:
+        decision, candidate = _undecided(expr, decimals, memory if out_of_memory else f"{VERDICT_SECONDS:g} s")
+        numeric = _unfinished(setup, "the simulations did not run: the symbolic decision did not end")
+    else:
+        decision, candidate = done["decision"]
+        numeric = done.get("numeric") or _unfinished(
+            setup, f"the simulations did not finish within {memory if out_of_memory else f'{NUMERIC_SECONDS:g} s'}")
     return replace(_verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, lambda: None),
                    readings=tuple(readings))
 
@@ -429,15 +439,13 @@ def _judge_stages(setup: _Setup, q, expr, decimals: dict, exact: bool, rtol, typ
         decision, candidate = run_bounded(_decision, setup, q, expr, decimals, exact, rtol, seconds=VERDICT_SECONDS,
                                           what=what)
     except LimitError:
-        decision = Decision(Symbolic.UNPROVED, f"SymPy could not decide within {VERDICT_SECONDS:g} s")
-        candidate = exact_form(expr, decimals)
+        decision, candidate = _undecided(expr, decimals, f"{VERDICT_SECONDS:g} s")
     _record(progress, "decision", (decision, candidate))
     try:
         numeric = run_bounded(_run_numeric, setup, q, candidate, seconds=NUMERIC_SECONDS, what=f"simulating {what}",
                               imports=SIMULATION_IMPORTS)
     except LimitError:
-        numeric = NumericVerdict(Numeric.UNFINISHED, draws=setup.count, seed=setup.seed,
-                                 detail=f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
+        numeric = _unfinished(setup, f"the simulations did not finish within {NUMERIC_SECONDS:g} s")
     _record(progress, "numeric", numeric)
 
     def diagnosed():

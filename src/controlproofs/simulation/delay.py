@@ -105,4 +105,3 @@ def _component(solution, i: int):
         return y + y_old
 
     return value
-

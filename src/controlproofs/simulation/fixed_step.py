@@ -76,8 +76,8 @@ def simulate_fixed_step(loop: ClosedLoop, params: Mapping[str, float], x0: Mappi
     keep every ``every``-th point and the last.
 
     ``disturbance`` may depend on ``t``, the states and the parameters. A run continued from the
-    last point of another (``t_start`` its end, ``x0`` its last state) takes the same steps as one
-    run over both spans.
+    last point of another (``t_start`` its end, ``x0`` its last state) takes the steps of one run
+    over both spans (its times equal to rounding).
 
     Examples
     --------
