@@ -178,7 +178,7 @@ def test_what_a_child_would_import_is_imported_once_before_the_fork(tmp_path, mo
 def test_a_fork_that_names_nothing_imports_nothing():
     """A fork imports only what its caller names: a pack's files are loaded in bounded children,
     and a warm check of the pack, which reads its verdicts, has no symbolic or numeric work to
-    import SymPy's units or SciPy's integrators for (0.6 s of a 0.7 s check)."""
+    import SymPy's units or SciPy's integrators for."""
     import subprocess
     import sys
 
