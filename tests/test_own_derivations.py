@@ -314,7 +314,8 @@ def test_grade_and_check_on_a_dask_cluster_match_the_local_run(tmp_path):
     answers = tmp_path / "class.csv"
     write_class(answers, students=6)
     local = cli("grade", str(answers), "--out", str(tmp_path / "local.csv"))
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+    # a free port for the dashboard (None is the default 8787, which a second run on the machine holds)
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
         remote = cli("grade", str(answers), "--out", str(tmp_path / "dask.csv"), "--executor", "dask",
                      "--scheduler", cluster.scheduler_address)
         check_local = cli("check", "first-order/p", "--json")
