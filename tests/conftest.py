@@ -14,6 +14,17 @@ QUICK = {"test_expressions.py", "test_model.py", "test_simulation.py", "test_saf
          "test_symbolic_only.py", "test_signals_and_rates.py", "test_limits.py", "test_grade_input.py"}
 
 
+def pytest_configure(config):
+    """Hypothesis is imported as installed: its plugin's distribution is marked for pytest's
+    assertion rewriting, which would parse and compile each of its modules anew in every worker
+    (0.7 s). A pytest without this rewriting hook, or another layout of it, changes nothing."""
+    hook = config.pluginmanager.rewrite_hook
+    marked, cache = getattr(hook, "_must_rewrite", None), getattr(hook, "_marked_for_rewrite_cache", None)
+    if isinstance(marked, set) and isinstance(cache, dict):
+        marked.discard("hypothesis")
+        cache.clear()
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.name in QUICK:

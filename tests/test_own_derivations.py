@@ -255,6 +255,29 @@ def test_the_claim_checker_fixture_varies_seed_and_draws(tmp_path):
     assert code == 0 and "1 passed" in out, out[-2000:]
 
 
+
+def test_the_plugin_leaves_the_library_as_installed_and_rewrites_a_users_asserts(tmp_path):
+    """pytest would rewrite every module of the distribution that declares the plugin; the
+    library's are imported as installed, and a user's test still explains its failed assert."""
+    (tmp_path / "test_loaders.py").write_text(textwrap.dedent('''
+        import sys
+
+        from _pytest.assertion.rewrite import AssertionRewritingHook
+
+        import controlproofs.claims
+
+
+        def test_the_library_is_imported_as_installed():
+            assert not isinstance(sys.modules["controlproofs.claims"].__loader__, AssertionRewritingHook)
+
+
+        def test_a_users_assert_is_explained():
+            values = [1, 2]
+            assert sum(values) == 4
+        '''))
+    code, out = _pytest(tmp_path, "-q", "test_loaders.py")
+    assert code == 1 and "1 failed, 1 passed" in out and "where 3 = sum([1, 2])" in out, out[-2000:]
+
 # --- grading a class -------------------------------------------------------------------------------
 
 

@@ -13,7 +13,8 @@ prints it. The fixture ``claim_checker`` checks a claim with a chosen seed and n
             assert claim_checker("first-order/pd/ultimate-bound", seed=seed, draws=8).passed
 
 Nothing of controlproofs is imported until a claim is collected or the fixture used, so the plugin
-costs nothing in test runs that do not ask for it.
+costs nothing in test runs that do not ask for it; and the library's modules are imported as they
+were installed, not rewritten for pytest's assertions (:func:`_import_as_installed`).
 """
 
 from __future__ import annotations
@@ -21,7 +22,27 @@ from __future__ import annotations
 import pytest
 
 
-def pytest_addoption(parser):
+def _import_as_installed(pluginmanager) -> None:
+    """Leave the library's modules to the ordinary import, as a test run that does not load the plugin would.
+
+    pytest rewrites the ``assert`` statements of every package of a distribution that declares a
+    plugin, so each module of controlproofs imported in a test run would be parsed, rewritten and
+    compiled from its source in every pytest process (about 2 s), where its compiled file sits
+    installed beside it, and the library has no ``assert`` to rewrite. Only this module, the
+    plugin, stays rewritten (as ``-p controlproofs.pytest_plugin`` would leave it). pytest has no
+    public way to take a mark back: where its rewriting hook is not the one this reads, nothing
+    changes, and the modules are rewritten as before."""
+    hook = getattr(pluginmanager, "rewrite_hook", None)
+    marked = getattr(hook, "_must_rewrite", None)
+    cache = getattr(hook, "_marked_for_rewrite_cache", None)
+    if isinstance(marked, set) and "controlproofs" in marked and isinstance(cache, dict):
+        marked.discard("controlproofs")
+        marked.add(__name__)
+        cache.clear()
+
+
+def pytest_addoption(parser, pluginmanager):
+    _import_as_installed(pluginmanager)
     group = parser.getgroup("controlproofs", "controlproofs claims")
     group.addoption("--claims", action="store_true", help="collect every registered claim as a test item")
     group.addoption("--claims-dir", action="append", default=[], metavar="DIR",
