@@ -195,6 +195,30 @@ def test_check_fails_on_a_changed_statement_step_or_figure_and_on_nothing_else(b
     assert (again.returncode, again.stdout) == (proc.returncode, proc.stdout), again.stdout + again.stderr
 
 
+
+def test_a_pdf_drawn_again_from_noisy_data_is_the_same_figure_and_one_whose_point_moves_is_not():
+    """As another machine draws it: the curve's last digits differ, so do the compressed stream's
+    bytes and its length (which matplotlib writes as an object of its own); the figure does not."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from controlproofs.plotting import figure_bytes
+
+    xs = np.linspace(0.0, 1.0, 50)
+    ys = np.sin(3 * xs)
+
+    def pdf(curve):
+        fig = Figure(figsize=(3, 2))
+        fig.add_subplot().plot(xs, curve)
+        return figure_bytes(fig, "pdf")
+
+    body, noisy = pdf(ys), pdf(ys * (1 + 1e-7) + 1e-9)
+    moved = pdf(np.where(np.arange(xs.size) == 25, ys + 0.05, ys))
+    lengths = re.compile(rb"\n\d+ 0 obj\n(\d+)\nendobj")
+    assert lengths.findall(body) != lengths.findall(noisy)  # the streams' own lengths differ
+    assert notes_folder.same_file("figures/curve.pdf", body, noisy)
+    assert not notes_folder.same_file("figures/curve.pdf", body, moved)
+
 def test_a_figure_is_the_same_under_rounding_noise_and_differs_when_a_curve_moves(built):
     for name in ("figures/first-order--pd.svg", "figures/first-order--pd.pdf"):
         body = (built / name).read_bytes()  # the module's build writes both (md and tex)

@@ -316,18 +316,22 @@ _NUMBER = re.compile(rb"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?")
 _SVG_ID = re.compile(rb'(?<=id=")[^"]+|(?<=href="#)[^"]+|(?<=url\(#)[^)]+')
 _PDF_STREAM = re.compile(rb"stream\r?\n(.*?)\r?\nendstream", re.S)
 _PDF_LAYOUT = re.compile(rb"/Length \d+|xref\s.*?trailer|startxref\s+\d+", re.S)
+_PDF_LENGTH_REF = re.compile(rb"/Length (\d+) 0 R\b")
 
 
 def _figure_tokens(data: bytes, kind: str) -> tuple:
     """A figure file as ``(text, numbers)``: the bytes with every number taken out, and the
-    numbers. A PDF's streams are inflated first and its byte offsets dropped, an SVG's ids (which
-    matplotlib derives from hashes of the content) renamed in the order they appear."""
+    numbers. A PDF's streams are inflated first and its byte counts dropped (offsets, and the
+    lengths of streams, written in place or, as matplotlib writes them, as objects of their own), an
+    SVG's ids (which matplotlib derives from hashes of the content) renamed in the order they appear."""
     if kind == ".pdf":
         def inflate(m):
             try:
                 return b"stream\n" + zlib.decompress(m.group(1)) + b"\nendstream"
             except zlib.error:
                 return m.group(0)
+        for ref in set(_PDF_LENGTH_REF.findall(data)):
+            data = re.sub(rb"(?<![0-9])" + ref + rb" 0 obj\s*\d+\s*endobj", b"", data)
         data = _PDF_LAYOUT.sub(b"", _PDF_STREAM.sub(inflate, data))
     else:
         names = {}
