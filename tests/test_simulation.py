@@ -30,6 +30,26 @@ def test_stiff_small_tau_is_fast_and_accurate():
     assert traj.method == "LSODA" and traj.nfev < 5000
 
 
+
+def test_a_smooth_run_within_the_bound_is_the_exact_solution_and_one_past_it_says_where_and_when():
+    """simulate_loop integrates a smooth loop without the divergence event where every sample
+    stays within 1e12, and again with it where one does not: a stable run is the closed form to
+    1e-8, an unstable one stops where the state passes the bound, as the event finds it, and a
+    finite-time blow-up (``v' = v**2``, the solver giving up near ``t = 1``) is the same stop."""
+    from controlproofs.simulation import DIVERGED, DivergenceError, simulate_loop
+
+    ts = np.linspace(0.0, 30.0, 301)
+    traj = simulate_loop(P_LOOP, {"k_p": 0.5}, {"v": 2.0}, sp.sin(3 * cp.t), 30.0, 301)
+    exact = (2.0 + 3 / (0.25 + 9)) * np.exp(-0.5 * ts) + (0.5 * np.sin(3 * ts) - 3 * np.cos(3 * ts)) / (0.25 + 9)
+    np.testing.assert_allclose(traj["v"], exact, rtol=1e-8, atol=1e-8)
+    crossing = np.log(DIVERGED) / 0.5  # where e^(t/2) passes the bound
+    with pytest.raises(DivergenceError, match=rf"\|v\| passed 1e\+12 at t = {crossing:.6g} ") as unstable:
+        simulate_loop(P_LOOP, {"k_p": -0.5}, {"v": 1.0}, 0.0, 100.0, 11)
+    assert unstable.value.partial.t.tolist() == [0.0, 10.0, 20.0, 30.0, 40.0, 50.0]
+    blowup = close_loop(Plant((v,), (u + d,), u, d), Law(v ** 2, (), name="square law"))
+    with pytest.raises(DivergenceError, match=r"\|v\| passed 1e\+12 at t = 1\b"):
+        simulate_loop(blowup, {}, {"v": 1.0}, 0.0, 2.0, 21)
+
 def test_unsolved_path_agrees_with_the_solved_loop():
     loop = close_loop(Plant((v,), (u + d,), u, d), Law(-k_p * v - k_d * rate(v), (k_p, k_d)))
     ts = np.linspace(0, 2, 11)

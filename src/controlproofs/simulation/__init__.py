@@ -66,6 +66,17 @@ def simulate_loop(loop, params, x0=None, disturbance=0.0, t_end: float = 10.0, s
 
     kind = method_for(loop)
     if kind == "smooth":
+        # LSODA in its own compiled stepping loop (odeint), kept where every sample stays within the
+        # bound, as the other methods judge a run; a run that passes it, or that the solver gives up
+        # on, is integrated again with the bound as a terminal event, which finds where and when
+        # (ten times faster for a run of many steps: the event is checked in Python at every step)
+        try:
+            traj = simulate(loop, params, x0, disturbance, t_end, samples=samples)
+        except SimulationError:
+            traj = None
+        if traj is not None and np.all(np.abs(traj.y) <= DIVERGED):
+            return traj
+
         def blowup(_t, x):
             return DIVERGED - np.max(np.abs(x))
         blowup.terminal, blowup.direction = True, -1
