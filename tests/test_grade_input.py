@@ -247,6 +247,7 @@ def test_a_scheduler_that_does_not_answer_is_refused_before_the_work(answers, ca
     pytest.importorskip("dask.distributed")
     code, out, err = run(capsys, "grade", str(answers), "--executor", "dask", "--scheduler", "tcp://127.0.0.1:9")
     assert code == 2 and "no Dask scheduler answers there" in err and len(err.splitlines()) == 1
+    assert "nothing listens at 127.0.0.1:9: the connection is refused" in err  # said at once, not after 5 s of retries
     code, _, err = run(capsys, "check", "first-order/p", "--executor", "dask", "--scheduler", "not a url")
     assert code == 2 and "not a Dask scheduler address" in err
 

@@ -82,11 +82,34 @@ def validate_scheduler(scheduler: str | None) -> str:
     return text
 
 
+def _refused(scheduler: str) -> str | None:
+    """``host:port`` of a TCP address where nothing listens (the connection is refused at once),
+    else None: Dask would try it again until :data:`CONNECT_SECONDS` pass. Any other outcome (an
+    answer, no route, a name that does not resolve, another protocol) is left to Dask."""
+    import socket
+
+    scheme, _, rest = scheduler.rpartition("://")
+    if scheme not in ("", "tcp") or rest.startswith("["):
+        return None
+    host, _, port = rest.partition(":")
+    try:
+        socket.create_connection((host, int(port or 8786)), timeout=CONNECT_SECONDS).close()
+    except ConnectionRefusedError:
+        return f"{host}:{port or 8786}"
+    except (OSError, ValueError):
+        pass
+    return None
+
+
 def _client(scheduler: str):
     try:
         from dask.distributed import Client
     except ImportError:
         raise InputError("--executor dask needs Dask: pip install 'controlproofs[dask]'") from None
+    refused = _refused(scheduler)
+    if refused is not None:
+        raise InputError(f"--scheduler {scheduler!r}: no Dask scheduler answers there (nothing listens at "
+                         f"{refused}: the connection is refused)")
     try:
         return Client(scheduler, timeout=CONNECT_SECONDS, set_as_default=False)
     except Exception as err:  # noqa: BLE001 - whatever Dask raises for an address it cannot reach
