@@ -109,6 +109,28 @@ def test_a_fixed_step_run_continued_from_its_end_is_one_run_over_both_spans():
         simulate_fixed_step(claim.loop, params, x0, d, 1.0, 1e-3, t_start=1.0)
 
 
+
+@pytest.mark.parametrize("disturbance", [sp.Integer(0), sp.sin(2 * cp.t) / 3], ids=["d=0", "d=sin(2t)/3"])
+def test_the_fused_euler_loop_is_the_step_by_step_one_to_the_bit(disturbance, monkeypatch):
+    """The generated loop computes the sliding variable and its sign once per step and keeps a
+    point every so many steps; the step-by-step path (one compiled call per step) gives the same
+    numbers to the last bit, for super-twisting and for a law whose root, sign and magnitude share
+    one argument, kept at every 37th step of 3 s."""
+    from controlproofs.simulation import fixed_step
+
+    shared = close_loop(DOUBLE, Law(-k * x1 - sp.sqrt(sp.Abs(x1 + x2)) * sp.sign(x1 + x2)
+                                    - sp.Abs(x1 + x2) * sp.sign(x1), (k,)))
+    cases = [(cp.get_claim("double-integrator/super-twisting").loop, {"c": 1.3, "k1": 2.1, "k2": 1.7},
+              {"x1": 0.8, "x2": -0.3}), (shared, {"k": 2.0}, {"x1": -0.6, "x2": 0.9})]
+    for loop, params, x0 in cases:
+        assert fixed_step._compiled_run(loop, disturbance) is not None
+        fused = simulate_fixed_step(loop, params, x0, disturbance, 3.0, 1e-4, every=37)
+        with monkeypatch.context() as m:
+            m.setattr(fixed_step, "_compiled_run", lambda *args: None)
+            stepped = simulate_fixed_step(loop, params, x0, disturbance, 3.0, 1e-4, every=37)
+        assert len(fused.t) == 30000 // 37 + 2 and np.array_equal(fused.t, stepped.t)
+        assert np.array_equal(fused.y, stepped.y)
+
 def test_a_sliding_limit_names_the_window_it_measured():
     claim = cp.get_claim("double-integrator/super-twisting")
     q = claim.quantity("phi_inf")

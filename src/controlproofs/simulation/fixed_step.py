@@ -21,37 +21,84 @@ from ..model import ClosedLoop, t
 from .smooth import Trajectory, _initial_state, _values, compile_expression
 
 
+def _shared_terms(rhs: list) -> list:
+    """The subexpressions that occur more than once in ``rhs`` and are evaluated as a unit where
+    they stand (a function's value, a power, a sum): each is computed once per step, in the order
+    that defines what it uses first. A product is never one: the printer orders the factors of a
+    product it prints, so a name in place of some of them could change the order of the
+    multiplications; a unit's value is the same bits however often it is computed."""
+    counts: dict = {}
+    for f in rhs:
+        for node in sp.preorder_traversal(f):
+            if isinstance(node, (sp.Function, sp.Pow, sp.Add)) and not node.is_number:
+                counts[node] = counts.get(node, 0) + 1
+    shared = [node for node, n in counts.items() if n > 1]
+    return sorted(shared, key=sp.count_ops)  # a part before what contains it
+
+
+class _StepPrinter:
+    """Python code of an expression with each shared unit written as its name."""
+
+    def __init__(self, names: dict):
+        from sympy.printing.pycode import PythonCodePrinter
+
+        printer = self
+
+        class Printer(PythonCodePrinter):
+            def _print(self, expr, **kwargs):
+                name = printer.names.get(expr)
+                if name is not None and expr is not printer.defining:
+                    return name
+                return super()._print(expr, **kwargs)
+
+        self.names, self.defining = names, None
+        self.printer = Printer({"fully_qualified_modules": True})
+
+    def doprint(self, expr, defining=None) -> str:
+        self.defining = defining
+        return self.printer.doprint(expr)
+
+
 @functools.lru_cache(maxsize=64)
 def _compiled_run(loop: ClosedLoop, disturbance: sp.Expr):
     """The whole Euler loop as one generated Python function (no call per step):
     ``run(x0, p, t0, h, steps, every) -> (times, states)``; None when an expression has no plain
-    Python form, and the step-by-step path runs instead."""
-    from sympy.printing.pycode import PythonCodePrinter
-
+    Python form, and the step-by-step path runs instead. A subexpression that several rates use
+    (the sliding variable, the sign of it) is computed once per step (:func:`_shared_terms`), and
+    the steps between two kept points run as a loop of their own: the same arithmetic in the same
+    order, so the same trajectory to the bit, in fewer operations."""
     rhs = [sp.sympify(f).subs(loop.disturbance, disturbance) for f in loop.rhs]
     extra = set().union(*(f.free_symbols for f in rhs)) - set(loop.states) - set(loop.parameters) - {t}
     params = list(loop.parameters) + sorted(extra, key=str)
     names = {x: sp.Symbol(f"_x{i}") for i, x in enumerate(loop.states)}
     names.update({q: sp.Symbol(f"_p{i}") for i, q in enumerate(params)})
     names[t] = sp.Symbol("_t")
-    printer = PythonCodePrinter({"fully_qualified_modules": True})
+    rhs = [f.xreplace(names) for f in rhs]
+    shared = _shared_terms(rhs)
+    printer = _StepPrinter({node: f"_s{i}" for i, node in enumerate(shared)})
     try:
-        terms = [printer.doprint(f.xreplace(names)) for f in rhs]
+        defined = [f"_s{i} = {printer.doprint(node, defining=node)}" for i, node in enumerate(shared)]
+        terms = [printer.doprint(f) for f in rhs]
     except Exception:  # an expression the printer cannot write as Python
         return None
-    if any("# Not supported" in term for term in terms) or printer.module_imports.keys() - {"math"}:
+    if any("# Not supported" in line for line in defined + terms) or printer.printer.module_imports.keys() - {"math"}:
         return None
     xs = ", ".join(f"_x{i}" for i in range(len(rhs)))
+    uses_time = any(f.has(names[t]) for f in rhs)
     lines = ["def run(x0, p, t0, h, steps, every):",
              f"    {xs}, = x0",
              *(f"    _p{i} = p[{i}]" for i in range(len(params))),
              "    times, states = [t0], [x0]",
-             "    for k in range(steps):",
-             "        _t = t0 + k * h",
-             f"        {xs}, = " + ", ".join(f"_x{i} + h*({term})" for i, term in enumerate(terms)) + ",",
-             "        if (k + 1) % every == 0 or k + 1 == steps:",
-             "            times.append(t0 + (k + 1) * h)",
-             f"            states.append(({xs},))",
+             "    done = 0",
+             "    while done < steps:",
+             "        last = min(done + every, steps)",
+             "        for k in range(done, last):",
+             *(["            _t = t0 + k * h"] if uses_time else []),
+             *(f"            {line}" for line in defined),
+             f"            {xs}, = " + ", ".join(f"_x{i} + h*({term})" for i, term in enumerate(terms)) + ",",
+             "        done = last",
+             "        times.append(t0 + done * h)",
+             f"        states.append(({xs},))",
              "    return times, states"]
     namespace = {"math": math}
     exec(compile("\n".join(lines), f"<euler {loop.name}>", "exec"), namespace)  # our printer's code, no user text
