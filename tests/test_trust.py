@@ -433,9 +433,17 @@ def test_an_interrupt_ends_the_workers_with_one_line(how):
         proc.send_signal(getattr(signal, how))
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130 and "Traceback" not in err and err.strip().count("\n") == 0, err
-    time.sleep(0.5)
-    for pid in children:
-        assert not os.path.exists(f"/proc/{pid}") or "zombie" in open(f"/proc/{pid}/status").read().lower()
+
+    def running(pid):
+        try:
+            return "zombie" not in Path(f"/proc/{pid}/status").read_text().lower()
+        except OSError:  # gone
+            return False
+
+    deadline = time.monotonic() + 30  # the workers end when their parent does: waited for, never for a fixed time
+    while any(running(pid) for pid in children) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert not [pid for pid in children if running(pid)], "a worker outlived the interrupted run"
 
 
 def test_summary_counts_answers(capsys):
