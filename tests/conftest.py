@@ -25,10 +25,28 @@ def pytest_configure(config):
         cache.clear()
 
 
+#: The modules whose few tests build much (notes, sheets, a cluster, commands end to end): sent to
+#: the workers first, longest first, and the rest after them by their number of tests (pytest-xdist's
+#: own order, which would send these last, so that one worker ran the last of them while the other
+#: waited). Only the order of the run changes; a module missing here is run with the rest.
+FIRST = ("test_own_derivations.py", "test_notes.py", "test_own_mistakes.py", "test_homework_guide.py",
+         "test_bridge_cases.py", "test_bridge.py", "test_reuse.py", "test_margins.py", "test_testing.py",
+         "test_limits.py", "test_soundness.py")
+
+
 def pytest_collection_modifyitems(config, items):
     for item in items:
         if item.path.name in QUICK:
             item.add_marker(pytest.mark.quick)
+    counts = {}
+    for item in items:
+        counts[item.path] = counts.get(item.path, 0) + 1
+
+    def rank(item):
+        name = item.path.name
+        return (0, FIRST.index(name), "") if name in FIRST else (1, -counts[item.path], str(item.path))
+
+    items.sort(key=rank)  # stable: a module's own tests keep their order
 
 
 @pytest.fixture
