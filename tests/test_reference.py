@@ -282,25 +282,29 @@ def maths_page(tmp_path_factory):
     return site / "index.html", site
 
 
-def _maths_seen(page: Path) -> dict:
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium for the module's pages (each test loads its own page into it)."""
     from browsers import chromium
 
-    browser = chromium()
-    try:
-        browser.set_script_timeout(120)
-        browser.get(page.as_uri())
-        return browser.execute_async_script(MATHJAX_PROBE)
-    finally:
-        browser.quit()
+    started = chromium()
+    started.set_script_timeout(120)
+    yield started
+    started.quit()
 
 
-def test_the_references_maths_renders_in_chromium_with_no_network(maths_page):
+def _maths_seen(browser, page: Path) -> dict:
+    browser.get(page.as_uri())
+    return browser.execute_async_script(MATHJAX_PROBE)
+
+
+def test_the_references_maths_renders_in_chromium_with_no_network(maths_page, browser):
     page, site = maths_page
     html = page.read_text()
     assert "cdn.jsdelivr.net" not in html and "_static/mathjax/tex-chtml.js" in html  # MathJax from the site itself
     assert (site / "_static" / "mathjax" / "tex-chtml.js").is_file()
     assert "A student types" in html and "The notes print" in html  # the notation table, read by the program
-    seen = _maths_seen(page)
+    seen = _maths_seen(browser, page)
     assert seen["loaded"] and seen["formulas"] >= 2, seen
     assert seen["typeset"] == seen["shown"] >= seen["formulas"] and not seen["raw"], seen
 
@@ -312,37 +316,32 @@ return [...document.querySelectorAll('pre')].filter(p => p.scrollWidth > p.clien
 """
 
 
-def _wide_code(page: Path, width: int) -> list:
-    from browsers import chromium
-
-    browser = chromium(width=width)
-    try:
-        browser.get(page.as_uri())
-        return browser.execute_script(CODE_PROBE)
-    finally:
-        browser.quit()
+def _wide_code(browser, page: Path, width: int) -> list:
+    browser.set_window_size(width, 1000)
+    browser.get(page.as_uri())
+    return browser.execute_script(CODE_PROBE)
 
 
-def test_no_line_of_the_references_code_is_cut_at_1200_px(maths_page):
+def test_no_line_of_the_references_code_is_cut_at_1200_px(maths_page, browser):
     page, site = maths_page
     assert (site / "guide.html").read_text().count("highlight-python") > 5  # the guide's listings are there
     for html in (site / "guide.html", page):
-        assert _wide_code(html, 1200) == [], html.name
+        assert _wide_code(browser, html, 1200) == [], html.name
 
 
-def test_the_code_probe_finds_a_line_that_is_cut(maths_page, tmp_path):
+def test_the_code_probe_finds_a_line_that_is_cut(maths_page, browser, tmp_path):
     page, site = maths_page
     broken = tmp_path / "site"
     shutil.copytree(site, broken)
     (broken / "_static" / "reference.css").write_text("")  # the theme's rule alone: long lines scroll
-    assert _wide_code(broken / "guide.html", 1200)
+    assert _wide_code(browser, broken / "guide.html", 1200)
 
 
-def test_the_maths_probe_sees_raw_tex_where_mathjax_cannot_load(maths_page, tmp_path):
+def test_the_maths_probe_sees_raw_tex_where_mathjax_cannot_load(maths_page, browser, tmp_path):
     """The probe fails a page whose MathJax does not load (as a CDN's does offline)."""
     page, site = maths_page
     broken = tmp_path / "site"
     shutil.copytree(site, broken)
     shutil.rmtree(broken / "_static" / "mathjax")
-    seen = _maths_seen(broken / page.name)
+    seen = _maths_seen(browser, broken / page.name)
     assert not seen["loaded"] and seen["typeset"] == 0 and seen["raw"], seen
