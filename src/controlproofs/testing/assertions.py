@@ -264,25 +264,32 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
     written = exact_form(a, decimals_a)
     decision = decide(written, b, comparison, points, positive, admissible=admissible)
     where = f" where {brief(region)}" if region is not sp.true else ""
-    shown_a = brief(_written(a, decimals_a))
-    expected = brief(b) if level >= Level.ANSWER else "the expected value"
+
+    def shown() -> tuple:
+        """The answer and the expected value as a failure shows them: printed only for a failure
+        (a proved identity of thousands of terms is not printed only to be cut short)."""
+        return brief(_written(a, decimals_a)), brief(b) if level >= Level.ANSWER else "the expected value"
+
     if decision.status is not Symbolic.PROVED and decimals_a:
         values = (solve_decimals(a, b, decimals_a, points) if comparison is Comparison.EXPRESSION else
                   condition_values(a, b, decimals_a, region) if comparison is Comparison.CONDITION else
                   list_values(a, b, decimals_a, points))
         if values is not None and decide(a.xreplace(values), b, comparison, points, positive).status is Symbolic.PROVED:
             if exact:
+                shown_a, expected = shown()
                 _fail([f"not exact: {shown_a} is {expected}{where} only to the figures given, and an exact "
                        "answer is asked for"])
             precision = judge_precision(decimals_a, values, rtol)
             if precision.right:
                 return True
+            shown_a, expected = shown()
             _fail([f"not equivalent{where}: " + (precision.reason if level >= Level.ANSWER else
                                                   "the form is right but a decimal is not"),
                    f"  {shown_a} has the form of {expected}"])
     if decision.status is Symbolic.PROVED:
         return True
     if decision.status is Symbolic.REFUTED:
+        shown_a, expected = shown()
         lines = [f"not equivalent: {shown_a} and {expected} differ{where}"]
         if level >= Level.ANSWER:
             lines.append(f"  {decision.reason}")
@@ -297,6 +304,7 @@ def assert_equivalent(a, b, assumptions=None, *, symbols: Mapping | None = None,
         _fail(lines)
     if allow_unproved:
         return None
+    shown_a, expected = shown()
     _fail([f"unproved: SymPy could not show {shown_a} = {expected}{where}"] +
           ([f"  {decision.reason}"] if level >= Level.ANSWER else []))
 
