@@ -75,6 +75,16 @@ def test_check_with_fixed_parameter(capsys):
     assert json.loads(out)["claims"][0]["details"][0]["worst_parameters"]["k_d"] == 2.0
 
 
+
+def test_a_parameter_may_be_a_ratio_as_written(capsys):
+    """``--param k_d=3/2`` is the number 1.5, as ``--param k_d=1.5`` is (and ``--x0`` alike)."""
+    code, out, _ = run(capsys, "check", "first-order/pd/ultimate-bound", "--param", "k_d=3/2", "--json", "--jobs", "1")
+    assert code == 0 and json.loads(out)["claims"][0]["details"][0]["worst_parameters"]["k_d"] == 1.5
+    runs = [run(capsys, "simulate", "first-order/p", "--param", f"k_p={k}", "--x0", f"v={v}", "--samples", "5")
+            for k, v in (("3/2", "-1/4"), ("1.5", "-0.25"))]
+    assert runs[0][0] == 0 and runs[0][1] == runs[1][1]
+
+
 def test_check_in_parallel_keeps_order(capsys):
     code, out, _ = run(capsys, "check", "first-order/pi", "first-order/p", "--json", "--jobs", "2", "--draws", "1")
     ids = [c["id"] for c in json.loads(out)["claims"]]
@@ -121,6 +131,8 @@ BAD = [
     (["check", "first-order/px"], "unknown claim id 'first-order/px'; did you mean"),
     (["derive", "nothing/here"], "unknown claim id"),
     (["check", "first-order/p", "--param", "k_p=abc"], "'abc' is not a number"),
+    (["check", "first-order/p", "--param", "k_p=1/0"], "'1/0' is not a number"),
+    (["check", "first-order/p", "--param", "k_p=3/2/1"], "'3/2/1' is not a number"),
     (["check", "first-order/p", "--param", "k_p=nan"], "not a finite number"),
     (["check", "first-order/p", "--param", "k_p"], "expected NAME=VALUE"),
     (["check", "first-order/p", "--param", "k_x=1"], "no selected claim has a parameter 'k_x'"),

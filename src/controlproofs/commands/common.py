@@ -45,13 +45,27 @@ def _pairs(items, what: str) -> dict:
     return out
 
 
+def _number(text: str) -> float | None:
+    """``text`` as a number: a decimal (``1.5``, ``2e-3``) or a ratio as a teacher writes one
+    (``3/2``); None for anything else."""
+    from fractions import Fraction
+
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    try:
+        return float(Fraction(text))
+    except (ValueError, ZeroDivisionError, OverflowError):
+        return None
+
+
 def _numbers(items, what: str) -> dict:
     out = {}
     for name, text in _pairs(items, what).items():
-        try:
-            value = float(text)
-        except ValueError:
-            raise InputError(f"{what} {name}: {text!r} is not a number") from None
+        value = _number(text)
+        if value is None:
+            raise InputError(f"{what} {name}: {text!r} is not a number (a decimal, or a ratio such as 3/2)")
         if not math.isfinite(value):
             raise InputError(f"{what} {name}={text!r}: not a finite number")
         out[name] = value
