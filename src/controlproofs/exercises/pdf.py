@@ -1,17 +1,19 @@
-"""A student's sheet as LaTeX, in the notes' preamble and notation, and as a PDF compiled by the
-notes' TeX engine (:func:`~controlproofs.notes.compile_pdf`: latexmk or pdflatex, no date and no
-random id in the file, cached by content)."""
+"""A student's sheet as LaTeX, in the notes' preamble (without the links, which a sheet has none
+of) and notation, and as a PDF compiled by the notes' TeX engine
+(:func:`~controlproofs.notes.compile_pdf`: latexmk or pdflatex, no date and no random id in the
+file, cached by content)."""
 
 from __future__ import annotations
 
 
 def render_sheet_tex(sheet: dict) -> str:
     """The sheet (:func:`~controlproofs.exercises.sheets.sheet_data`) as a LaTeX document: the
-    notes' preamble, each question as a section with its prompt, setting, numbers, requirements
-    and the form of its answer."""
-    from ..writers.latex import TEX_PREAMBLE, _tex_display, _tex_math, tex_prose, tex_text
+    notes' preamble without hyperref (:data:`~controlproofs.writers.latex.SHEET_PREAMBLE`), each
+    question as a section with its prompt, setting, numbers, requirements and the form of its
+    answer."""
+    from ..writers.latex import SHEET_PREAMBLE, _tex_display, _tex_math, tex_prose, tex_text
 
-    out = [TEX_PREAMBLE, r"\begin{document}", r"\section*{Homework: " + tex_prose(sheet["student"]) + "}"]
+    out = [SHEET_PREAMBLE, r"\begin{document}", r"\section*{Homework: " + tex_prose(sheet["student"]) + "}"]
     for q in sheet["questions"]:
         out += [r"\subsection*{Question " + tex_prose(q["name"]) + "}", tex_text(q["prompt"]), "",
                 "The loop: " + tex_prose(q["loop"]) + "."]

@@ -12,7 +12,7 @@ from .common import (
     verdict_word)
 
 
-TEX_PREAMBLE = r"""% The preamble of the notes (controlproofs notes); a claim's fragment from
+_TEX_HEAD = r"""% The preamble of the notes (controlproofs notes); a claim's fragment from
 % `controlproofs derive ID --format latex` compiles inside \begin{document} after it.
 \documentclass[11pt,a4paper]{article}
 \usepackage[T1]{fontenc}
@@ -23,8 +23,10 @@ TEX_PREAMBLE = r"""% The preamble of the notes (controlproofs notes); a claim's 
 \usepackage{graphicx}
 \usepackage{longtable,booktabs,array}
 \usepackage{flafter}
-\usepackage[hidelinks]{hyperref}
-\ifdefined\pdftrailerid \pdftrailerid{} \fi
+"""
+#: The package of the notes' cross-references (a topic's claims, a figure named in the text).
+TEX_LINKS = "\\usepackage[hidelinks]{hyperref}\n"
+_TEX_BODY = r"""\ifdefined\pdftrailerid \pdftrailerid{} \fi
 \setlength{\parindent}{0pt}
 \setlength{\parskip}{0.5ex plus 0.3ex}
 \setlength{\emergencystretch}{3em}
@@ -60,6 +62,11 @@ TEX_PREAMBLE = r"""% The preamble of the notes (controlproofs notes); a claim's 
 \newenvironment{cpaudit}[1]{\par\cpneed{0.2\textheight}\medskip\hrule\smallskip\noindent\textbf{#1}\par\nobreak
   \smallskip}{\par\smallskip\hrule\medskip}
 """
+#: The preamble of the notes.
+TEX_PREAMBLE = _TEX_HEAD + TEX_LINKS + _TEX_BODY
+#: The preamble of a homework sheet: the notes' without the links, which a sheet has none of
+#: (hyperref is a third of a sheet's compile).
+SHEET_PREAMBLE = _TEX_HEAD + _TEX_BODY
 
 _TEX_SPECIAL = {"\\": r"\textbackslash{}", "{": r"\{", "}": r"\}", "$": r"\$", "&": r"\&", "#": r"\#",
                 "^": r"\textasciicircum{}", "_": r"\_", "%": r"\%", "~": r"\textasciitilde{}"}
