@@ -15,14 +15,12 @@ QUICK = {"test_expressions.py", "test_model.py", "test_simulation.py", "test_saf
 
 
 def pytest_configure(config):
-    """Hypothesis is imported as installed: its plugin's distribution is marked for pytest's
-    assertion rewriting, which would parse and compile each of its modules anew in every worker
-    (0.7 s). A pytest without this rewriting hook, or another layout of it, changes nothing."""
-    hook = config.pluginmanager.rewrite_hook
-    marked, cache = getattr(hook, "_must_rewrite", None), getattr(hook, "_marked_for_rewrite_cache", None)
-    if isinstance(marked, set) and isinstance(cache, dict):
-        marked.discard("hypothesis")
-        cache.clear()
+    """Hypothesis is imported as installed, as the library is: its plugin's distribution is marked
+    for pytest's assertion rewriting, which would parse and compile each of its modules anew in
+    every worker (0.7 s)."""
+    from controlproofs.pytest_plugin import _import_as_installed
+
+    _import_as_installed(config.pluginmanager, "hypothesis")
 
 
 #: The modules whose few tests build much (notes, sheets, a cluster, commands end to end): sent to

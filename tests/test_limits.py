@@ -182,7 +182,7 @@ def test_a_fork_that_names_nothing_imports_nothing():
     import subprocess
     import sys
 
-    code = ("import sys, controlproofs.discovery as d, controlproofs.forks as f\n"
+    code = ("import sys, controlproofs.discovery, controlproofs.forks as f\n"
             "from controlproofs.limits import run_bounded\n"
             "run_bounded(len, (), seconds=5, what='a fork')\n"
             "print(any(m in sys.modules for m in f.CHECK_IMPORTS))")

@@ -125,7 +125,8 @@ def _parser() -> argparse.ArgumentParser:
 
     ch = _command(sub, "check", parents=[common], help="derive and verify claims, symbolically and by simulation")
     ch.add_argument("ids", nargs="*", metavar="ID", help="ids or prefixes (default: every claim)")
-    ch.add_argument("--param", action="append", metavar="NAME=VALUE", help="fix a parameter instead of drawing it (a decimal, or a ratio such as 3/2)")
+    ch.add_argument("--param", action="append", metavar="NAME=VALUE",
+                    help="fix a parameter instead of drawing it (a decimal, or a ratio such as 3/2)")
     ch.add_argument("--seed", type=int, default=0, help="seed of the random parameter draws (default 0)")
     ch.add_argument("--draws", type=int, default=5, help="random admissible parameter draws (default 5)")
     ch.add_argument("--answer", action="append", metavar="NAME=EXPR", help="check your expression for a quantity")
@@ -141,10 +142,11 @@ def _parser() -> argparse.ArgumentParser:
     si = _command(sub, "simulate", parents=[common], help="simulate a claim's closed loop; CSV on stdout")
     si.add_argument("id", metavar="ID", help="a claim id or its topic (first-order/p)")
     si.add_argument("--param", action="append", metavar="NAME=VALUE",
-                    help="a parameter value, a decimal or a ratio such as 3/2 (default: the middle of its sampling range)")
+                    help="a parameter value, a decimal or a ratio such as 3/2 (default: the middle of its "
+                    "sampling range)")
     si.add_argument("--disturbance", default="0", metavar="EXPR", help="d(t), e.g. 'D*sin(omega*t)' (default 0)")
     si.add_argument("--x0", action="append", metavar="NAME=VALUE",
-                    help="an initial state (default: 1 for the first state, 0 for the others)")
+                    help="an initial state, a decimal or a ratio (default: 1 for the first state, 0 for the others)")
     si.add_argument("--t-end", type=float, default=10.0, help="final time (default 10)")
     si.add_argument("--samples", type=int, default=201, help="output points from 0 to t-end (default 201)")
     fi = _command(sub, "figures", parents=[common],

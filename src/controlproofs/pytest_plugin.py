@@ -22,22 +22,22 @@ from __future__ import annotations
 import pytest
 
 
-def _import_as_installed(pluginmanager) -> None:
-    """Leave the library's modules to the ordinary import, as a test run that does not load the plugin would.
+def _import_as_installed(pluginmanager, package: str = "controlproofs") -> None:
+    """Leave the modules of ``package`` (the library's) to the ordinary import, as a test run that
+    does not load its plugin would.
 
     pytest rewrites the ``assert`` statements of every package of a distribution that declares a
     plugin, so each module of controlproofs imported in a test run would be parsed, rewritten and
     compiled from its source in every pytest process (about 2 s), where its compiled file sits
     installed beside it, and the library has no ``assert`` to rewrite. Only this module, the
-    plugin, stays rewritten (as ``-p controlproofs.pytest_plugin`` would leave it). pytest has no
-    public way to take a mark back: where its rewriting hook is not the one this reads, nothing
-    changes, and the modules are rewritten as before."""
+    plugin, imported before this runs, stays rewritten. pytest has no public way to take a mark
+    back: where its rewriting hook is not the one this reads, nothing changes, and the modules are
+    rewritten as before."""
     hook = getattr(pluginmanager, "rewrite_hook", None)
     marked = getattr(hook, "_must_rewrite", None)
     cache = getattr(hook, "_marked_for_rewrite_cache", None)
-    if isinstance(marked, set) and "controlproofs" in marked and isinstance(cache, dict):
-        marked.discard("controlproofs")
-        marked.add(__name__)
+    if isinstance(marked, set) and package in marked and isinstance(cache, dict):
+        marked.discard(package)
         cache.clear()
 
 

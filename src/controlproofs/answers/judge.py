@@ -415,14 +415,16 @@ def _stopped(progress, out_of_memory: bool, setup: _Setup, q, expr, decimals: di
         except (EOFError, pickle.UnpicklingError):
             break
         done[stage] = value
-    memory = f"{MEMORY_BYTES / 2 ** 30:.3g} GiB of memory"
+    def within(seconds: float) -> str:  # what the stage that was running ran out of
+        return f"{MEMORY_BYTES / 2 ** 30:.3g} GiB of memory" if out_of_memory else f"{seconds:g} s"
+
     if "decision" not in done:
-        decision, candidate = _undecided(expr, decimals, memory if out_of_memory else f"{VERDICT_SECONDS:g} s")
+        decision, candidate = _undecided(expr, decimals, within(VERDICT_SECONDS))
         numeric = _unfinished(setup, "the simulations did not run: the symbolic decision did not end")
     else:
         decision, candidate = done["decision"]
         numeric = done.get("numeric") or _unfinished(
-            setup, f"the simulations did not finish within {memory if out_of_memory else f'{NUMERIC_SECONDS:g} s'}")
+            setup, f"the simulations did not finish within {within(NUMERIC_SECONDS)}")
     return replace(_verdict(setup, q, expr, decimals, decision, candidate, numeric, typed, lambda: None),
                    readings=tuple(readings))
 

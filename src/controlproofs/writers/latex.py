@@ -25,7 +25,7 @@ _TEX_HEAD = r"""% The preamble of the notes (controlproofs notes); a claim's fra
 \usepackage{flafter}
 """
 #: The package of the notes' cross-references (a topic's claims, a figure named in the text).
-TEX_LINKS = "\\usepackage[hidelinks]{hyperref}\n"
+_TEX_LINKS = "\\usepackage[hidelinks]{hyperref}\n"
 _TEX_BODY = r"""\ifdefined\pdftrailerid \pdftrailerid{} \fi
 \setlength{\parindent}{0pt}
 \setlength{\parskip}{0.5ex plus 0.3ex}
@@ -63,7 +63,7 @@ _TEX_BODY = r"""\ifdefined\pdftrailerid \pdftrailerid{} \fi
   \smallskip}{\par\smallskip\hrule\medskip}
 """
 #: The preamble of the notes.
-TEX_PREAMBLE = _TEX_HEAD + TEX_LINKS + _TEX_BODY
+TEX_PREAMBLE = _TEX_HEAD + _TEX_LINKS + _TEX_BODY
 #: The preamble of a homework sheet: the notes' without the links, which a sheet has none of
 #: (hyperref is a third of a sheet's compile).
 SHEET_PREAMBLE = _TEX_HEAD + _TEX_BODY
