@@ -83,3 +83,29 @@ def test_a_figure_is_the_same_bytes_twice():
         first = figure_bytes(plot_figure(get_figure("double-integrator/relay")), fmt)
         assert first == figure_bytes(plot_figure(get_figure("double-integrator/relay")), fmt)
         assert b"Date" not in first and b"CreationDate" not in first and b"Matplotlib v" not in first
+
+
+def test_a_figures_labels_are_parsed_once_for_all_its_formats_and_the_bytes_are_matplotlibs():
+    """Every renderer lays mathtext out with one converter (one parse cache): a figure's PDF after
+    its SVG parses no label again, and the bytes are those of matplotlib's own renderers, each
+    with a converter of its own."""
+    import matplotlib.mathtext
+    import matplotlib.text
+
+    from controlproofs import plotting
+    from controlproofs.plotting import figure_bytes, plot_figure
+
+    made = matplotlib.text.TextToPath
+    fig = plot_figure(get_figure("first-order/pd"))
+    parses = matplotlib.mathtext.MathTextParser._parse_cached.cache_info
+    before = parses().misses
+    shared = {fmt: figure_bytes(fig, fmt) for fmt in ("svg", "pdf")}
+    svg_and_pdf = parses().misses - before
+    before = parses().misses
+    figure_bytes(fig, "pdf")
+    figure_bytes(plot_figure(get_figure("first-order/pd")), "svg")
+    assert svg_and_pdf > 0 and parses().misses == before  # the same labels: nothing parsed again
+    assert matplotlib.text.TextToPath is made  # matplotlib's own class again after each save
+    with pytest.MonkeyPatch.context() as m:  # each renderer with a converter of its own, as matplotlib makes them
+        m.setattr(plotting, "_one_text_to_path", __import__("contextlib").nullcontext)
+        assert {fmt: figure_bytes(fig, fmt) for fmt in ("svg", "pdf")} == shared

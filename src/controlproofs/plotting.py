@@ -8,6 +8,7 @@ shows more than one curve.
 
 from __future__ import annotations
 
+import contextlib
 import re
 from pathlib import Path
 
@@ -197,9 +198,38 @@ def figure_bytes(fig: Figure, fmt: str) -> bytes:
     import matplotlib
 
     buffer = io.BytesIO()
-    with matplotlib.rc_context({k: v for k, v in REPRODUCIBLE.items() if k in matplotlib.rcParams}):
+    with matplotlib.rc_context({k: v for k, v in REPRODUCIBLE.items() if k in matplotlib.rcParams}), _one_text_to_path():
         fig.savefig(buffer, format=fmt, metadata=_NO_METADATA[fmt], **({"dpi": 120} if fmt == "png" else {}))
     return buffer.getvalue()
+
+
+#: The text-to-path converter that every figure this process saves lays its labels out with
+#: (see :func:`_one_text_to_path`), made at the first save.
+_TEXT_TO_PATH: list = []
+
+
+@contextlib.contextmanager
+def _one_text_to_path():
+    """While a figure is saved, every renderer matplotlib makes takes one converter of text to
+    paths, this process's, rather than one of its own (``matplotlib.text.TextToPath()``, which
+    each renderer makes in its constructor). A converter holds the mathtext parser, and parsing
+    is cached per parser: so each label was parsed again for a figure's SVG, again for its PDF,
+    and again for the next figure with the same label ($x_1$, time $t$), a third of the time a
+    notes figure takes. The converter keeps nothing else, so the bytes are the same (tested);
+    where matplotlib no longer makes its renderers' converters this way, nothing changes."""
+    import matplotlib.text as mtext
+
+    made = getattr(mtext, "TextToPath", None)
+    if not isinstance(made, type):  # not matplotlib's class: another save is in this block
+        yield
+        return
+    if not _TEXT_TO_PATH:
+        _TEXT_TO_PATH.append(made())
+    mtext.TextToPath = lambda: _TEXT_TO_PATH[0]
+    try:
+        yield
+    finally:
+        mtext.TextToPath = made
 
 
 def save_figure(fig: Figure, stem: str | Path) -> tuple:
