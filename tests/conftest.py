@@ -73,6 +73,18 @@ def instructor_feedback(monkeypatch):
     monkeypatch.delenv("CONTROLPROOFS_FEEDBACK", raising=False)
 
 
+@pytest.fixture(scope="module")
+def browser():
+    """One headless Chromium with no network for a module's pages (each test loads its own page
+    into it; a browser takes a second to start). A skip where Chromium or selenium is missing."""
+    from browsers import chromium
+
+    started = chromium()
+    started.set_script_timeout(120)
+    yield started
+    started.quit()
+
+
 @pytest.fixture
 def no_work(monkeypatch):
     """grade refuses its input or output before judging anything: judging fails the test."""

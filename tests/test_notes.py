@@ -15,7 +15,6 @@ from pathlib import Path
 import pytest
 import sympy as sp
 import textbook
-from browsers import chromium
 
 from controlproofs import cli, notes, notes_folder
 from controlproofs.outline import topics
@@ -432,14 +431,10 @@ def test_the_text_probe_passes_sentences():
 
 
 @pytest.mark.parametrize("page", ["index.html", "first-order--pd.html", "double-integrator--twisting.html"])
-def test_html_maths_renders_and_images_load_in_chromium(built, page, tmp_path):
-    browser = chromium()
-    try:
-        browser.get((built / page).as_uri())
-        seen = browser.execute_script(PROBE)
-        browser.save_screenshot(str(tmp_path / f"{page}.png"))
-    finally:
-        browser.quit()
+def test_html_maths_renders_and_images_load_in_chromium(built, page, browser, tmp_path):
+    browser.get((built / page).as_uri())
+    seen = browser.execute_script(PROBE)
+    browser.save_screenshot(str(tmp_path / f"{page}.png"))
     assert seen["maths"] > 0 and seen["empty"] == 0
     assert seen["broken"] == []
     if page != "index.html":

@@ -282,17 +282,6 @@ def maths_page(tmp_path_factory):
     return site / "index.html", site
 
 
-@pytest.fixture(scope="module")
-def browser():
-    """One headless Chromium for the module's pages (each test loads its own page into it)."""
-    from browsers import chromium
-
-    started = chromium()
-    started.set_script_timeout(120)
-    yield started
-    started.quit()
-
-
 def _maths_seen(browser, page: Path) -> dict:
     browser.get(page.as_uri())
     return browser.execute_async_script(MATHJAX_PROBE)
