@@ -33,6 +33,15 @@ def test_algebraic_loop_is_solved_with_its_condition():
     assert sp.simplify(implicit - loop.rate(v)) == 0
 
 
+def test_a_feedthrough_loop_is_solvable_wherever_the_gains_assumptions_keep_its_coefficient_from_0():
+    """u = -k y with y = v + u: (1 + k) u = -k v, solvable unless k = -1; a positive k never is."""
+    y = sp.Symbol("y", real=True)
+    plant = Plant((v,), (u + d,), u, d, outputs=((y, v + u),), name="plant with feedthrough")
+    assert close_loop(plant, Law(-k_d * y, (k_d,))).solvable == sp.Ne(k_d, -1)
+    loop = close_loop(plant, Law(-k_p * y, (k_p,)))  # SymPy finds no positive root: once a crash
+    assert loop.solvable == sp.true and sp.simplify(loop.control - (-k_p * v / (1 + k_p))) == 0
+
+
 def test_degenerate_algebraic_loop():
     with pytest.raises(DerivationError, match="no unique solution"):
         close_loop(PLANT, Law(rate(v), ()))

@@ -13,12 +13,14 @@ from .prose import maths
 
 
 def _solvability(det: sp.Expr, parameters) -> sp.Basic:
-    """``det != 0``, written as ``p != value`` when ``det`` is linear in one parameter."""
+    """``det != 0``, written as ``p != value`` when ``det`` is linear in one parameter; true where
+    the parameter's assumptions keep ``det`` from 0 (``1 + k_p`` of a positive ``k_p``)."""
     det = sp.factor(det)
     free = [p for p in parameters if det.has(p)]
     if len(free) == 1 and sp.degree(det, free[0]) == 1:
-        (root,) = sp.solve(det, free[0])
-        return sp.Ne(free[0], root)
+        roots = sp.solve(det, free[0])  # none where the root is outside what the parameter may be
+        if len(roots) == 1:
+            return sp.Ne(free[0], roots[0])
     return sp.Ne(det, 0)
 
 
