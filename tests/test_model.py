@@ -42,6 +42,27 @@ def test_a_feedthrough_loop_is_solvable_wherever_the_gains_assumptions_keep_its_
     assert loop.solvable == sp.true and sp.simplify(loop.control - (-k_p * v / (1 + k_p))) == 0
 
 
+def test_a_loop_closed_by_substitution_alone_is_closed_here_and_one_to_solve_in_a_bounded_child(monkeypatch):
+    """Nothing to solve: closed in this process (a fork costs more than the work); a law on the
+    input through a feedthrough, or on a rate, has a loop to solve: closed in a bounded child.
+    Either way the loop is the same as a child closes it."""
+    from controlproofs import closing, limits
+
+    children = []
+    bounded = limits.run_bounded
+    monkeypatch.setattr(limits, "run_bounded", lambda fn, *a, **k: children.append(fn.__name__) or bounded(fn, *a, **k))
+    y = sp.Symbol("y", real=True)
+    direct = Plant((v,), (u + d,), u, d, outputs=((y, v + u),), name="plant with feedthrough")
+    here = {"P": (PLANT, Law(-k_p * v, (k_p,))), "PI": (PLANT, Law(-k_p * v - k_i * z, (k_p, k_i), ((z, v),)))}
+    solved = {"PD on the rate": (PLANT, Law(-k_p * v - k_d * rate(v), (k_p, k_d))),
+              "P on an output through D": (direct, Law(-k_p * y, (k_p,)))}
+    for name, (plant, law) in {**here, **solved}.items():
+        children.clear()
+        loop = close_loop(plant, law)
+        assert children == ([] if name in here else ["_close"]), name
+        assert loop == bounded(closing._close, plant, law, None, seconds=60, what="closing"), name
+
+
 def test_degenerate_algebraic_loop():
     with pytest.raises(DerivationError, match="no unique solution"):
         close_loop(PLANT, Law(rate(v), ()))

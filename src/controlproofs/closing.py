@@ -33,8 +33,11 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
 
     A law on an output ``y = h(x, u, d)`` uses ``h``; where ``h`` depends on ``u`` (a direct
     feedthrough, ``D != 0``) the law is an equation in ``u``, solved with its condition. A law on
-    a rate uses the plant's equation for it, solved as the lecture's PD ``v'`` loop is. The work
-    runs under :data:`LOOP_SECONDS` and a memory limit (:func:`~controlproofs.limits.run_bounded`).
+    a rate uses the plant's equation for it, solved as the lecture's PD ``v'`` loop is. A loop
+    that has to be solved so is closed under :data:`LOOP_SECONDS` and a memory limit
+    (:func:`~controlproofs.limits.run_bounded`); one that substitution alone closes, in this
+    process under the time limit (its work grows with the size of the plant and the law, no more,
+    and a child costs more than the work: 10 to 25 ms to fork, the more the larger this process).
 
     Returns
     -------
@@ -66,10 +69,28 @@ def close_loop(plant: Plant, law: Law, name: str | None = None) -> ClosedLoop:
     if not isinstance(law, Law):
         raise ModelError(f"close_loop takes a Law as its second argument, not {type(law).__name__}")
     from .forks import SYMBOLIC_IMPORTS
-    from .limits import run_bounded
+    from .limits import run_bounded, time_limit
 
-    return run_bounded(_close, plant, law, name, seconds=LOOP_SECONDS,
-                       what=f"closing the loop of the {plant.name} under the {law.name}", imports=SYMBOLIC_IMPORTS)
+    what = f"closing the loop of the {plant.name} under the {law.name}"
+    if _substitution_alone(plant, law):
+        with time_limit(LOOP_SECONDS, what):
+            return _close(plant, law, name)
+    return run_bounded(_close, plant, law, name, seconds=LOOP_SECONDS, what=what, imports=SYMBOLIC_IMPORTS)
+
+
+def _substitution_alone(plant: Plant, law: Law) -> bool:
+    """Whether substituting ``law`` into ``plant`` closes the loop, with nothing to solve: the
+    law and its integrals use neither the input, nor a rate (of a state, of an output, or a name
+    that reads as one), nor an output that depends on the input, and the plant's equations have
+    no rate in them. Else the closing may have an algebraic loop to solve (see :func:`close_loop`)."""
+    exprs = [sp.sympify(law.control)] + [sp.sympify(e) for _, e in law.integrals]
+    used = set().union(*(e.free_symbols for e in exprs))
+    outputs = {y: sp.sympify(h) for y, h in plant.outputs if y not in plant.states}
+    if plant.input in used or any(s.name.endswith("_dot") for s in used):
+        return False
+    if any(y in used and h.has(plant.input) for y, h in outputs.items()):
+        return False
+    return not any(s.name.endswith("_dot") for f in plant.rhs for s in sp.sympify(f).free_symbols)
 
 
 def _check_names(plant: Plant, law: Law) -> None:
