@@ -115,6 +115,58 @@ def test_a_claim_registered_later_is_visible():
         cp.get_claim.cache_clear()
 
 
+def test_claims_derived_ahead_a_module_at_a_time_are_the_claims_and_a_failure_is_left_to_get_claim(
+        tmp_path, monkeypatch):
+    """prebuild derives a module's claims the cache lacks in one bounded child, each as get_claim
+    derives it; a claim that fails there is not kept, and get_claim reports it as it always does."""
+    import sympy as sp
+
+    import controlproofs as cp
+    from controlproofs import limits, registry
+    from controlproofs.errors import DerivationError
+
+    monkeypatch.setenv("CONTROLPROOFS_CACHE", str(tmp_path / "cache"))
+    x, u, d = sp.symbols("x u d", real=True)
+    k = sp.Symbol("k", positive=True)
+    built = []
+
+    def make(cid, statement):
+        def build():
+            built.append(cid)
+            loop = cp.close_loop(cp.Plant((x,), (u + d,), u, d), cp.Law(-k * x, (k,)))
+            return cp.make_claim(cid, statement, loop, parameters=[cp.Parameter(k, 1, 2)],
+                                 quantities=[("x_dot", loop.rate(x), "d - k*x", cp.MatchesTrajectory(x))])
+        return build
+
+    ids = ["ahead/one", "ahead/two", "ahead/wrong"]
+    registry.claim("ahead/one")(make("ahead/one", "x' = -k x + d"))
+    registry.claim("ahead/two")(make("ahead/two", "x' = d - k x"))
+    registry.claim("ahead/wrong")(lambda: 42)
+    children = []
+    bounded = limits.run_bounded
+    monkeypatch.setattr(limits, "run_bounded", lambda fn, *a, **kw: children.append(fn.__name__) or bounded(fn, *a, **kw))
+    try:
+        registry.prebuild(ids)  # a test's claims are one's own: their builders are not run ahead
+        assert children == [] and built == []
+        own = registry.is_own
+        monkeypatch.setattr(registry, "is_own", lambda cid: not cid.startswith("ahead/") and own(cid))
+        registry.prebuild(ids)  # as the lecture's
+        assert children == ["_build_in_turn"]  # one child for the module's three claims
+        assert [registry.cache.claim_path(c, registry.module_of(c)).is_file() for c in ids] == [True, True, False]
+        children.clear()
+        ahead = [cp.get_claim(c) for c in ids[:2]]
+        assert children == [] and built == []  # read from the cache: nothing derived again here
+        assert [c.statement for c in ahead] == ["x' = -k x + d", "x' = d - k x"]
+        assert ahead[0] == registry._run_builder("ahead/one")  # the claim get_claim derives
+        with pytest.raises(DerivationError, match="returned int 42, not a claim"):
+            cp.get_claim("ahead/wrong")
+        assert children == ["_run_builder"]  # derived alone, and reported as always
+    finally:
+        for cid in ids:
+            del registry._BUILDERS[cid]
+        cp.get_claim.cache_clear()
+
+
 def test_every_derivation_file_of_the_package_is_found():
     from controlproofs.discovery import _package_modules
 

@@ -164,8 +164,10 @@ def collect(seed: int = 0, draws: int = 5, jobs: int = 1, progress: Callable | N
     from .outline import topics
     from .executor import parallel_map
     from .forks import CHECK_IMPORTS
+    from .registry import prebuild
 
     found = topics()
+    prebuild([cid for t in found for cid in t["claims"]], jobs)  # the claims the cache lacks, a module at a time
     tasks = [("claim", cid, seed, draws) for t in found for cid in t["claims"]]
     tasks += [("figure", name) for t in found for name in t["figures"]]
     results = {}

@@ -187,6 +187,53 @@ def _build(cid: str):
         raise
 
 
+def prebuild(ids, workers: int = 1) -> None:
+    """Derive ahead the lecture's claims among ``ids`` that the cache lacks: one bounded child per
+    derivation module (``workers`` at a time) builds that module's claims in turn, the module
+    under :data:`DERIVE_SECONDS` as one claim is, so that what they share (the loops a module's
+    helpers make once) is derived once, not again in a child of its own for each claim (the
+    lecture's 44 claims from an empty cache: ``list`` 8.3 -> 5.1 s here). For a run that needs
+    them all (a check, the notes, the listing). A claim that fails there, or the rest of a module
+    whose child ran out of time, is left to :func:`get_claim`, which derives it alone and reports
+    it as it always does. A derivation of one's own is not built ahead: its builder is the user's
+    code, run as often as :func:`get_claim` runs it."""
+    from .executor import parallel_map
+
+    modules: dict = {}
+    for cid in ids:
+        if cid not in _BUILDERS or is_own(cid):
+            continue
+        path = cache.claim_path(cid, module_of(cid))
+        if path is not None and not path.is_file():  # no cache folder: nothing to keep ahead
+            modules.setdefault(module_of(cid), []).append(cid)
+    if modules:
+        for _ in parallel_map(_prebuild_module, list(modules.values()), workers):
+            pass
+
+
+def _prebuild_module(ids: list) -> None:
+    from .forks import SYMBOLIC_IMPORTS
+    from .limits import LimitError, run_bounded
+
+    try:
+        run_bounded(_build_in_turn, ids, seconds=DERIVE_SECONDS, what=f"deriving {module_of(ids[0])}",
+                    imports=SYMBOLIC_IMPORTS)
+    except LimitError:  # what it did not build, get_claim builds, each claim in a child of its own
+        pass
+
+
+def _build_in_turn(ids: list) -> None:
+    from .limits import LimitError, time_limit
+
+    for cid in ids:
+        try:
+            with time_limit(DERIVE_SECONDS, f"deriving {cid}"):
+                built = _run_builder(cid)
+        except (DerivationError, LimitError):  # get_claim derives it again, and says why it fails
+            continue
+        cache.write(cache.claim_path(cid, module_of(cid)), built)
+
+
 def _run_builder(cid: str):
     """The builder's claim, checked to be the claim ``cid``; a user's mistake as a
     :class:`DerivationError` naming the file and line."""
@@ -270,6 +317,7 @@ def listing(ids=()) -> list:
             entries = None
     if not isinstance(entries, list):
         entries, failed = [], False
+        prebuild(claim_ids())
         for cid in claim_ids():
             try:
                 c = get_claim(cid)

@@ -223,7 +223,7 @@ def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler:
     on the Dask cluster at ``scheduler``. A claim whose identical check passed before, on the
     same sources, gives that verdict again, marked ``"reused": true``, unless ``fresh``."""
     from .executor import parallel_map
-    from .registry import duration, kept_verdict
+    from .registry import duration, kept_verdict, prebuild
 
     kept = {}
     if _reuse_verdicts() and not fresh:
@@ -232,6 +232,8 @@ def run_checks(jobs: list, workers: int = 1, executor: str = "local", scheduler:
             if found is not None:
                 kept[i] = dict(found, reused=True)
     todo = [job for i, job in enumerate(jobs) if i not in kept]
+    if executor == "local":  # the lecture's claims the cache lacks, derived a module at a time
+        prebuild([job[0] for job in todo], workers)
     checked = parallel_map(_check_one, todo, workers, cost=lambda job: duration(job[0]) * job[2], executor=executor,
                            scheduler=scheduler, imports=CHECK_IMPORTS)
     for i in range(len(jobs)):
