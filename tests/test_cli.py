@@ -75,7 +75,6 @@ def test_check_with_fixed_parameter(capsys):
     assert json.loads(out)["claims"][0]["details"][0]["worst_parameters"]["k_d"] == 2.0
 
 
-
 def test_a_parameter_may_be_a_ratio_as_written(capsys):
     """``--param k_d=3/2`` is the number 1.5, as ``--param k_d=1.5`` is (and ``--x0`` alike)."""
     code, out, _ = run(capsys, "check", "first-order/pd/ultimate-bound", "--param", "k_d=3/2", "--json", "--jobs", "1")

@@ -89,6 +89,8 @@ def test_a_figures_labels_are_parsed_once_for_all_its_formats_and_the_bytes_are_
     """Every renderer lays mathtext out with one converter (one parse cache): a figure's PDF after
     its SVG parses no label again, and the bytes are those of matplotlib's own renderers, each
     with a converter of its own."""
+    import contextlib
+
     import matplotlib.mathtext
     import matplotlib.text
 
@@ -107,5 +109,5 @@ def test_a_figures_labels_are_parsed_once_for_all_its_formats_and_the_bytes_are_
     assert svg_and_pdf > 0 and parses().misses == before  # the same labels: nothing parsed again
     assert matplotlib.text.TextToPath is made  # matplotlib's own class again after each save
     with pytest.MonkeyPatch.context() as m:  # each renderer with a converter of its own, as matplotlib makes them
-        m.setattr(plotting, "_one_text_to_path", __import__("contextlib").nullcontext)
+        m.setattr(plotting, "_one_text_to_path", contextlib.nullcontext)
         assert {fmt: figure_bytes(fig, fmt) for fmt in ("svg", "pdf")} == shared

@@ -9,6 +9,7 @@ shows more than one curve.
 from __future__ import annotations
 
 import contextlib
+import functools
 import re
 from pathlib import Path
 
@@ -203,11 +204,6 @@ def figure_bytes(fig: Figure, fmt: str) -> bytes:
     return buffer.getvalue()
 
 
-#: The text-to-path converter that every figure this process saves lays its labels out with
-#: (see :func:`_one_text_to_path`), made at the first save.
-_TEXT_TO_PATH: list = []
-
-
 @contextlib.contextmanager
 def _one_text_to_path():
     """While a figure is saved, every renderer matplotlib makes takes one converter of text to
@@ -223,13 +219,18 @@ def _one_text_to_path():
     if not isinstance(made, type):  # not matplotlib's class: another save is in this block
         yield
         return
-    if not _TEXT_TO_PATH:
-        _TEXT_TO_PATH.append(made())
-    mtext.TextToPath = lambda: _TEXT_TO_PATH[0]
+    shared = _converter(made)
+    mtext.TextToPath = lambda: shared
     try:
         yield
     finally:
         mtext.TextToPath = made
+
+
+@functools.lru_cache(maxsize=None)
+def _converter(cls):
+    """This process's one converter of text to paths (see :func:`_one_text_to_path`)."""
+    return cls()
 
 
 def save_figure(fig: Figure, stem: str | Path) -> tuple:

@@ -204,7 +204,7 @@ def prebuild(ids, workers: int = 1) -> None:
         if cid not in _BUILDERS or is_own(cid):
             continue
         path = cache.claim_path(cid, module_of(cid))
-        if path is not None and not path.is_file():  # no cache folder: nothing to keep ahead
+        if path is not None and not path.is_file():  # not kept yet, and a cache to keep it in
             modules.setdefault(module_of(cid), []).append(cid)
     if modules:
         for _ in parallel_map(_prebuild_module, list(modules.values()), workers):
@@ -223,12 +223,12 @@ def _prebuild_module(ids: list) -> None:
 
 
 def _build_in_turn(ids: list) -> None:
-    from .limits import LimitError, time_limit
+    """In the module's child (under its limit): each claim built and kept in the cache."""
+    from .limits import LimitError
 
     for cid in ids:
         try:
-            with time_limit(DERIVE_SECONDS, f"deriving {cid}"):
-                built = _run_builder(cid)
+            built = _run_builder(cid)
         except (DerivationError, LimitError):  # get_claim derives it again, and says why it fails
             continue
         cache.write(cache.claim_path(cid, module_of(cid)), built)
